@@ -18,7 +18,12 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from armswing.model.dynamics import lagrangian_terms, point_acceleration, point_velocity
+from armswing.model.dynamics import (
+    generalized_forces,
+    lagrangian_terms,
+    point_acceleration,
+    point_velocity,
+)
 from armswing.model.geometry import leg_angles
 from armswing.model.impact import impact_solve, relabel_permutation
 from armswing.model.kinematics import (
@@ -55,6 +60,7 @@ class Biped:
         self.n = n
         self.params = params or BipedParameters()
         self.functions: dict[str, ca.Function] = {}
+        self._saturated_geometry: dict[float | None, ca.Function] = {}
         self._build()
 
     # ------------------------------------------------------------------ build
@@ -69,7 +75,7 @@ class Biped:
         rel = relative_angles(n, zero, q)
         B = ca.evalf(ca.jacobian(rel, q).T)
         B_inv = ca.DM(np.linalg.inv(np.array(B)))
-        generalized = lag.mass_matrix @ ddq + lag.bias + lag.gravity
+        generalized = generalized_forces(sk.bodies, q, dq, ddq, p.gravity)
         torques = B_inv @ generalized
 
         mass = sum(b.mass for b in sk.bodies)
@@ -99,6 +105,9 @@ class Biped:
           ["q", "dq", "tau"], ["ddq"])  # fmt: skip
         F("ground_reaction", [q, dq, ddq], [R1], ["q", "dq", "ddq"], ["R1"])
         F("zmp", [q, dq, ddq], [zmp], ["q", "dq", "ddq"], ["zmp"])
+        # the three together share their subexpressions inside larger graphs
+        F("stance_dynamics", [q, dq, ddq], [torques, R1, zmp], ["q", "dq", "ddq"],
+          ["tau", "R1", "zmp"])  # fmt: skip
         F("relative_rates", [dq], [B.T @ dq], ["dq"], ["rates"])
         anat = anatomical_angles(zero, q)
         F("anatomical_angles", [q], [ca.vertcat(*anat.values())], ["q"], ["angles"])
@@ -141,19 +150,25 @@ class Biped:
         dq_ini = ca.vertcat(*[dXp[i] for i in perm])
         F("relabel", [q, dXp], [q_ini, dq_ini], ["q_minus", "dX_plus"], ["q_ini", "dq_ini"])
 
-    def _build_geometry(self) -> None:
+    def inverse_geometry_function(self, reach_limit: float | None = None) -> ca.Function:
+        """``(d, hip, trunk, arms) → q⁻``, saturated above ``reach_limit`` (see
+        :func:`~armswing.model.geometry.leg_angles`); built once per limit."""
+        if reach_limit not in self._saturated_geometry:
+            self._build_geometry("inverse_geometry_saturated", reach_limit)
+            self._saturated_geometry[reach_limit] = self.functions.pop("inverse_geometry_saturated")
+        return self._saturated_geometry[reach_limit]
+
+    def _build_geometry(self, name: str = "inverse_geometry", reach_limit=None) -> None:
         n, p = self.n, self.params
         d, hip_rel, trunk = ca.SX.sym("d"), ca.SX.sym("hip", 2), ca.SX.sym("trunk")
         arms = ca.SX.sym("arms", n - 6)
         ankle1 = ca.vertcat(0, p.foot.height)
         ankle2 = ca.vertcat(d, p.foot.height)
         hip = ankle1 + hip_rel
-        q1, q2 = leg_angles(ankle1, hip, p.tibia.length, p.femur.length)
-        q5, q4 = leg_angles(ankle2, hip, p.tibia.length, p.femur.length)
+        q1, q2 = leg_angles(ankle1, hip, p.tibia.length, p.femur.length, reach_limit)
+        q5, q4 = leg_angles(ankle2, hip, p.tibia.length, p.femur.length, reach_limit)
         q = ca.vertcat(q1, q2, trunk, q4, q5, 0, arms)
-        self._add(
-            "inverse_geometry", [d, hip_rel, trunk, arms], [q], ["d", "hip", "trunk", "arms"], ["q"]
-        )
+        self._add(name, [d, hip_rel, trunk, arms], [q], ["d", "hip", "trunk", "arms"], ["q"])
 
     def _add(
         self,

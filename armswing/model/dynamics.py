@@ -55,6 +55,26 @@ def lagrangian_terms(
     return LagrangianTerms(M, bias, grav, kinetic, potential)
 
 
+def generalized_forces(
+    bodies: tuple[Body, ...], z: ca.SX, dz: ca.SX, ddz: ca.SX, gravity: float
+) -> ca.SX:
+    """``M(z) z̈ + h(z, ż) + G(z)`` by projected Newton–Euler (Kane's form).
+
+    ``Σ_b m_b J_bᵀ (a_b + g ŷ) + I_b ω_bᵀ α_b`` with the exact centre-of-mass
+    accelerations ``a_b``: the same vector as :func:`lagrangian_terms` gives, from
+    a smaller graph (no derivative of the inertia matrix).
+    """
+    total = ca.SX.zeros(z.shape[0])
+    up = ca.vertcat(0, gravity)
+    for body in bodies:
+        Jc = ca.jacobian(body.com, z)
+        Jw = ca.jacobian(body.angle, z)
+        acc = point_acceleration(body.com, z, dz, ddz)
+        alpha = Jw @ ddz + ca.jacobian(Jw @ dz, z) @ dz
+        total += body.mass * (Jc.T @ (acc + up)) + body.inertia * (Jw.T @ alpha)
+    return total
+
+
 def point_acceleration(p: ca.SX, z: ca.SX, dz: ca.SX, ddz: ca.SX) -> ca.SX:
     """Exact acceleration of the point ``p(z)``: ``J z̈ + (∂(J ż)/∂z) ż``."""
     J = ca.jacobian(p, z)

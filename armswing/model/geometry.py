@@ -14,15 +14,22 @@ import casadi as ca
 
 
 def leg_angles(
-    ankle: ca.SX, hip: ca.SX, tibia: float, femur: float
+    ankle: ca.SX, hip: ca.SX, tibia: float, femur: float, reach_limit: float | None = None
 ) -> tuple[ca.SX, ca.SX]:
     """Absolute (tibia, femur) angles placing the hip at ``hip`` above ``ankle``.
 
-    Works on CasADi expressions. Undefined (NaN) when the hip is out of reach;
-    callers that take numbers check :func:`reach` first.
+    Works on CasADi expressions. Without ``reach_limit`` the result is undefined
+    (NaN) beyond full extension; callers that take numbers check the reach first.
+    With ``reach_limit`` (below ``tibia + femur``) the ankle–hip distance is
+    saturated smoothly (C¹) above that limit, so an optimizer stepping out of reach
+    still gets finite values and derivatives; below the limit the angles are exact.
     """
     r_vec = hip - ankle
     r = ca.norm_2(r_vec)
+    if reach_limit is not None:
+        gap = 0.5 * (tibia + femur - reach_limit)
+        excess = ca.fmax(r - reach_limit, 0)
+        r = ca.if_else(r <= reach_limit, r, reach_limit + excess / (1 + excess / gap))
     phi = ca.atan2(-r_vec[0], r_vec[1])  # angle of the ankle→hip line
     alpha = ca.acos((tibia**2 + r**2 - femur**2) / (2 * tibia * r))
     beta = ca.acos((femur**2 + r**2 - tibia**2) / (2 * femur * r))

@@ -1,0 +1,147 @@
+"""``armswing-opt``: optimize one gait from a YAML config and write its result folder.
+
+Exit codes: 0 feasible optimum found; 2 bad input (config, arguments, existing
+output folder without ``--force``); 3 no feasible optimum (``result.json`` still
+written, ``success: false``); 130 interrupted (nothing half-written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+EXIT_OK, EXIT_FAILED_CHECK, EXIT_BAD_INPUT, EXIT_NO_OPTIMUM, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer ≥ 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def nonnegative_int(text: str) -> int:
+    """argparse type: an integer ≥ 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def error(message: str, code: int = EXIT_BAD_INPUT) -> int:
+    """Print one line to stderr and return ``code``."""
+    print(f"armswing: error: {message}", file=sys.stderr)
+    return code
+
+
+def opt_parser() -> argparse.ArgumentParser:
+    """Arguments of ``armswing-opt``."""
+    ap = argparse.ArgumentParser(
+        prog="armswing-opt",
+        description="Optimal cyclic gait of a planar biped (Kaddar et al. 2012).",
+    )
+    ap.add_argument("config", help="YAML configuration file")
+    ap.add_argument("--out", help="result folder (default: <output.folder>/<name>)")
+    ap.add_argument(
+        "--speed", type=positive_float, help="walking speed (m/s), overrides the config"
+    )
+    ap.add_argument("--mode", choices=["swing", "held", "bound"], help="arm mode, overrides")
+    ap.add_argument("--starts", type=positive_int, help="number of starts, overrides")
+    ap.add_argument("--seed", type=nonnegative_int, help="seed of the starts, overrides")
+    ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
+                    help="draw the gait figures (default: output.plots)")  # fmt: skip
+    ap.add_argument("--force", action="store_true", help="overwrite an existing result folder")
+    ap.add_argument("--quiet", action="store_true", help="print only the summary")
+    return ap
+
+
+def result_folder(config, out: str | None, renamed: bool) -> Path:
+    """Where the result goes: ``--out``, or ``<output.folder>/<name>[-<mode>-<speed>]``."""
+    if out:
+        return Path(out)
+    name = config.name
+    if renamed:
+        name = f"{name}-{config.mode}-{config.speed:g}"
+    return Path(config.output.folder) / name
+
+
+def opt_main(argv: list[str] | None = None) -> int:
+    """Entry point of ``armswing-opt``."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    args = opt_parser().parse_args(argv)
+    from armswing.config import ConfigError, load_config
+
+    overrides: dict[str, object] = {}
+    if args.speed is not None:
+        overrides["speed"] = args.speed
+    if args.mode is not None:
+        overrides["mode"] = args.mode
+    if args.starts is not None:
+        overrides["solver.starts"] = args.starts
+    if args.seed is not None:
+        overrides["solver.seed"] = args.seed
+    try:
+        config = load_config(args.config, overrides)
+    except ConfigError as exc:
+        return error(str(exc))
+    folder = result_folder(config, args.out, "speed" in overrides or "mode" in overrides)
+    if folder.exists() and not args.force:
+        return error(f"{folder} exists; use --force to overwrite it or --out to choose another")
+    if folder.exists() and not folder.is_dir():
+        return error(f"{folder} exists and is not a folder")
+    plots = config.output.plots if args.plots is None else args.plots
+
+    from armswing.gait.problem import GaitProblem
+    from armswing.gait.solve import solve
+
+    def report(o) -> None:
+        if not args.quiet:
+            crit = "-" if o.criterion is None else f"{o.criterion:.6g}"
+            print(f"  start {o.index} ({o.origin}): {o.status}, criterion {crit}, "
+                  f"{o.iterations} it, {o.time_s:.2f} s", flush=True)  # fmt: skip
+
+    try:
+        problem = GaitProblem(config)
+        if not args.quiet:
+            print(f"{config.name}: mode {config.mode}, {config.solver.starts} starts, "
+                  f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
+        result = solve(problem, progress=report)
+        result.write(folder, force=True)
+        if plots:
+            from armswing.plots import gait_figures
+
+            gait_figures(result, folder)
+    except KeyboardInterrupt:
+        return error("interrupted; nothing was written", EXIT_INTERRUPTED)
+    print(result.summary())
+    print(f"  written to      {folder}/")
+    if not result.success:
+        worst = max(result.violations.items(), key=lambda kv: kv[1]["violation"], default=None)
+        what = f"; most violated: {worst[0]} by {worst[1]['violation']:.3g}" if worst else ""
+        print(f"armswing: no feasible optimum ({result.message}){what}", file=sys.stderr)
+        return EXIT_NO_OPTIMUM
+    return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(opt_main())

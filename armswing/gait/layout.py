@@ -1,0 +1,73 @@
+"""The decision vector: its order is written down here, once, and unpacked here only.
+
+For ``n`` coordinates the vector has ``3 n - 2`` entries (22 for n = 8, 16 for n = 6):
+
+======  ==========================  =====================================================
+index   name                        meaning
+======  ==========================  =====================================================
+0       ``d``                       step length (m); the period is ``T = d / V``
+1, 2    ``hip``                     hip position just before impact, relative to the
+                                    stance ankle (m)
+3       ``trunk``                   trunk angle ``q3⁻`` (rad)
+4, 5    ``arms`` (n = 8 only)       arm angles ``q7⁻, q8⁻`` (rad)
+next n  ``dq_minus``                joint velocities just before impact ``q̇⁻`` (rad/s)
+last n  ``q_mid``                   configuration at mid-step ``q(T/2)`` (rad)
+======  ==========================  =====================================================
+
+The legs' angles just before impact follow from ``d`` and ``hip`` by inverse
+geometry (both feet flat, knees forward).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class DecisionParts:
+    """Named views of one decision vector (numpy arrays or CasADi expressions)."""
+
+    d: Any
+    hip: Any
+    trunk: Any
+    arms: Any
+    dq_minus: Any
+    q_mid: Any
+
+
+@dataclass(frozen=True)
+class DecisionLayout:
+    """Order of the decision vector for ``n`` coordinates."""
+
+    n: int
+
+    @property
+    def size(self) -> int:
+        """``3 n - 2``."""
+        return 3 * self.n - 2
+
+    @property
+    def n_pose(self) -> int:
+        """Entries before the velocities: d, hip (2), trunk and the arms."""
+        return 4 + (self.n - 6)
+
+    def names(self) -> list[str]:
+        """One readable label per entry, in order."""
+        labels = ["d", "hip_x", "hip_y", "q3_minus"]
+        labels += ["q7_minus", "q8_minus"] if self.n == 8 else []
+        labels += [f"dq{i}_minus" for i in range(1, self.n + 1)]
+        labels += [f"q{i}_mid" for i in range(1, self.n + 1)]
+        return labels
+
+    def unpack(self, x: Any) -> DecisionParts:
+        """Split ``x`` into its named parts (the only place that slices it)."""
+        n, k = self.n, self.n_pose
+        return DecisionParts(
+            d=x[0],
+            hip=x[1:3],
+            trunk=x[3],
+            arms=x[4:k],
+            dq_minus=x[k : k + n],
+            q_mid=x[k + n : k + 2 * n],
+        )

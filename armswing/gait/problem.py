@@ -1,0 +1,416 @@
+"""The gait optimization problem of the paper, transcribed for IPOPT.
+
+A :class:`GaitProblem` turns a :class:`~armswing.config.Config` into an NLP:
+
+- decision vector: :mod:`armswing.gait.layout` (``3 n - 2`` entries);
+- the speed ``V`` is an NLP parameter, so one built problem serves every speed;
+- ``q⁻`` by inverse geometry, ``Ẋ⁺, I2`` by the impact map, ``q_ini, q̇_ini`` by
+  relabelling, all symbolic inside the NLP;
+- 4th-order paths through ``q_ini, q̇_ini, q_mid, q⁻, q̇⁻``;
+- criterion ``(1/d) ∫ ΓᵀΓ dt`` by the configured quadrature on the instants;
+- path constraints at every instant, impact constraints once, mode rules, and the
+  user's own constraints (:meth:`add_path_constraint`, :meth:`add_impact_constraint`).
+
+The NLP graph is built once, on first use, and reused by every start and speed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from armswing.gait import polynomial
+from armswing.gait.constraints import (
+    Group,
+    UserConstraint,
+    impact_groups,
+    path_groups,
+    violation,
+)
+from armswing.gait.layout import DecisionLayout
+from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
+from armswing.gait.samples import ImpactSample, PathSample
+from armswing.model.biped import Biped
+from armswing.model.geometry import max_reach
+
+
+@dataclass(frozen=True)
+class GroupInfo:
+    """Where one constraint family sits in the NLP's constraint vector."""
+
+    name: str
+    lower: float
+    upper: float
+    unit: str
+    kind: str  # "impact" or "path"
+    interior: bool = False
+    size: int = 1
+
+
+@dataclass
+class Transcription:
+    """The NLP: symbols, expressions, bounds and the index of constraint families."""
+
+    x: ca.SX
+    p: ca.SX
+    f: ca.SX
+    g: ca.SX
+    lbg: np.ndarray
+    ubg: np.ndarray
+    lbx: np.ndarray
+    ubx: np.ndarray
+    slices: list[tuple[str, int | None, slice]] = field(default_factory=list)
+
+
+def quadrature_weights(samples: int, rule: str) -> np.ndarray:
+    """Weights on ``samples`` evenly spaced instants over ``[0, 1]``.
+
+    ``simpson`` is the composite Simpson rule (needs an odd number of instants),
+    ``trapezoid`` the composite trapezoidal rule.
+    """
+    h = 1.0 / (samples - 1)
+    if rule == "simpson":
+        if samples % 2 == 0:
+            raise ValueError("Simpson's rule needs an odd number of instants")
+        w = np.ones(samples)
+        w[1:-1:2], w[2:-1:2] = 4.0, 2.0
+        return w * h / 3.0
+    if rule == "trapezoid":
+        w = np.ones(samples)
+        w[[0, -1]] = 0.5
+        return w * h
+    raise ValueError(f"unknown quadrature {rule!r}; expected simpson or trapezoid")
+
+
+class GaitProblem:
+    """Optimal cyclic gait of one arm mode (the paper's parametric optimization).
+
+    Parameters
+    ----------
+    config : armswing.config.Config
+        Mode, speed, model, limits, grid and solver settings.
+    biped : Biped, optional
+        A model to reuse; built from ``config`` by default.
+    """
+
+    def __init__(self, config, biped: Biped | None = None) -> None:
+        self.config = config
+        self.mode = config.mode
+        self.n = coordinates(self.mode)
+        self.biped = biped if biped is not None else Biped(self.n, config.model)
+        if self.biped.n != self.n:
+            raise ValueError(f"mode {self.mode!r} needs n = {self.n}, the biped has {self.biped.n}")
+        self.layout = DecisionLayout(self.n)
+        self.samples = int(config.grid.samples)
+        self.weights = quadrature_weights(self.samples, config.grid.quadrature)
+        self._user_path: list[UserConstraint] = []
+        self._user_impact: list[UserConstraint] = []
+        p = self.biped.params
+        # exact wherever the knee-flexion constraint at T⁻ holds, finite beyond it
+        kappa = max(0.5 * config.limits.knee_min_impact, 1e-3)
+        self._inverse_geometry = self.biped.inverse_geometry_function(
+            max_reach(p.tibia.length, p.femur.length, kappa)
+        )
+        self._reset()
+
+    def _reset(self) -> None:
+        self._transcription: Transcription | None = None
+        self._instant: ca.Function | None = None
+        self._boundary: ca.Function | None = None
+        self._groups: list[GroupInfo] | None = None
+        self._solver_cache: dict = {}
+
+    # -------------------------------------------------------- user constraints
+    def add_path_constraint(
+        self,
+        fn: Callable[[PathSample], ca.SX],
+        lower: float = -math.inf,
+        upper: float = math.inf,
+        name: str | None = None,
+        interior: bool = False,
+    ) -> None:
+        """Add ``lower ≤ fn(sample) ≤ upper`` at every constraint instant.
+
+        ``fn`` receives a :class:`~armswing.gait.samples.PathSample` of CasADi
+        expressions (t, q, dq, ddq, tau, grf, zmp, points, joints, com, hip, heel,
+        toe …) and returns a scalar or vector expression. ``interior=True`` skips
+        the first and last instants.
+        """
+        self._user_path.append(self._user(fn, lower, upper, name, "path", interior))
+
+    def add_impact_constraint(
+        self,
+        fn: Callable[[ImpactSample], ca.SX],
+        lower: float = -math.inf,
+        upper: float = math.inf,
+        name: str | None = None,
+    ) -> None:
+        """Add ``lower ≤ fn(impact) ≤ upper`` once, at the impact.
+
+        ``fn`` receives an :class:`~armswing.gait.samples.ImpactSample` (q_minus,
+        dq_minus, dX_plus, impulse, takeoff, q_ini, dq_ini, d, T, V, hip).
+        """
+        self._user_impact.append(self._user(fn, lower, upper, name, "impact", False))
+
+    def _user(self, fn, lower, upper, name, kind, interior) -> UserConstraint:
+        if not callable(fn):
+            raise TypeError(f"a {kind} constraint needs a callable, got {type(fn).__name__}")
+        lower, upper = float(lower), float(upper)
+        if lower > upper:
+            raise ValueError(f"constraint {name!r}: lower bound {lower} exceeds upper {upper}")
+        index = len(self._user_path if kind == "path" else self._user_impact)
+        self._reset()
+        return UserConstraint(name or f"user_{kind}_{index}", fn, lower, upper, interior)
+
+    # -------------------------------------------------------- symbolic pieces
+    def impact_sample(self, x, V) -> tuple[ImpactSample, ca.SX]:
+        """Impact quantities and the path coefficients ``(n, 5)`` from ``x`` and ``V``."""
+        fns = self.biped.functions
+        parts = self.layout.unpack(x)
+        d = parts.d
+        T = d / V
+        q_minus = self._inverse_geometry(d, parts.hip, parts.trunk, parts.arms)
+        dq_minus = parts.dq_minus
+        dX_plus, impulse = fns["impact"](q_minus, dq_minus)
+        q_ini, dq_ini = fns["relabel"](q_minus, dX_plus)
+        X_minus, _ = fns["extended_state"](q_minus, dq_minus)
+        takeoff = fns["takeoff_velocities"](X_minus, dX_plus)
+        sample = ImpactSample(
+            d=d, T=T, V=V, hip=parts.hip, q_minus=q_minus, dq_minus=dq_minus,
+            dX_plus=dX_plus, impulse=impulse, takeoff=takeoff, q_ini=q_ini, dq_ini=dq_ini,
+        )  # fmt: skip
+        coeffs = polynomial.coefficients(q_ini, dq_ini, parts.q_mid, q_minus, dq_minus, T)
+        return sample, coeffs
+
+    def path_sample(self, coeffs, T, s, d, V) -> PathSample:
+        """Quantities at normalized time ``s`` of the step with path ``coeffs``."""
+        fns = self.biped.functions
+        powers = ca.vertcat(*[s**k for k in range(5)])
+        d_powers = ca.vertcat(0, 1, 2 * s, 3 * s**2, 4 * s**3)
+        dd_powers = ca.vertcat(0, 0, 2, 6 * s, 12 * s**2)
+        q = coeffs @ powers
+        dq = coeffs @ d_powers / T
+        ddq = coeffs @ dd_powers / T**2
+        tau, grf, zmp = fns["stance_dynamics"](q, dq, ddq)
+        pts = fns["positions"](q)
+        points = dict(zip(self.biped.point_names, pts, strict=True))
+        anat = fns["anatomical_angles"](q)
+        joints = {k: anat[i] for i, k in enumerate(self.biped.anatomical_names)}
+        return PathSample(
+            t=s * T, s=s, d=d, T=T, V=V, q=q, dq=dq, ddq=ddq, tau=tau, grf=grf, zmp=zmp,
+            rates=fns["relative_rates"](dq), points=points, joints=joints,
+            com=fns["com"](q),
+        )  # fmt: skip
+
+    def _path_groups(self, s: PathSample) -> list[Group]:
+        cfg = self.config
+        groups = path_groups(s, cfg.limits, self.biped.params.foot)
+        groups += mode_path_groups(self.mode, s, cfg.arms)
+        for uc in self._user_path:
+            expr = ca.vec(ca.SX(uc.fn(s)))
+            groups.append(Group(uc.name, expr, uc.lower, uc.upper, interior=uc.interior))
+        return groups
+
+    def _impact_groups(self, s: ImpactSample) -> list[Group]:
+        cfg = self.config
+        p = self.biped.params
+        reach = max_reach(p.tibia.length, p.femur.length, cfg.limits.knee_min_impact)
+        groups = impact_groups(s, cfg.limits, p.foot, reach)
+        groups += mode_impact_groups(self.mode, s, cfg.arms)
+        for uc in self._user_impact:
+            groups.append(Group(uc.name, ca.vec(ca.SX(uc.fn(s))), uc.lower, uc.upper))
+        return groups
+
+    def instant_function(self) -> ca.Function:
+        """``(coeffs, T, s, d, V) → (g_all, g_interior, cost, cost_arms, row)`` at one instant.
+
+        ``row`` is the trajectory row ``q, dq, ddq, tau, R1, zmp``; ``cost`` is
+        ``ΓᵀΓ`` and ``cost_arms`` the shoulders' part of it.
+        """
+        if self._instant is None:
+            n = self.n
+            C, T, s = ca.SX.sym("coeffs", n, 5), ca.SX.sym("T"), ca.SX.sym("s")
+            d, V = ca.SX.sym("d"), ca.SX.sym("V")
+            smp = self.path_sample(C, T, s, d, V)
+            groups = self._path_groups(smp)
+            g_all = ca.vertcat(*[g.expr for g in groups if not g.interior])
+            g_int = ca.vertcat(*[g.expr for g in groups if g.interior])
+            cost = ca.sumsqr(smp.tau)
+            cost_arms = ca.sumsqr(smp.tau[6:]) if n == 8 else ca.SX(0)
+            row = ca.vertcat(smp.q, smp.dq, smp.ddq, smp.tau, smp.grf, smp.zmp)
+            self._instant = ca.Function(
+                "instant", [C, T, s, d, V], [g_all, g_int, cost, cost_arms, row],
+                ["coeffs", "T", "s", "d", "V"], ["g_all", "g_interior", "cost", "cost_arms", "row"],
+            )  # fmt: skip
+            self._path_infos = [
+                GroupInfo(g.name, g.lower, g.upper, g.unit, "path", g.interior, g.size)
+                for g in groups
+            ]
+        return self._instant
+
+    def boundary_function(self) -> ca.Function:
+        """``(x, V) → (coeffs, T, d, g_impact, q_minus, dq_minus, dX_plus, impulse, q_ini,
+        dq_ini, takeoff)``."""
+        if self._boundary is None:
+            x, V = ca.SX.sym("x", self.layout.size), ca.SX.sym("V")
+            smp, C = self.impact_sample(x, V)
+            groups = self._impact_groups(smp)
+            self._impact_infos = [
+                GroupInfo(g.name, g.lower, g.upper, g.unit, "impact", False, g.size) for g in groups
+            ]
+            outs = {
+                "coeffs": C, "T": smp.T, "d": smp.d,
+                "g_impact": ca.vertcat(*[g.expr for g in groups]),
+                "q_minus": smp.q_minus, "dq_minus": smp.dq_minus, "dX_plus": smp.dX_plus,
+                "impulse": smp.impulse, "q_ini": smp.q_ini, "dq_ini": smp.dq_ini,
+                "takeoff": smp.takeoff,
+            }  # fmt: skip
+            self._boundary = ca.Function(
+                "boundary", [x, V], list(outs.values()), ["x", "V"], list(outs)
+            )
+        return self._boundary
+
+    def groups(self) -> list[GroupInfo]:
+        """Every constraint family: impact ones first, then path ones."""
+        self.boundary_function()
+        self.instant_function()
+        return self._impact_infos + self._path_infos
+
+    # -------------------------------------------------------- the NLP
+    def transcription(self) -> Transcription:
+        """The NLP (built once; adding a constraint rebuilds it)."""
+        if self._transcription is not None:
+            return self._transcription
+        boundary, instant = self.boundary_function(), self.instant_function()
+        x, V = ca.SX.sym("x", self.layout.size), ca.SX.sym("V")
+        b = boundary(x=x, V=V)
+        C, T, d = b["coeffs"], b["T"], b["d"]
+        N = self.samples
+        s_grid = np.linspace(0.0, 1.0, N)
+
+        g_parts, lb, ub, slices = [], [], [], []
+        offset = 0
+
+        def add(name: str, k: int | None, expr: ca.SX, lo: float, hi: float) -> None:
+            nonlocal offset
+            size = int(expr.numel())
+            g_parts.append(expr)
+            lb.append(np.full(size, lo))
+            ub.append(np.full(size, hi))
+            slices.append((name, k, slice(offset, offset + size)))
+            offset += size
+
+        pos = 0
+        for info in self._impact_infos:
+            add(info.name, None, b["g_impact"][pos : pos + info.size], info.lower, info.upper)
+            pos += info.size
+        cost = 0
+        for k, s in enumerate(s_grid):
+            out = instant(C, T, s, d, V)
+            g_all, g_int = out[0], out[1]
+            cost += self.weights[k] * out[2]
+            pa = pi = 0
+            for info in self._path_infos:
+                if info.interior:
+                    if 0 < k < N - 1:
+                        add(info.name, k, g_int[pi : pi + info.size], info.lower, info.upper)
+                    pi += info.size
+                else:
+                    add(info.name, k, g_all[pa : pa + info.size], info.lower, info.upper)
+                    pa += info.size
+        f = cost * T / d
+        lbx, ubx = self.variable_bounds()
+        self._transcription = Transcription(
+            x=x, p=V, f=f, g=ca.vertcat(*g_parts), lbg=np.concatenate(lb),
+            ubg=np.concatenate(ub), lbx=lbx, ubx=ubx, slices=slices,
+        )  # fmt: skip
+        return self._transcription
+
+    def variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Box bounds of the decision vector.
+
+        ``d`` within ``limits.step_length_min/max``; the others are generous boxes
+        that only keep the solver in a physical region: hip within a leg's length
+        of the ankles, angles within ±π, rates within ±30 rad/s.
+        """
+        p, lim = self.biped.params, self.config.limits
+        leg = p.tibia.length + p.femur.length
+        lower = np.empty(self.layout.size)
+        upper = np.empty(self.layout.size)
+        spec = {
+            "d": (lim.step_length_min, lim.step_length_max),
+            "hip": ((-leg, 0.2), (lim.step_length_max + leg, leg)),
+            "trunk": (-math.pi / 2, math.pi / 2),
+            "arms": (-math.pi, math.pi),
+            "dq_minus": (-30.0, 30.0),
+            "q_mid": (-math.pi, math.pi),
+        }
+        idx = np.arange(self.layout.size)
+        parts = self.layout.unpack(idx)
+        for name, (a, b) in spec.items():
+            where = np.atleast_1d(getattr(parts, name))
+            lower[where], upper[where] = a, b
+        return lower, upper
+
+    # -------------------------------------------------------- numeric evaluation
+    def evaluate(self, x: Sequence[float], V: float, samples: int | None = None) -> dict:
+        """Numeric gait of decision vector ``x`` at speed ``V`` on ``samples`` instants.
+
+        Returns a dict with ``t``, ``rows`` (q, dq, ddq, tau, R1, zmp per instant),
+        ``criterion``/``criterion_arms`` by the problem's quadrature on that grid,
+        the boundary quantities, and ``violations``: per constraint family, the
+        largest violation and where (``instant`` index or ``None`` for the impact).
+        """
+        x = np.asarray(x, dtype=float)
+        N = samples or self.samples
+        b = {k: np.array(v, dtype=float) for k, v in self.boundary_function()(x=x, V=V).items()}
+        C, T, d = b["coeffs"], b["T"].item(), b["d"].item()
+        s_grid = np.linspace(0.0, 1.0, N)
+        mapped = self.instant_function().map(N)
+        out = mapped(C, T, s_grid.reshape(1, -1), d, V)
+        g_all, g_int, cost, cost_arms, rows = (np.array(o, dtype=float) for o in out)
+        w = quadrature_weights(N, self.config.grid.quadrature if N % 2 else "trapezoid")
+        violations = {}
+        pos = 0
+        for info in self._impact_infos:
+            vals = b["g_impact"].ravel()[pos : pos + info.size]
+            pos += info.size
+            _record(violations, info, vals, None)
+        pa = pi = 0
+        for info in self._path_infos:
+            if info.interior:
+                vals = g_int[pi : pi + info.size, 1:-1]
+                pi += info.size
+                offset = 1
+            else:
+                vals = g_all[pa : pa + info.size, :]
+                pa += info.size
+                offset = 0
+            _record(violations, info, vals, offset)
+        return {
+            "t": s_grid * T,
+            "rows": rows.T,
+            "criterion": float(w @ cost.ravel()) * T / d,
+            "criterion_arms": float(w @ cost_arms.ravel()) * T / d,
+            "T": T,
+            "d": d,
+            "boundary": b,
+            "violations": violations,
+        }
+
+
+def _record(violations: dict, info: GroupInfo, vals: np.ndarray, offset: int | None) -> None:
+    """Keep the worst violation of a family (merging user families of one name)."""
+    v = violation(vals, info.lower, info.upper)
+    if v.size == 0:
+        return
+    flat = int(np.argmax(v))
+    worst = float(v.ravel()[flat])
+    where = None if offset is None else int(np.unravel_index(flat, v.shape)[-1]) + offset
+    prev = violations.get(info.name)
+    if prev is None or worst > prev["violation"]:
+        violations[info.name] = {"violation": worst, "instant": where, "unit": info.unit}

@@ -1,0 +1,165 @@
+"""The outcome of a gait optimization and its files (``result.json``, ``trajectory.csv``).
+
+Field names, units and vector orders are those of the result-file format in
+docs/usage.md; :meth:`GaitResult.to_dict` gives exactly the JSON document.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
+
+
+@dataclass
+class StartOutcome:
+    """One start of the multi-start: where it began and how it ended."""
+
+    index: int
+    origin: str  # "nominal", "random" or "warm"
+    status: str
+    criterion: float | None
+    iterations: int
+    time_s: float
+    max_violation: float | None
+    success: bool
+
+
+@dataclass
+class GaitResult:
+    """An optimized gait (the best start) with everything needed to check it.
+
+    Attributes follow the result-file format: ``criterion`` in N²·m·s,
+    ``max_violation`` in each constraint's own unit on a grid ten times denser than
+    the optimized one, angles in rad, velocities in rad/s, ``impulse`` in N·s, N·s, N·m·s.
+    """
+
+    mode: str
+    n: int
+    speed: float
+    step_length: float
+    period: float
+    criterion: float
+    criterion_arms: float
+    success: bool
+    status: str
+    message: str
+    solve_time_s: float
+    iterations: int
+    solve_time_total_s: float
+    starts: list[StartOutcome]
+    best_start: int
+    max_violation: float
+    max_violation_grid: float
+    violations: dict[str, dict[str, Any]]
+    params: list[float]
+    q_minus: list[float]
+    dq_minus: list[float]
+    q_int: list[float]
+    q_ini: list[float]
+    dq_ini: list[float]
+    dX_plus: list[float]
+    impulse: list[float]
+    config: dict[str, Any]
+    trajectory: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 0)))
+    trajectory_t: np.ndarray = field(repr=False, default_factory=lambda: np.empty(0))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document (without the trajectory, which goes to CSV)."""
+        data = asdict(self)
+        data.pop("trajectory")
+        data.pop("trajectory_t")
+        return _finite(data)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> GaitResult:
+        """Inverse of :meth:`to_dict` (the trajectory is left empty)."""
+        data = dict(data)
+        data["starts"] = [StartOutcome(**s) for s in data["starts"]]
+        known = set(cls.__dataclass_fields__) - {"trajectory", "trajectory_t"}
+        return cls(**{k: v for k, v in data.items() if k in known})
+
+    def csv_header(self) -> list[str]:
+        """Column names of ``trajectory.csv``."""
+        n = self.n
+        cols = ["t"]
+        for prefix in ("q", "dq", "ddq", "tau"):
+            cols += [f"{prefix}{i}" for i in range(1, n + 1)]
+        return [*cols, "R1x", "R1y", "zmp"]
+
+    def csv_text(self) -> str:
+        """``trajectory.csv``: a header row, then one row per optimized instant."""
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(self.csv_header())
+        for t, row in zip(self.trajectory_t, self.trajectory, strict=True):
+            writer.writerow([repr(float(t)), *(repr(float(v)) for v in row)])
+        return buf.getvalue()
+
+    def write(self, folder: str | Path, force: bool = False) -> Path:
+        """Write ``result.json`` and ``trajectory.csv`` into ``folder``, atomically.
+
+        Raises
+        ------
+        FileExistsError
+            When ``folder`` exists and ``force`` is false.
+        """
+
+        def fill(tmp: Path) -> None:
+            atomic_write_json(tmp / "result.json", self.to_dict())
+            atomic_write_text(tmp / "trajectory.csv", self.csv_text())
+
+        return atomic_write_folder(folder, fill, force=force)
+
+    def summary(self) -> str:
+        """A few lines for the terminal."""
+        ok = "feasible optimum" if self.success else "NO feasible optimum"
+        worst = max(self.violations.items(), key=lambda kv: kv[1]["violation"], default=None)
+        lines = [
+            f"mode {self.mode} (n = {self.n}), speed {self.speed:.3f} m/s: {ok}",
+            f"  criterion       {self.criterion:.6g} N²·m·s"
+            f"   (arms {self.criterion_arms:.6g}, {self._share():.1f} %)",
+            f"  step length d   {self.step_length:.4f} m    period T {self.period:.4f} s",
+            f"  max violation   {self.max_violation:.3g} (dense grid)"
+            + (f", worst: {worst[0]}" if worst and worst[1]["violation"] > 0 else ""),
+            f"  solver          {self.status}, {self.iterations} iterations, "
+            f"{self.solve_time_s:.2f} s (best of {len(self.starts)} starts, "
+            f"{self.solve_time_total_s:.2f} s in all)",
+        ]
+        return "\n".join(lines)
+
+    def _share(self) -> float:
+        return 100.0 * self.criterion_arms / self.criterion if self.criterion else 0.0
+
+
+def load_result(folder: str | Path) -> GaitResult:
+    """Read ``result.json`` and ``trajectory.csv`` from a result folder."""
+    folder = Path(folder)
+    result = GaitResult.from_dict(json.loads((folder / "result.json").read_text("utf-8")))
+    csv_path = folder / "trajectory.csv"
+    if csv_path.exists():
+        table = np.loadtxt(csv_path, delimiter=",", skiprows=1, ndmin=2)
+        result.trajectory_t, result.trajectory = table[:, 0], table[:, 1:]
+    return result
+
+
+def _finite(obj: Any) -> Any:
+    """Replace non-finite floats by None so the JSON stays standard."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, float | np.floating):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.ndarray):
+        return _finite(obj.tolist())
+    return obj
