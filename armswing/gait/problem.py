@@ -356,6 +356,12 @@ class GaitProblem:
             lower[where], upper[where] = a, b
         return lower, upper
 
+    def solve(self, **kwargs):
+        """Optimize from several starts; see :func:`armswing.gait.solve.solve`."""
+        from armswing.gait.solve import solve
+
+        return solve(self, **kwargs)
+
     # -------------------------------------------------------- numeric evaluation
     def evaluate(self, x: Sequence[float], V: float, samples: int | None = None) -> dict:
         """Numeric gait of decision vector ``x`` at speed ``V`` on ``samples`` instants.

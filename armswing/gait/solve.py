@@ -166,7 +166,7 @@ def assemble_result(problem, x, V, best: StartOutcome, outcomes, total, message)
         q_minus=flat("q_minus"), dq_minus=flat("dq_minus"),
         q_int=np.asarray(parts.q_mid, dtype=float).tolist(),
         q_ini=flat("q_ini"), dq_ini=flat("dq_ini"), dX_plus=flat("dX_plus"),
-        impulse=flat("impulse"), config=problem.config.to_dict(),
+        impulse=flat("impulse"), config=_config_at(problem, V),
         trajectory=grid["rows"], trajectory_t=grid["t"],
     )  # fmt: skip
 
@@ -181,6 +181,13 @@ def _failed_result(problem, V, outcomes, total) -> GaitResult:
         solve_time_s=0.0, iterations=0, solve_time_total_s=total, starts=outcomes,
         best_start=-1, max_violation=math.inf, max_violation_grid=math.inf, violations={},
         params=[], q_minus=[], dq_minus=[], q_int=[], q_ini=[], dq_ini=[], dX_plus=[],
-        impulse=[], config=problem.config.to_dict(),
+        impulse=[], config=_config_at(problem, V),
         trajectory=np.empty((0, 4 * n + 3)), trajectory_t=np.empty(0),
     )  # fmt: skip
+
+
+def _config_at(problem, V: float) -> dict:
+    """The problem's configuration as used: with the speed actually solved for."""
+    data = problem.config.to_dict()
+    data["speed"] = float(V)
+    return data

@@ -1,0 +1,513 @@
+"""Figures of one optimized gait (the paper's figures 3-9).
+
+:func:`gait_figures` writes into a result folder:
+
+- ``stick.png``: stick diagram of the step (figures 4, 6, 8),
+- ``torques.png``: joint torques versus time (figures 5, 7, 9),
+- ``trunk_arms.png``: trunk and arm angles versus time (figure 3; ``n = 8`` only),
+- ``grf_zmp.png``: ground reaction on the stance foot and the ZMP.
+
+Every figure is a :class:`matplotlib.figure.Figure` drawn with the Agg canvas, never
+pyplot, so nothing needs a display and no global state leaks. The lower-level helpers
+(:func:`draw_biped`, :func:`stick_diagram`, :func:`biped_segments`,
+:func:`trajectory_columns`) are shared with :mod:`armswing.animate`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from armswing.gait.result import GaitResult
+from armswing.model.biped import Biped
+from armswing.model.parameters import BipedParameters
+
+__all__ = [
+    "JOINT_NAMES",
+    "PART_CMAPS",
+    "PART_COLORS",
+    "biped_for",
+    "biped_segments",
+    "draw_biped",
+    "gait_figures",
+    "grf_zmp_figure",
+    "model_parameters",
+    "part_colors",
+    "stick_diagram",
+    "stick_figure",
+    "title_of",
+    "torques_figure",
+    "trajectory_columns",
+    "trunk_arms_figure",
+]
+
+#: Joint names of the torques Γ1 … Γ8 (MODEL.md, "Joints and torques").
+JOINT_NAMES: tuple[str, ...] = (
+    "stance ankle",
+    "stance knee",
+    "stance hip",
+    "swing hip",
+    "swing knee",
+    "swing ankle",
+    "shoulder 1",
+    "shoulder 2",
+)
+
+#: Drawing parts of the robot; each foot takes the colour of its leg.
+PARTS: tuple[str, ...] = ("leg1", "leg2", "trunk", "arm1", "arm2")
+PART_LABELS: dict[str, str] = {
+    "leg1": "stance leg",
+    "leg2": "swing leg",
+    "trunk": "trunk",
+    "arm1": "arm 1",
+    "arm2": "arm 2",
+}
+#: Solid colours of the parts (one configuration, the animation).
+PART_COLORS: dict[str, str] = {
+    "leg1": "#1f5fa8",
+    "leg2": "#c0392b",
+    "trunk": "#222222",
+    "arm1": "#2e8b3a",
+    "arm2": "#d68910",
+}
+#: Sequential colour maps of the parts (stick diagrams fade from light to dark).
+PART_CMAPS: dict[str, str] = {
+    "leg1": "Blues",
+    "leg2": "Reds",
+    "trunk": "Greys",
+    "arm1": "Greens",
+    "arm2": "Oranges",
+}
+_SEGMENT_PART: dict[str, str] = {
+    "foot1": "leg1",
+    "leg1": "leg1",
+    "foot2": "leg2",
+    "leg2": "leg2",
+    "trunk": "trunk",
+    "arm1": "arm1",
+    "arm2": "arm2",
+}
+
+
+# ----------------------------------------------------------------------- data access
+
+
+def model_parameters(result: GaitResult) -> BipedParameters:
+    """The model parameters a result was optimized with (its config's ``model``)."""
+    from armswing.config import config_from_dict
+
+    return config_from_dict(result.config).model
+
+
+@lru_cache(maxsize=8)
+def _biped(n: int, params: BipedParameters) -> Biped:
+    return Biped(n, params)
+
+
+def biped_for(result: GaitResult) -> Biped:
+    """The :class:`Biped` of a result (``n`` and model parameters), built once per model."""
+    params = model_parameters(result)
+    try:
+        return _biped(result.n, params)
+    except TypeError:  # unhashable parameters: build without the cache
+        return Biped(result.n, params)
+
+
+def trajectory_columns(result: GaitResult) -> dict[str, np.ndarray]:
+    """The trajectory table by name: ``t`` (N,), ``q``, ``dq``, ``ddq``, ``tau`` (N, n),
+    ``R1x``, ``R1y``, ``zmp`` (N,).
+
+    Raises
+    ------
+    ValueError
+        When the trajectory is empty or has the wrong number of columns.
+    """
+    n = result.n
+    table = np.asarray(result.trajectory, dtype=float)
+    t = np.asarray(result.trajectory_t, dtype=float).ravel()
+    if table.ndim != 2 or table.shape[0] == 0:
+        raise ValueError("the result has no trajectory (trajectory.csv missing or empty)")
+    if table.shape[1] != 4 * n + 3 or t.size != table.shape[0]:
+        raise ValueError(
+            f"trajectory has shape {table.shape} and {t.size} instants; "
+            f"expected (N, {4 * n + 3}) for n = {n}"
+        )
+    return {
+        "t": t,
+        "q": table[:, 0:n],
+        "dq": table[:, n : 2 * n],
+        "ddq": table[:, 2 * n : 3 * n],
+        "tau": table[:, 3 * n : 4 * n],
+        "R1x": table[:, 4 * n],
+        "R1y": table[:, 4 * n + 1],
+        "zmp": table[:, 4 * n + 2],
+    }
+
+
+def interpolate_q(result: GaitResult, times: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Configurations ``q`` at ``times`` (s, within the step), linear in time per column."""
+    cols = trajectory_columns(result)
+    times = np.asarray(times, dtype=float).ravel()
+    q = cols["q"]
+    return np.column_stack([np.interp(times, cols["t"], q[:, i]) for i in range(q.shape[1])])
+
+
+def title_of(result: GaitResult) -> str:
+    """``"mode swing (n = 8), V = 0.80 m/s, C = 193.2 N²·m·s"``."""
+    return (
+        f"mode {result.mode} (n = {result.n}), V = {result.speed:.2f} m/s, "
+        f"C = {result.criterion:.4g} N²·m·s"
+    )
+
+
+# ----------------------------------------------------------------------- the robot
+
+
+def biped_segments(
+    biped: Biped, q: Sequence[float] | np.ndarray, offset: Sequence[float] = (0.0, 0.0)
+) -> dict[str, np.ndarray]:
+    """Polylines of one configuration, each ``(k, 2)``, shifted by ``offset``.
+
+    Keys: ``foot1`` and ``foot2`` (closed heel–toe–ankle triangles), ``leg1``
+    (stance ankle–knee–hip), ``leg2`` (hip–swing knee–ankle), ``trunk`` (hip–shoulder)
+    and, for ``n = 8``, ``arm1`` and ``arm2`` (shoulder–hand).
+    """
+    p = biped.positions(q)
+    off = np.asarray(offset, dtype=float).reshape(2)
+    seg = {
+        "foot1": [p["heel1"], p["toe1"], p["A1"], p["heel1"]],
+        "leg1": [p["A1"], p["K1"], p["H"]],
+        "trunk": [p["H"], p["S"]],
+        "leg2": [p["H"], p["K2"], p["A2"]],
+        "foot2": [p["heel2"], p["toe2"], p["A2"], p["heel2"]],
+    }
+    if "P7" in p:
+        seg["arm1"] = [p["S"], p["P7"]]
+        seg["arm2"] = [p["S"], p["P8"]]
+    return {k: np.asarray(v, dtype=float) + off for k, v in seg.items()}
+
+
+def part_colors(color: str | Mapping[str, Any] | None, swap: bool) -> dict[str, Any]:
+    if color is None:
+        colors: dict[str, Any] = dict(PART_COLORS)
+    elif isinstance(color, Mapping):
+        colors = {**PART_COLORS, **color}
+    else:
+        colors = dict.fromkeys(PARTS, color)
+    if swap:
+        colors["leg1"], colors["leg2"] = colors["leg2"], colors["leg1"]
+        colors["arm1"], colors["arm2"] = colors["arm2"], colors["arm1"]
+    return colors
+
+
+def draw_biped(
+    ax: Axes,
+    biped: Biped,
+    q: Sequence[float] | np.ndarray,
+    offset: Sequence[float] = (0.0, 0.0),
+    color: str | Mapping[str, Any] | None = None,
+    alpha: float = 1.0,
+    linewidth: float = 2.0,
+    swap: bool = False,
+    joints: bool = True,
+) -> dict[str, Line2D]:
+    """Draw one configuration on ``ax``: links as lines, feet as heel–toe–ankle triangles.
+
+    Parameters
+    ----------
+    ax : Axes
+        Where to draw.
+    biped : Biped
+        The model (``n`` = 8 draws the arms).
+    q : (n,) array
+        Absolute angles (rad).
+    offset : (2,)
+        Shift of the drawing (m); the stance ankle is at ``offset + (0, h_p)``.
+    color : str or mapping, optional
+        One colour for the whole robot, or a mapping part → colour over
+        :data:`PART_COLORS` (parts ``leg1``, ``leg2``, ``trunk``, ``arm1``, ``arm2``; a
+        foot takes its leg's colour).
+    alpha : float
+        Opacity.
+    linewidth : float
+        Line width (points).
+    swap : bool
+        Exchange the colours of leg 1 / leg 2 and arm 1 / arm 2 (odd steps of a walk).
+    joints : bool
+        Mark the knees, hip and shoulder with dots.
+
+    Returns
+    -------
+    dict
+        The :class:`~matplotlib.lines.Line2D` of each segment (keys of
+        :func:`biped_segments`).
+    """
+    colors = part_colors(color, swap)
+    lines: dict[str, Line2D] = {}
+    order = ("arm2", "leg2", "foot2", "trunk", "leg1", "foot1", "arm1")  # far to near
+    segments = biped_segments(biped, q, offset)
+    for name in order:
+        if name not in segments:
+            continue
+        xy = segments[name]
+        is_foot = name.startswith("foot")
+        (line,) = ax.plot(
+            xy[:, 0],
+            xy[:, 1],
+            color=colors[_SEGMENT_PART[name]],
+            alpha=alpha,
+            lw=linewidth * (0.8 if is_foot else 1.0),
+            solid_joinstyle="round",
+            solid_capstyle="round",
+            marker="o" if joints and name in ("leg1", "leg2", "arm1") else None,
+            markersize=linewidth * 1.2,
+            markevery=[1] if name in ("leg1", "leg2") else [0],
+            zorder=2 + (name in ("leg1", "foot1", "arm1", "trunk")),
+        )
+        lines[name] = line
+    return lines
+
+
+def _ground(ax: Axes, x0: float, x1: float, hatch_step: float = 0.05) -> None:
+    ax.plot([x0, x1], [0.0, 0.0], color="#555555", lw=1.2, zorder=1)
+    for x in np.arange(np.ceil(x0 / hatch_step) * hatch_step, x1, hatch_step):
+        ax.plot([x, x - 0.02], [0.0, -0.02], color="#999999", lw=0.6, zorder=1)
+
+
+def stick_diagram(
+    ax: Axes,
+    result: GaitResult,
+    biped: Biped | None = None,
+    frames: int = 10,
+    spread: float = 0.0,
+    legend: bool = True,
+) -> np.ndarray:
+    """The step drawn at ``frames`` instants from ``0`` to ``T``, fading light → dark.
+
+    Parameters
+    ----------
+    ax : Axes
+        Where to draw (its aspect is set equal).
+    result : GaitResult
+        The gait.
+    biped : Biped, optional
+        The model; built from the result's config by default.
+    frames : int
+        Number of instants (≥ 2), evenly spaced, both ends included.
+    spread : float
+        Horizontal shift (m) between consecutive drawings; 0 overlays them with the
+        stance foot fixed, as in the paper.
+    legend : bool
+        Add a legend of the parts.
+
+    Returns
+    -------
+    ndarray
+        The instants drawn (s).
+    """
+    biped = biped or biped_for(result)
+    frames = max(2, int(frames))
+    T = float(result.period)
+    times = np.linspace(0.0, T, frames)
+    qs = interpolate_q(result, times)
+    xs: list[float] = []
+    ys: list[float] = []
+    for k, q in enumerate(qs):
+        shade = 0.35 + 0.65 * k / (frames - 1)
+        colors = {part: colormaps[cmap](shade) for part, cmap in PART_CMAPS.items()}
+        lines = draw_biped(
+            ax, biped, q, offset=(k * spread, 0.0), color=colors, linewidth=1.4, joints=False
+        )
+        for line in lines.values():
+            xs += list(line.get_xdata())
+            ys += list(line.get_ydata())
+    x0, x1 = min(xs) - 0.1, max(xs) + 0.1
+    _ground(ax, x0, x1)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(-0.05, max(ys) + 0.05)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, lw=0.3, alpha=0.5)
+    if legend:
+        handles = [
+            Line2D([], [], color=colormaps[PART_CMAPS[p]](0.8), lw=2, label=PART_LABELS[p])
+            for p in PARTS
+            if p in ("leg1", "leg2", "trunk") or biped.n == 8
+        ]
+        ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.8)
+    return times
+
+
+# ----------------------------------------------------------------------- figures
+
+
+def _figure(width: float, height: float) -> Figure:
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def stick_figure(result: GaitResult, biped: Biped | None = None, frames: int = 10) -> Figure:
+    """Figure of :func:`stick_diagram` (the paper's figures 4, 6, 8)."""
+    fig = _figure(6.4, 6.0)
+    ax = fig.add_subplot()
+    stick_diagram(ax, result, biped, frames=frames)
+    ax.set_title(
+        f"{title_of(result)}\nstep d = {result.step_length:.3f} m, T = {result.period:.3f} s, "
+        f"{frames} instants",
+        fontsize=10,
+    )
+    return fig
+
+
+def torques_figure(result: GaitResult) -> Figure:
+    """Joint torques Γ1 … Γn versus time, one panel per joint (figures 5, 7, 9)."""
+    cols = trajectory_columns(result)
+    n = result.n
+    rows = (n + 1) // 2
+    fig = _figure(8.0, 1.7 * rows + 0.9)
+    axes = fig.subplots(rows, 2, sharex=True, squeeze=False)
+    limit = _config_value(result, "limits", "torque_max")
+    for j in range(n):
+        ax = axes[j // 2, j % 2]
+        ax.plot(cols["t"], cols["tau"][:, j], color="#1f5fa8", lw=1.5)
+        ax.axhline(0.0, color="#888888", lw=0.6)
+        ax.set_title(f"Γ{j + 1}: {JOINT_NAMES[j]}", fontsize=9)
+        ax.set_ylabel("N·m", fontsize=8)
+        ax.tick_params(labelsize=8)
+        ax.grid(True, lw=0.3, alpha=0.5)
+        ax.set_xlim(cols["t"][0], cols["t"][-1])
+        peak = float(np.max(np.abs(cols["tau"][:, j])))
+        if limit is not None and peak > 0.8 * limit:
+            for s in (-1, 1):
+                ax.axhline(s * limit, color="#c0392b", lw=0.8, ls="--")
+    for j in range(n, 2 * rows):
+        axes[j // 2, j % 2].set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)", fontsize=8)
+    fig.suptitle(f"Joint torques — {title_of(result)}", fontsize=10)
+    return fig
+
+
+def trunk_arms_figure(result: GaitResult) -> Figure:
+    """Trunk and arm angles ``q3, q7, q8`` (deg) versus time (figure 3); ``n = 8`` only.
+
+    A second panel shows the shoulder angles ``q7 - q3``, ``q8 - q3`` with the swing
+    mode's bound ``±θ_max``.
+
+    Raises
+    ------
+    ValueError
+        When the result has no arms (``n = 6``).
+    """
+    if result.n != 8:
+        raise ValueError("trunk and arm angles need the 9-link model (n = 8)")
+    cols = trajectory_columns(result)
+    t, q = cols["t"], np.degrees(cols["q"])
+    fig = _figure(7.6, 5.2)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(t, q[:, 2], color=PART_COLORS["trunk"], lw=1.8, label="q3 trunk")
+    ax1.plot(t, q[:, 6], color=PART_COLORS["arm1"], lw=1.8, label="q7 arm 1")
+    ax1.plot(t, q[:, 7], color=PART_COLORS["arm2"], lw=1.8, ls="--", label="q8 arm 2")
+    ax1.set_ylabel("absolute angle (deg)")
+    ax1.set_title(f"Trunk and arms — {title_of(result)}", fontsize=10)
+    ax2.plot(t, q[:, 6] - q[:, 2], color=PART_COLORS["arm1"], lw=1.8, label="q7 − q3")
+    ax2.plot(t, q[:, 7] - q[:, 2], color=PART_COLORS["arm2"], lw=1.8, ls="--", label="q8 − q3")
+    theta = _config_value(result, "arms", "theta_max")
+    if result.mode == "swing" and theta is not None:
+        for s in (-1, 1):
+            ax2.axhline(s * np.degrees(theta), color="#c0392b", lw=0.8, ls=":")
+        ax2.text(t[0], np.degrees(theta), " θmax", color="#c0392b", fontsize=8, va="bottom")
+        lo, hi = ax2.get_ylim()
+        reach = np.degrees(theta) + 8.0
+        ax2.set_ylim(min(lo, -reach), max(hi, reach))
+    ax2.set_ylabel("shoulder angle (deg)")
+    ax2.set_xlabel("t (s)")
+    for ax in (ax1, ax2):
+        ax.grid(True, lw=0.3, alpha=0.5)
+        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+        ax.set_xlim(t[0], t[-1])
+    return fig
+
+
+def grf_zmp_figure(result: GaitResult) -> Figure:
+    """Ground reaction ``R1x, R1y`` (N) and the ZMP (m, from the stance ankle) with the
+    foot's limits ``-l_heel``, ``+l_toe``."""
+    cols = trajectory_columns(result)
+    foot = model_parameters(result).foot
+    t = cols["t"]
+    fig = _figure(7.6, 5.2)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(t, cols["R1x"], color="#1f5fa8", lw=1.8, label="R1x")
+    ax1.plot(t, cols["R1y"], color="#c0392b", lw=1.8, label="R1y")
+    mu = _config_value(result, "limits", "friction")
+    if mu is not None:
+        ax1.plot(t, mu * cols["R1y"], color="#888888", lw=0.8, ls=":", label="±μ R1y")
+        ax1.plot(t, -mu * cols["R1y"], color="#888888", lw=0.8, ls=":")
+    ax1.axhline(0.0, color="#888888", lw=0.6)
+    ax1.set_ylabel("ground reaction (N)")
+    ax1.set_title(f"Ground reaction and ZMP — {title_of(result)}", fontsize=10)
+    ax2.plot(t, cols["zmp"], color="#2e8b3a", lw=1.8, label="ZMP")
+    ax2.axhline(-foot.heel, color="#333333", lw=1.0, ls="--", label="heel −l_heel")
+    ax2.axhline(foot.toe, color="#333333", lw=1.0, ls="-.", label="toe +l_toe")
+    pad = 0.15 * (foot.heel + foot.toe)
+    lo = min(-foot.heel, float(np.min(cols["zmp"]))) - pad
+    hi = max(foot.toe, float(np.max(cols["zmp"]))) + pad
+    ax2.set_ylim(lo, hi)
+    ax2.set_ylabel("ZMP from stance ankle (m)")
+    ax2.set_xlabel("t (s)")
+    for ax in (ax1, ax2):
+        ax.grid(True, lw=0.3, alpha=0.5)
+        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+        ax.set_xlim(t[0], t[-1])
+    return fig
+
+
+def _config_value(result: GaitResult, section: str, key: str) -> float | None:
+    value = (result.config or {}).get(section, {})
+    value = value.get(key) if isinstance(value, Mapping) else None
+    if value is None:
+        from armswing.config import config_from_dict
+
+        try:
+            value = getattr(getattr(config_from_dict(result.config), section), key)
+        except Exception:
+            return None
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return None
+
+
+def gait_figures(result: GaitResult, folder: str | Path, dpi: int = 120) -> list[Path]:
+    """Write the gait figures of ``result`` into ``folder`` (created if needed).
+
+    Writes ``stick.png``, ``torques.png``, ``trunk_arms.png`` (``n = 8`` only) and
+    ``grf_zmp.png``, and returns their paths in that order.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    biped = biped_for(result)
+    figures: list[tuple[str, Figure]] = [
+        ("stick.png", stick_figure(result, biped)),
+        ("torques.png", torques_figure(result)),
+    ]
+    if result.n == 8:
+        figures.append(("trunk_arms.png", trunk_arms_figure(result)))
+    figures.append(("grf_zmp.png", grf_zmp_figure(result)))
+    paths = []
+    for name, fig in figures:
+        path = folder / name
+        fig.savefig(path, dpi=dpi)
+        paths.append(path)
+    return paths

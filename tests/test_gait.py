@@ -1,0 +1,213 @@
+"""The gait optimization: optima of each mode re-checked by independent computations.
+
+Small grids and few starts keep this fast; the full-size runs live in scripts/.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from armswing import Biped, GaitProblem, load_config, load_result
+from armswing.gait.layout import DecisionLayout
+from armswing.gait.polynomial import coefficients, evaluate
+from armswing.gait.problem import quadrature_weights
+
+FAST = {"grid.samples": 21, "solver.starts": 2}
+RESULT_KEYS = {
+    "mode", "n", "speed", "step_length", "period", "criterion", "criterion_arms", "success",
+    "status", "solve_time_s", "iterations", "solve_time_total_s", "starts", "max_violation",
+    "params", "q_minus", "dq_minus", "q_int", "q_ini", "dq_ini", "dX_plus", "impulse", "config",
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module", params=["swing", "held", "bound"])
+def solved(request, tmp_path_factory):
+    """An optimum of each mode at 0.8 m/s, written and read back."""
+    cfg = load_config(f"configs/{request.param}_0.8.yaml", FAST)
+    problem = GaitProblem(cfg)
+    result = problem.solve()
+    folder = result.write(tmp_path_factory.mktemp(request.param) / "result")
+    return problem, result, folder
+
+
+def test_solves_to_a_feasible_optimum(solved):
+    problem, result, _ = solved
+    assert result.success, result.summary()
+    assert result.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert len(result.params) == 3 * result.n - 2 == problem.layout.size
+    assert result.n == (6 if result.mode == "bound" else 8)
+    assert result.period == pytest.approx(result.step_length / result.speed, rel=1e-12)
+    assert result.max_violation <= problem.config.solver.feasibility_tol
+
+
+def test_result_file_has_the_documented_keys(solved):
+    _, result, folder = solved
+    data = json.loads((folder / "result.json").read_text())
+    assert set(data) >= RESULT_KEYS
+    n = data["n"]
+    sizes = {"q_minus": n, "dq_minus": n, "q_int": n, "q_ini": n, "dq_ini": n,
+             "dX_plus": n + 3, "impulse": 3, "params": 3 * n - 2}  # fmt: skip
+    for key, size in sizes.items():
+        assert len(data[key]) == size, key
+    assert data["config"]["mode"] == data["mode"]
+    assert data["config"]["grid"]["samples"] == 21
+    header = (folder / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert header[:2] == ["t", "q1"] and header[-3:] == ["R1x", "R1y", "zmp"]
+    assert len(header) == 1 + 4 * n + 3
+
+
+def test_start_is_the_impact_map_and_relabelling_of_the_end(solved):
+    _, result, _ = solved
+    biped = Biped(result.n)
+    dX_plus, impulse = biped.impact(result.q_minus, result.dq_minus)
+    q_ini, dq_ini = biped.relabel(result.q_minus, dX_plus)
+    np.testing.assert_allclose(q_ini, result.q_ini, atol=1e-9)
+    np.testing.assert_allclose(dq_ini, result.dq_ini, atol=1e-9)
+    np.testing.assert_allclose(impulse, result.impulse, atol=1e-9)
+    # the polynomial starts there and ends at q⁻ with both feet flat
+    q = result.trajectory[:, : result.n]
+    np.testing.assert_allclose(q[0], result.q_ini, atol=1e-9)
+    np.testing.assert_allclose(q[-1], result.q_minus, atol=1e-9)
+    pts = biped.positions(result.q_minus)
+    assert pts["A2"][0] == pytest.approx(result.step_length, abs=1e-9)
+    assert pts["heel2"][1] == pytest.approx(0.0, abs=1e-9)
+    assert pts["toe2"][1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_criterion_recomputed_from_the_csv(solved):
+    """Rebuild the paths from the CSV's rows (start, middle, end), then integrate
+    ΓᵀΓ of numeric inverse dynamics with 40-node Gauss–Legendre."""
+    _, result, folder = solved
+    loaded = load_result(folder)
+    n, t, rows = loaded.n, loaded.trajectory_t, loaded.trajectory
+    biped = Biped(n)
+    tau = np.array([biped.inverse_dynamics(r[:n], r[n : 2 * n], r[2 * n : 3 * n]) for r in rows])
+    np.testing.assert_allclose(tau, rows[:, 3 * n : 4 * n], atol=1e-8)
+    mid = len(t) // 2
+    T = float(t[-1])
+    assert t[mid] == pytest.approx(T / 2)
+    coeffs = coefficients(
+        rows[0, :n], rows[0, n : 2 * n], rows[mid, :n], rows[-1, :n], rows[-1, n : 2 * n], T
+    )
+    nodes, weights = np.polynomial.legendre.leggauss(40)
+    tg = 0.5 * T * (nodes + 1)
+    q, dq, ddq = evaluate(coeffs, T, tg)
+    tau_g = np.array([biped.inverse_dynamics(*state) for state in zip(q, dq, ddq, strict=True)])
+    total = 0.5 * T * weights @ np.sum(tau_g**2, axis=1) / loaded.step_length
+    arms = 0.5 * T * weights @ np.sum(tau_g[:, 6:] ** 2, axis=1) / loaded.step_length
+    assert total == pytest.approx(result.criterion, rel=0.01)
+    assert arms == pytest.approx(result.criterion_arms, rel=0.01, abs=1e-9)
+
+
+def test_polynomial_reconstruction_matches_csv(solved):
+    problem, result, _ = solved
+    parts = DecisionLayout(result.n).unpack(np.array(result.params))
+    coeffs = coefficients(
+        np.array(result.q_ini), np.array(result.dq_ini), np.asarray(parts.q_mid),
+        np.array(result.q_minus), np.array(result.dq_minus), result.period,
+    )  # fmt: skip
+    q, dq, ddq = evaluate(coeffs, result.period, result.trajectory_t)
+    n = result.n
+    np.testing.assert_allclose(q, result.trajectory[:, :n], atol=1e-9)
+    np.testing.assert_allclose(dq, result.trajectory[:, n : 2 * n], atol=1e-8)
+    np.testing.assert_allclose(ddq, result.trajectory[:, 2 * n : 3 * n], atol=1e-6)
+
+
+def test_constraints_hold_at_the_optimized_instants(solved):
+    """Recomputed from the CSV rows with the model, against the configured limits."""
+    problem, result, _ = solved
+    assert result.max_violation_grid <= 1e-6
+    cfg, n = problem.config, result.n
+    foot = cfg.model.foot
+    rows = result.trajectory
+    tau, (Rx, Ry, zmp) = rows[:, 3 * n : 4 * n], rows[:, 4 * n :].T
+    tol = 1e-6
+    assert np.all(Ry > 0)
+    assert np.all(np.abs(Rx) <= cfg.limits.friction * Ry + tol)
+    assert np.all((zmp >= -foot.heel - tol) & (zmp <= foot.toe + tol))
+    assert np.all(np.abs(tau) <= cfg.limits.torque_max + tol)
+    biped = Biped(n)
+    for r in rows[1:-1]:
+        pts = biped.positions(r[:n])
+        assert pts["heel2"][1] > -tol and pts["toe2"][1] > -tol
+        rates = biped.relative_rates(r[n : 2 * n])[:6]
+        assert np.all(np.abs(rates) <= cfg.limits.velocity_max + tol)
+    if result.mode == "swing":
+        rel = rows[:, 6:8] - rows[:, [2]]
+        assert np.all(np.abs(rel) <= cfg.arms.theta_max + tol)
+    if result.mode == "held":
+        q, dq = np.array(result.q_minus), np.array(result.dq_minus)
+        np.testing.assert_allclose(q[6:8], q[2], atol=tol)
+        np.testing.assert_allclose(dq[6:8], dq[2], atol=tol)
+        dXp = np.array(result.dX_plus)
+        assert np.all(np.abs(dXp[7:9] - dXp[3]) <= cfg.arms.held_epsilon + tol)
+    I2x, I2y, _ = result.impulse
+    assert I2y > 0 and abs(I2x) <= cfg.limits.friction * I2y + tol
+
+
+def test_quadrature_weights_integrate_polynomials_exactly():
+    s = np.linspace(0, 1, 21)
+    w = quadrature_weights(21, "simpson")
+    assert w @ s**3 == pytest.approx(0.25, rel=1e-14)  # Simpson is exact for cubics
+    wt = quadrature_weights(21, "trapezoid")
+    assert wt @ s == pytest.approx(0.5, rel=1e-14)
+    with pytest.raises(ValueError, match="odd"):
+        quadrature_weights(20, "simpson")
+
+
+@pytest.fixture(scope="module")
+def swing_optimum():
+    cfg = load_config("configs/swing_0.8.yaml", FAST)
+    return cfg, GaitProblem(cfg).solve()
+
+
+def test_tight_theta_max_binds(swing_optimum):
+    """With θ_max near 0 the arms are held near the trunk: dearer than free swing."""
+    cfg, free = swing_optimum
+    tight = load_config("configs/swing_0.8.yaml", {**FAST, "arms.theta_max": 0.05})
+    result = GaitProblem(tight).solve(initial_guesses=[free.params])
+    assert result.success
+    rel = np.abs(result.trajectory[:, 6:8] - result.trajectory[:, [2]])
+    assert rel.max() == pytest.approx(0.05, abs=1e-6)  # active
+    assert result.criterion > free.criterion * 1.05
+
+
+def test_custom_constraints_change_the_optimum_and_are_active(swing_optimum):
+    cfg, free = swing_optimum
+    biped = Biped(8)
+    hip_y = np.array([biped.positions(r[:8])["H"][1] for r in free.trajectory])
+    floor = float(hip_y.min()) + 0.005
+    soft = 0.9 * free.impulse[1]
+    problem = GaitProblem(cfg)
+    problem.add_path_constraint(lambda s: s.hip[1], lower=floor, name="hip_height")
+    problem.add_impact_constraint(lambda s: s.impulse[1], upper=soft, name="soft_landing")
+    result = problem.solve(initial_guesses=[free.params])
+    assert result.success, result.summary()
+    hip_new = np.array([biped.positions(r[:8])["H"][1] for r in result.trajectory])
+    assert hip_new.min() == pytest.approx(floor, abs=1e-6)
+    assert result.impulse[1] <= soft + 1e-6
+    assert result.criterion > free.criterion
+    assert "hip_height" in result.violations and "soft_landing" in result.violations
+
+
+def test_user_constraint_input_errors():
+    problem = GaitProblem(load_config("configs/bound_0.8.yaml", FAST))
+    with pytest.raises(TypeError, match="callable"):
+        problem.add_path_constraint(3.0)
+    with pytest.raises(ValueError, match="exceeds"):
+        problem.add_path_constraint(lambda s: s.q[0], lower=1.0, upper=0.0)
+
+
+def test_one_problem_serves_several_speeds():
+    cfg = load_config("configs/bound_0.8.yaml", {**FAST, "solver.starts": 1})
+    problem = GaitProblem(cfg)
+    slow = problem.solve(speed=0.5)
+    fast = problem.solve(speed=0.8, initial_guesses=[slow.params])
+    assert slow.success and fast.success
+    assert slow.config["speed"] == 0.5 and fast.config["speed"] == 0.8
+    assert fast.starts[0].origin == "warm"
+    assert math.isfinite(fast.criterion) and fast.period == pytest.approx(fast.step_length / 0.8)
