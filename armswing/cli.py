@@ -11,8 +11,17 @@ import argparse
 import os
 import sys
 from pathlib import Path
+from typing import NoReturn
 
 EXIT_OK, EXIT_FAILED_CHECK, EXIT_BAD_INPUT, EXIT_NO_OPTIMUM, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``<prog>: error: <message>`` and exit with code 2."""
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
 def positive_float(text: str) -> float:
@@ -56,7 +65,7 @@ def error(message: str, code: int = EXIT_BAD_INPUT) -> int:
 
 def opt_parser() -> argparse.ArgumentParser:
     """Arguments of ``armswing-opt``."""
-    ap = argparse.ArgumentParser(
+    ap = OneLineParser(
         prog="armswing-opt",
         description="Optimal cyclic gait of a planar biped (Kaddar et al. 2012).",
     )

@@ -1,0 +1,115 @@
+"""``armswing-opt``: exit codes, messages, files; run in-process on small problems."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from armswing.cli import opt_main
+
+SHIPPED = Path(__file__).resolve().parents[1] / "configs"
+
+
+def write_config(folder: Path, name: str = "case", **changes) -> Path:
+    """A copy of the shipped swing config, small and fast, with ``changes`` applied."""
+    data = yaml.safe_load((SHIPPED / "swing_0.8.yaml").read_text())
+    data["name"] = name
+    data["grid"]["samples"] = 21
+    data["solver"]["starts"] = 1
+    data["output"]["plots"] = False
+    data["output"]["folder"] = "results"  # relative: the tests run inside ``folder``
+    for dotted, value in changes.items():
+        node = data
+        *path, last = dotted.split("__")
+        for key in path:
+            node = node[key]
+        node[last] = value
+    path = folder / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.fixture(autouse=True)
+def _inside(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+
+
+def run(argv, capsys) -> tuple[int, str, str]:
+    try:
+        code = opt_main([str(a) for a in argv])
+    except SystemExit as exc:  # argparse
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize(
+    ("changes", "key", "fragment"),
+    [
+        ({"colour": "red"}, "colour", "unknown"),
+        ({"limits__friction": 0.0}, "limits.friction", "> 0"),
+        ({"speed": -0.8}, "speed", "(0, 5]"),
+        ({"arms__theta_max": 3.5}, "arms.theta_max", "(0, pi]"),
+        ({"arms__theta_max": 0.0}, "arms.theta_max", "(0, pi]"),
+        ({"grid__samples": 3}, "grid.samples", ">= 5"),
+        ({"mode": "flap"}, "mode", "swing"),
+        ({"limits__torque_max": "lots"}, "limits.torque_max", "number"),
+    ],
+)
+def test_bad_config_exits_2_naming_file_and_key(tmp_path, capsys, changes, key, fragment):
+    path = write_config(tmp_path, **changes)
+    code, out, err = run([path], capsys)
+    assert code == 2
+    line = err.strip()
+    assert "\n" not in line and "Traceback" not in err
+    assert str(path) in line and key in line and fragment in line
+    assert not (tmp_path / "results").exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["--speed", "-1"], ["--speed", "nan"], ["--starts", "0"], ["--seed", "-3"], ["--mode", "x"]],
+)
+def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, argv):
+    path = write_config(tmp_path)
+    code, _, err = run([path, *argv], capsys)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and "error" in err
+
+
+def test_missing_file_and_folder_in_place_of_file(tmp_path, capsys):
+    code, _, err = run([tmp_path / "none.yaml"], capsys)
+    assert code == 2 and "none.yaml" in err
+    code, _, err = run([tmp_path], capsys)
+    assert code == 2 and "directory" in err
+
+
+def test_writes_result_and_refuses_to_overwrite(tmp_path, capsys):
+    path = write_config(tmp_path, name="ok")
+    code, out, _ = run([path], capsys)
+    assert code == 0, out
+    folder = tmp_path / "results" / "ok"
+    data = json.loads((folder / "result.json").read_text())
+    assert data["success"] is True and data["mode"] == "swing"
+    assert "criterion" in out and "max violation" in out and "step length" in out
+    before = (folder / "result.json").read_bytes()
+    code, _, err = run([path], capsys)
+    assert code == 2 and "--force" in err
+    assert (folder / "result.json").read_bytes() == before
+    code, _, _ = run([path, "--force", "--mode", "bound", "--out", tmp_path / "b"], capsys)
+    assert code == 0
+    assert json.loads((tmp_path / "b" / "result.json").read_text())["n"] == 6
+    assert not list(tmp_path.glob("b/.*")) and not list((tmp_path / "results").glob(".*"))
+
+
+def test_infeasible_problem_exits_3_with_result(tmp_path, capsys):
+    path = write_config(tmp_path, name="weak", limits__torque_max=1.0, solver__max_iter=60)
+    code, out, err = run([path], capsys)
+    assert code == 3
+    assert "no feasible optimum" in err and "most violated: torque" in err
+    data = json.loads((tmp_path / "results" / "weak" / "result.json").read_text())
+    assert data["success"] is False
+    assert data["max_violation"] > data["config"]["solver"]["feasibility_tol"]
