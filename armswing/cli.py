@@ -134,7 +134,7 @@ def opt_main(argv: list[str] | None = None) -> int:
         if not args.quiet:
             print(f"{config.name}: mode {config.mode}, {config.solver.starts} starts, "
                   f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
-        result = solve(problem, progress=report)
+        result = solve(problem, progress=report, log=None if args.quiet else print)
         result.write(folder, force=True)
         if plots:
             from armswing.plots import gait_figures

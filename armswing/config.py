@@ -542,8 +542,11 @@ class Solver(_Section):
     on the grid ten times denser than the optimized one, of a result still called
     feasible; > 0. Between the optimized instants a binding constraint overshoots by
     ~1e-4 at 51 instants."""
-    build: Build = "sx"
-    """NLP construction: ``"sx"``, ``"map"`` or ``"compiled"``."""
+    build: Build = "compiled"
+    """NLP construction: ``"sx"`` (every instant inlined into one SX graph),
+    ``"map"`` (one per-instant kernel mapped over the instants, MX graph) or
+    ``"compiled"`` (the mapped NLP compiled to C once and cached on disk; the
+    fastest per solve; falls back to ``"sx"`` with a warning without a C compiler)."""
     ipopt: IpoptOptions = field(default_factory=IpoptOptions)
     """Raw IPOPT options (name -> str/int/float/bool), passed through unchanged;
     tol, max_iter and max_wall_time belong to the fields above instead."""

@@ -67,7 +67,7 @@ solver:
   tol: 1.0e-8                # IPOPT tol
   max_wall_time: 120.0       # s, IPOPT max_wall_time per start
   feasibility_tol: 1.0e-3    # largest violation (constraint's own unit) on the 10x denser grid
-  build: sx                  # sx | map | compiled
+  build: compiled           # sx | map | compiled (C, compiled once, cached)
   ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}
 
 verify:                      # closed-loop simulation check of the optimized gait

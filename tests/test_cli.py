@@ -19,6 +19,7 @@ def write_config(folder: Path, name: str = "case", **changes) -> Path:
     data["name"] = name
     data["grid"]["samples"] = 21
     data["solver"]["starts"] = 1
+    data["solver"]["build"] = "sx"
     data["output"]["plots"] = False
     data["output"]["folder"] = "results"  # relative: the tests run inside ``folder``
     for dotted, value in changes.items():

@@ -69,7 +69,7 @@ def test_shipped_config_loads_with_defaults(mode: str) -> None:
     assert cfg.arms.theta_max == pytest.approx(math.pi / 3)
     assert cfg.arms.held_epsilon == 0.04
     assert cfg.grid.samples == 51 and cfg.grid.quadrature == "simpson"
-    assert cfg.solver.tol == 1.0e-8 and cfg.solver.build == "sx"
+    assert cfg.solver.tol == 1.0e-8 and cfg.solver.build == "compiled"
     assert dict(cfg.solver.ipopt) == {}
     assert cfg.output.folder == "results" and cfg.output.plots is True
 

@@ -16,7 +16,7 @@ from armswing.gait.layout import DecisionLayout
 from armswing.gait.polynomial import coefficients, evaluate
 from armswing.gait.problem import quadrature_weights
 
-FAST = {"grid.samples": 21, "solver.starts": 2}
+FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}
 RESULT_KEYS = {
     "mode", "n", "speed", "step_length", "period", "criterion", "criterion_arms", "success",
     "status", "solve_time_s", "iterations", "solve_time_total_s", "starts", "max_violation",

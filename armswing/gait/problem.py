@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -63,7 +63,6 @@ class Transcription:
     ubg: np.ndarray
     lbx: np.ndarray
     ubx: np.ndarray
-    slices: list[tuple[str, int | None, slice]] = field(default_factory=list)
 
 
 def quadrature_weights(samples: int, rule: str) -> np.ndarray:
@@ -118,7 +117,7 @@ class GaitProblem:
         self._reset()
 
     def _reset(self) -> None:
-        self._transcription: Transcription | None = None
+        self._transcriptions: dict[str, Transcription] = {}
         self._instant: ca.Function | None = None
         self._boundary: ca.Function | None = None
         self._groups: list[GroupInfo] | None = None
@@ -281,54 +280,46 @@ class GaitProblem:
         return self._impact_infos + self._path_infos
 
     # -------------------------------------------------------- the NLP
-    def transcription(self) -> Transcription:
-        """The NLP (built once; adding a constraint rebuilds it)."""
-        if self._transcription is not None:
-            return self._transcription
+    def transcription(self, build: str | None = None) -> Transcription:
+        """The NLP (built once per graph type; adding a constraint rebuilds it).
+
+        Constraint order: the impact families (once), then for every instant the
+        families evaluated there (``g_all``, column by column), then the interior
+        families at the interior instants. ``solver.build`` picks the graph type:
+        ``sx`` inlines every instant into one SX graph; ``map`` and ``compiled``
+        call the per-instant function through ``Function.map`` in an MX graph
+        (``compiled`` then hands the NLP's functions to the C compiler, see
+        :mod:`armswing.gait.compiled`).
+        """
+        build = build or self.config.solver.build
+        if build in self._transcriptions:
+            return self._transcriptions[build]
         boundary, instant = self.boundary_function(), self.instant_function()
-        x, V = ca.SX.sym("x", self.layout.size), ca.SX.sym("V")
+        sym = ca.SX if build == "sx" else ca.MX
+        x, V = sym.sym("x", self.layout.size), sym.sym("V")
         b = boundary(x=x, V=V)
         C, T, d = b["coeffs"], b["T"], b["d"]
         N = self.samples
-        s_grid = np.linspace(0.0, 1.0, N)
+        s_row = np.linspace(0.0, 1.0, N).reshape(1, -1)
+        g_all, g_int, cost, _, _ = instant.map(N, "serial")(C, T, s_row, d, V)
+        f = ca.mtimes(cost, ca.DM(self.weights)) * T / d
 
-        g_parts, lb, ub, slices = [], [], [], []
-        offset = 0
+        def bounds(infos: list[GroupInfo]) -> tuple[np.ndarray, np.ndarray]:
+            lo = [np.full(i.size, i.lower) for i in infos]
+            hi = [np.full(i.size, i.upper) for i in infos]
+            return np.concatenate(lo or [np.empty(0)]), np.concatenate(hi or [np.empty(0)])
 
-        def add(name: str, k: int | None, expr: ca.SX, lo: float, hi: float) -> None:
-            nonlocal offset
-            size = int(expr.numel())
-            g_parts.append(expr)
-            lb.append(np.full(size, lo))
-            ub.append(np.full(size, hi))
-            slices.append((name, k, slice(offset, offset + size)))
-            offset += size
-
-        pos = 0
-        for info in self._impact_infos:
-            add(info.name, None, b["g_impact"][pos : pos + info.size], info.lower, info.upper)
-            pos += info.size
-        cost = 0
-        for k, s in enumerate(s_grid):
-            out = instant(C, T, s, d, V)
-            g_all, g_int = out[0], out[1]
-            cost += self.weights[k] * out[2]
-            pa = pi = 0
-            for info in self._path_infos:
-                if info.interior:
-                    if 0 < k < N - 1:
-                        add(info.name, k, g_int[pi : pi + info.size], info.lower, info.upper)
-                    pi += info.size
-                else:
-                    add(info.name, k, g_all[pa : pa + info.size], info.lower, info.upper)
-                    pa += info.size
-        f = cost * T / d
+        imp_lo, imp_hi = bounds(self._impact_infos)
+        all_lo, all_hi = bounds([i for i in self._path_infos if not i.interior])
+        int_lo, int_hi = bounds([i for i in self._path_infos if i.interior])
+        g = ca.vertcat(b["g_impact"], ca.vec(g_all), ca.vec(g_int[:, 1 : N - 1]))
+        lbg = np.concatenate([imp_lo, np.tile(all_lo, N), np.tile(int_lo, N - 2)])
+        ubg = np.concatenate([imp_hi, np.tile(all_hi, N), np.tile(int_hi, N - 2)])
         lbx, ubx = self.variable_bounds()
-        self._transcription = Transcription(
-            x=x, p=V, f=f, g=ca.vertcat(*g_parts), lbg=np.concatenate(lb),
-            ubg=np.concatenate(ub), lbx=lbx, ubx=ubx, slices=slices,
-        )  # fmt: skip
-        return self._transcription
+        self._transcriptions[build] = Transcription(
+            x=x, p=V, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx
+        )
+        return self._transcriptions[build]
 
     def variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Box bounds of the decision vector.

@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
+from armswing.gait.compiled import compiled_or_none
 from armswing.gait.guess import starting_points
 from armswing.gait.result import GaitResult, StartOutcome
 
@@ -39,13 +40,30 @@ def ipopt_options(solver_cfg) -> dict:
     return opts
 
 
-def nlp_solver(problem) -> ca.Function:
-    """The IPOPT solver of ``problem`` (created once and cached on the problem)."""
+def nlp_solver(problem, log=None) -> ca.Function:
+    """The IPOPT solver of ``problem`` (created once and cached on the problem).
+
+    ``solver.build``: ``sx`` and ``map`` hand CasADi's graph to IPOPT; ``compiled``
+    hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`),
+    or falls back to ``sx`` with a warning when no C compiler is found.
+    """
     cache = problem._solver_cache
     if "ipopt" not in cache:
-        tr = problem.transcription()
-        nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-        cache["ipopt"] = ca.nlpsol("gait", "ipopt", nlp, ipopt_options(problem.config.solver))
+        opts = ipopt_options(problem.config.solver)
+        build = problem.config.solver.build
+        library = None
+        if build == "compiled":
+            tr = problem.transcription("compiled")
+            nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
+            library = compiled_or_none(nlp, log)
+            if library is None:
+                build = "sx"
+        if library is not None:
+            cache["ipopt"] = ca.nlpsol("gait", "ipopt", str(library), opts)
+        else:
+            tr = problem.transcription(build)
+            nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
+            cache["ipopt"] = ca.nlpsol("gait", "ipopt", nlp, opts)
     return cache["ipopt"]
 
 
@@ -56,6 +74,7 @@ def solve(
     seed: int | None = None,
     initial_guesses: Sequence[Sequence[float]] = (),
     progress: Callable[[StartOutcome], None] | None = None,
+    log: Callable[[str], None] | None = None,
 ) -> GaitResult:
     """Optimize the gait of ``problem`` from several starts and keep the best.
 
@@ -73,12 +92,14 @@ def solve(
         earlier result (``GaitResult.params``); they are tried first.
     progress : callable, optional
         Called with each :class:`StartOutcome` as it finishes.
+    log : callable, optional
+        Called with a line of text for slow one-off work (compiling the NLP).
     """
     cfg = problem.config
     V = float(cfg.speed if speed is None else speed)
     k = int(cfg.solver.starts if starts is None else starts)
     rng_seed = int(cfg.solver.seed if seed is None else seed)
-    solver = nlp_solver(problem)
+    solver = nlp_solver(problem, log)
     tr = problem.transcription()
 
     points = [(np.asarray(g, dtype=float), "warm") for g in initial_guesses]

@@ -1,0 +1,205 @@
+"""Solve-time benchmark: every build of the NLP side by side, and the paper's method.
+
+For swing, held and bound at 0.8 m/s, one start from the same nominal guess,
+repeated: problem build time (graph + solver; for ``compiled`` the cached library,
+with the first compile reported apart), solve wall time, iterations, and the split
+of the solve time between IPOPT's own work and CasADi's functions (f, g, grad_f,
+jac_g, hess_l, from the solver's statistics). Medians and spreads of one run.
+
+Baseline: SciPy's SLSQP with finite-difference gradients of numeric objective and
+constraint functions (what MATLAB's fmincon does by default, the paper's tool),
+from the same start, stopped when the criterion is within ``--match`` (relative)
+of IPOPT's optimum with constraints met to 1e-6, or at its own convergence.
+
+Usage::
+
+    python benchmarks/bench_solve.py [--runs 5] [--modes swing held bound]
+        [--builds sx map compiled] [--baseline/--no-baseline] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import casadi as ca
+import numpy as np
+
+from armswing import GaitProblem, load_config
+from armswing.gait.guess import nominal_guess
+from armswing.gait.solve import nlp_solver
+
+FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
+
+
+def one_run(mode: str, build: str, speed: float) -> dict:
+    """Build the problem and its solver, then solve once from the nominal guess."""
+    cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": build})
+    tic = time.perf_counter()
+    problem = GaitProblem(cfg)
+    solver = nlp_solver(problem)
+    build_s = time.perf_counter() - tic
+    tr = problem.transcription(build)
+    x0 = nominal_guess(problem, speed)
+    tic = time.perf_counter()
+    sol = solver(x0=x0, p=speed, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    solve_s = time.perf_counter() - tic
+    st = solver.stats()
+    split = {k: st[f"t_wall_{k}"] for k in FUNCTIONS}
+    return {
+        "build_s": build_s,
+        "solve_s": solve_s,
+        "iterations": st["iter_count"],
+        "status": st["return_status"],
+        "criterion": float(sol["f"]),
+        "split_s": split,
+        "ipopt_own_s": solve_s - sum(split.values()),
+        "x": np.array(sol["x"]).ravel().tolist(),
+    }
+
+
+def median_spread(values: list[float]) -> dict:
+    """Median, min and max of ``values``."""
+    return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+
+
+def bench_builds(modes, builds, runs: int, speed: float) -> dict:
+    """Every (mode, build): ``runs`` repetitions, summarized."""
+    table = {}
+    for mode in modes:
+        for build in builds:
+            if build == "compiled":  # the first call may pay the compiler: report it apart
+                tic = time.perf_counter()
+                one_run(mode, build, speed)
+                first = time.perf_counter() - tic
+            samples = [one_run(mode, build, speed) for _ in range(runs)]
+            row = {
+                "build_s": median_spread([s["build_s"] for s in samples]),
+                "solve_s": median_spread([s["solve_s"] for s in samples]),
+                "iterations": samples[0]["iterations"],
+                "status": samples[0]["status"],
+                "criterion": samples[0]["criterion"],
+                "ipopt_own_s": statistics.median(s["ipopt_own_s"] for s in samples),
+                "split_s": {
+                    k: statistics.median(s["split_s"][k] for s in samples) for k in FUNCTIONS
+                },
+                "x": samples[0]["x"],
+            }
+            row["ipopt_own_per_iter_ms"] = 1e3 * row["ipopt_own_s"] / max(row["iterations"], 1)
+            if build == "compiled":
+                row["first_call_s"] = first
+            table[f"{mode}/{build}"] = row
+            print(
+                f"{mode:6s} {build:9s} build {row['build_s']['median']:6.2f} s  "
+                f"solve {row['solve_s']['median']:6.2f} s "
+                f"[{row['solve_s']['min']:.2f}, {row['solve_s']['max']:.2f}]  "
+                f"{row['iterations']:4d} it  C = {row['criterion']:.6f}  "
+                f"IPOPT own {row['ipopt_own_per_iter_ms']:.1f} ms/it  "
+                f"hess {1e3 * row['split_s']['nlp_hess_l'] / max(row['iterations'], 1):.1f} ms/it",
+                flush=True,
+            )
+    return table
+
+
+def slsqp_baseline(mode: str, speed: float, target: float, match: float) -> dict:
+    """SLSQP with finite-difference gradients from the nominal guess."""
+    from scipy.optimize import minimize
+
+    cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": "map"})
+    problem = GaitProblem(cfg)
+    tr = problem.transcription("map")
+    fg = ca.Function("fg", [tr.x, tr.p], [tr.f, tr.g])
+    lbg, ubg = tr.lbg, tr.ubg
+    eq = np.isclose(lbg, ubg)
+    lo = np.isfinite(lbg) & ~eq
+    hi = np.isfinite(ubg) & ~eq
+    evaluations = {"n": 0}
+
+    def f(x):
+        evaluations["n"] += 1
+        return float(fg(x, speed)[0])
+
+    def g_all(x):
+        return np.array(fg(x, speed)[1]).ravel()
+
+    cons = [{"type": "ineq", "fun": lambda x: np.concatenate([g_all(x)[lo] - lbg[lo],
+                                                            ubg[hi] - g_all(x)[hi]])}]  # fmt: skip
+    if eq.any():
+        cons.append({"type": "eq", "fun": lambda x: g_all(x)[eq] - lbg[eq]})
+    x0 = nominal_guess(problem, speed)
+    reached = {"time": None, "iterations": 0}
+    tic = time.perf_counter()
+
+    def callback(x):
+        reached["iterations"] += 1
+        g = g_all(x)
+        viol = max(np.max(lbg - g, initial=0), np.max(g - ubg, initial=0))
+        if reached["time"] is None and viol <= 1e-6 and f(x) <= target * (1 + match):
+            reached["time"] = time.perf_counter() - tic
+            raise StopIteration
+
+    try:
+        res = minimize(
+            f, x0, method="SLSQP", bounds=list(zip(tr.lbx, tr.ubx, strict=True)),
+            constraints=cons, callback=callback, options={"maxiter": 400, "ftol": 1e-10},
+        )  # fmt: skip
+        final = float(res.fun)
+        message = str(res.message)
+    except StopIteration:
+        final, message = target, "reached the IPOPT criterion"
+    total = time.perf_counter() - tic
+    return {
+        "time_to_match_s": reached["time"],
+        "total_s": total,
+        "iterations": reached["iterations"],
+        "final_criterion": final,
+        "message": message,
+        "objective_evaluations": evaluations["n"],
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--speed", type=float, default=0.8)
+    ap.add_argument("--modes", nargs="+", default=["swing", "held", "bound"])
+    ap.add_argument("--builds", nargs="+", default=["sx", "map", "compiled"])
+    ap.add_argument("--baseline", action=argparse.BooleanOptionalAction, default=True)
+    ap.add_argument("--match", type=float, default=1e-4, help="relative criterion match")
+    ap.add_argument("--json", default="benchmarks/results_solve.json")
+    args = ap.parse_args(argv)
+    table = bench_builds(args.modes, args.builds, args.runs, args.speed)
+    out = {"builds": table, "baseline": {}, "machine": os.uname()._asdict(), "runs": args.runs}
+    if args.baseline:
+        fastest = {}
+        for mode in args.modes:
+            rows = {b: table[f"{mode}/{b}"] for b in args.builds}
+            best = min(rows, key=lambda b: rows[b]["solve_s"]["median"])
+            fastest[mode] = (best, rows[best])
+            base = slsqp_baseline(mode, args.speed, rows[best]["criterion"], args.match)
+            t_base = base["time_to_match_s"] or base["total_s"]
+            base["ratio_to_fastest_build"] = t_base / rows[best]["solve_s"]["median"]
+            base["fastest_build"] = best
+            out["baseline"][mode] = base
+            print(
+                f"{mode:6s} SLSQP+FD: {t_base:8.2f} s ({base['message']}; final "
+                f"C = {base['final_criterion']:.6f}) -> {base['ratio_to_fastest_build']:.1f}x "
+                f"slower than '{best}'",
+                flush=True,
+            )
+    for row in out["builds"].values():
+        row.pop("x", None)
+    with open(args.json, "w", encoding="utf-8") as fh:
+        json.dump(out, fh, indent=2)
+    print(f"written {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
