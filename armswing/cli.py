@@ -136,7 +136,7 @@ def opt_main(argv: list[str] | None = None) -> int:
                   f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
         result = solve(problem, progress=report, log=None if args.quiet else print)
         result.write(folder, force=True)
-        if plots:
+        if plots and len(result.trajectory_t):
             from armswing.plots import gait_figures
 
             gait_figures(result, folder)

@@ -99,14 +99,20 @@ def compile_nlp(nlp: dict, compiler: str, log=None) -> Path:
 
 
 def compiled_or_none(nlp: dict, log=None) -> Path | None:
-    """The compiled library, or None (with a warning) when no C compiler is found."""
+    """The compiled library, or None (with a warning) when no C compiler is found
+    or the compiler fails."""
     compiler = c_compiler()
     if compiler is None:
-        warnings.warn(
-            "solver.build is 'compiled' but no C compiler was found (set CC or install gcc); "
-            "falling back to the 'sx' build",
-            RuntimeWarning,
-            stacklevel=3,
-        )
-        return None
-    return compile_nlp(nlp, compiler, log)
+        reason = "no C compiler was found (set CC or install gcc)"
+    else:
+        try:
+            return compile_nlp(nlp, compiler, log)
+        except (subprocess.CalledProcessError, OSError) as exc:
+            stderr = getattr(exc, "stderr", b"") or b""
+            reason = f"the C compiler failed ({exc}; {stderr.decode(errors='replace')[:200]})"
+    warnings.warn(
+        f"solver.build is 'compiled' but {reason}; falling back to the 'sx' build",
+        RuntimeWarning,
+        stacklevel=3,
+    )
+    return None
