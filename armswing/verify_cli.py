@@ -1,0 +1,293 @@
+"""``armswing-verify RESULT_DIR``: check an optimized gait independently of the optimizer.
+
+Prints a readable report and writes ``verify.json`` beside ``result.json`` (or to
+``--json PATH``). Exit codes: 0 every check passed; 1 a check failed (named on
+stderr); 2 bad input (missing folder or ``result.json``, corrupt JSON, a result
+that cannot be verified); 130 interrupted. Feed-forward stability is reported,
+never pass/fail.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from armswing.cli import (
+    EXIT_BAD_INPUT,
+    EXIT_FAILED_CHECK,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    positive_int,
+)
+
+PROG = "armswing-verify"
+
+
+def error(message: str, code: int = EXIT_BAD_INPUT) -> int:
+    """Print one line ``armswing-verify: error: …`` to stderr and return ``code``."""
+    print(f"{PROG}: error: {' '.join(str(message).split())}", file=sys.stderr)
+    return code
+
+
+def parser() -> argparse.ArgumentParser:
+    """Arguments of ``armswing-verify``."""
+    ap = argparse.ArgumentParser(
+        prog=PROG,
+        description="Verify an optimized gait: dense constraint re-check, cyclicity, "
+        "criterion, hybrid simulation, feed-forward stability and the return map.",
+    )
+    ap.add_argument("result_dir", metavar="RESULT_DIR", help="folder holding result.json")
+    ap.add_argument(
+        "--steps",
+        type=positive_int,
+        metavar="K",
+        help="steps to simulate (default: the result's verify.steps)",
+    )
+    ap.add_argument(
+        "--no-simulation",
+        action="store_true",
+        help="dense re-check, cyclicity and criterion only (fast)",
+    )
+    ap.add_argument(
+        "--json",
+        metavar="PATH",
+        help="where to write the JSON report (default: RESULT_DIR/verify.json)",
+    )
+    return ap
+
+
+# --------------------------------------------------------------------- rendering
+
+
+def _num(x: float | None, fmt: str = ".4g") -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    if isinstance(x, float) and math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return format(x, fmt)
+
+
+def _mark(ok: bool) -> str:
+    return "ok" if ok else "FAIL"
+
+
+def _where(m) -> str:
+    parts = []
+    if m.time is not None:
+        parts.append(f"t = {m.time:.4f} s")
+    if m.component:
+        parts.append(m.component)
+    return ", ".join(parts) if parts else "-"
+
+
+def _margin_rows(margins, indent: str = "   ") -> list[str]:
+    rows = [f"{indent}{'constraint':<24}{'worst margin':>13}  {'unit':<11}{'where':<28}"]
+    for m in margins:
+        rows.append(
+            f"{indent}{m.name:<24}{_num(m.margin, '+.4g'):>13}  {m.unit:<11}"
+            f"{_where(m):<28}{_mark(m.passed)}"
+        )
+    return rows
+
+
+def _eigen_line(rm) -> str:
+    if rm.failed:
+        return f"{rm.failed} perturbed steps without touchdown at every step tried"
+    mods = ", ".join(_num(abs(e), ".3g") for e in rm.eigenvalues[:6])
+    return f"|λ| = {mods}, …"
+
+
+def _render_header(report) -> list[str]:
+    r, ref, cfg = report.result, report.reference, report.config
+    ok = "feasible optimum" if r.success else "NO feasible optimum"
+    return [
+        f"gait: mode {r.mode} (n = {r.n}), V = {ref.V:g} m/s, d = {ref.d:.4f} m, "
+        f"T = {ref.T:.4f} s, criterion {_num(r.criterion, '.6g')} N²·m·s",
+        f"      optimizer: {r.status} ({ok}), {cfg.grid.samples} instants",
+    ]
+
+
+def _render_dense(report) -> list[str]:
+    cfg, crit = report.config, report.criterion
+    tol = cfg.solver.feasibility_tol
+    lines = [
+        "",
+        f"1. Dense re-check on {report.dense_instants} instants "
+        f"({cfg.verify.dense_factor} x denser than the {cfg.grid.samples} optimized),",
+        "   recomputed from the polynomials with the model",
+        f"   margin >= 0: satisfied; passes when the violation is <= {tol:g} "
+        "in the constraint's unit",
+        *_margin_rows(report.dense),
+        "",
+        f"   {'consistency':<24}{'error':>13}  {'unit':<11}{'what':<32}",
+    ]
+    for a in report.cyclicity + report.record:
+        lines.append(
+            f"   {a.name:<24}{_num(a.error, '.3g'):>13}  {a.unit:<11}{a.detail:<32}"
+            f"{_mark(a.passed)}"
+        )
+    arms = ""
+    if report.result.n == 8:
+        arms = f"\n   arms share: quad {crit.arms:.6g} vs stored {_num(crit.stored_arms, '.6g')}"
+    lines.append(
+        f"\n   criterion: adaptive quadrature {crit.value:.8g} N²·m·s ({crit.evaluations} "
+        f"evaluations, error estimate {crit.quad_error:.1e})\n"
+        f"   vs stored {_num(crit.stored, '.8g')}: relative difference "
+        f"{crit.relative_difference:.2e} (<= 1 %) {_mark(crit.passed)}{arms}"
+    )
+    return lines
+
+
+def _render_closed(report) -> list[str]:
+    cl, cfg, T = report.closed_loop, report.config, report.reference.T
+    v = cfg.verify
+    lines = [
+        "",
+        f"2. Hybrid simulation, {cl.requested} steps: feed-forward + computed torque "
+        f"(kp = {v.kp:g} 1/s², kd = {v.kd:g} 1/s),",
+        f"   DOP853 rtol {v.rtol:g} atol {v.atol:g}, touchdown event, impact map, relabelling",
+        "   error: scaled state distance max(|q - q_ref|∞, T |dq - dq_ref|∞) in rad, "
+        f"tube {v.tube:g}",
+        f"   {'step':>4}  {'touchdown (s)':>13}  {'minus T (s)':>11}  {'start error':>11}  "
+        f"{'max error':>10}  {'at t (s)':>8}  contact",
+    ]
+    for o in cl.steps:
+        td = "none" if o.touchdown is None else f"{o.touchdown:.6f}"
+        dt = "-" if o.touchdown is None else f"{o.touchdown - T:+.1e}"
+        lines.append(
+            f"   {o.index:>4}  {td:>13}  {dt:>11}  {o.start_error:>11.2e}  "
+            f"{o.tube_error:>10.2e}  {o.tube_time:>8.4f}  {_mark(o.contact_ok)}"
+        )
+    inside = cl.steps_in_tube == cl.requested
+    lines.append(
+        f"   stayed in the tube for {cl.steps_in_tube} of {cl.requested} steps "
+        f"{_mark(inside)}; contact conditions along the simulated motion "
+        f"{_mark(cl.contact_ok)}"
+    )
+    worst = {}
+    for o in cl.steps:
+        for m in o.contact:
+            if m.name not in worst or m.margin < worst[m.name].margin:
+                worst[m.name] = m
+    lines.append("   worst simulated contact margins over all steps:")
+    lines += _margin_rows(list(worst.values()), "     ")
+    return lines
+
+
+def _render_open(report) -> list[str]:
+    ol = report.open_loop
+    lines = [
+        "",
+        "3. Feed-forward alone (kp = kd = 0, torques Γ_ref(t)): reported, not pass/fail",
+    ]
+    for o in ol.steps:
+        td = "no touchdown" if o.touchdown is None else f"touchdown {o.touchdown:.4f} s"
+        lines.append(
+            f"   step {o.index}: max error {o.tube_error:.2e} at t = {o.tube_time:.4f} s, {td}"
+        )
+    left = ol.left_tube
+    if left is None:
+        lines.append(f"   stayed in the tube ({ol.tube:g}) for all {ol.requested} steps")
+    else:
+        lines.append(
+            f"   left the tube ({ol.tube:g}) in step {left[0]} at t = {_num(left[1], '.4f')} s"
+            f" of that step: {ol.steps_in_tube} complete step(s) inside"
+        )
+    return lines
+
+
+def _render_map(report) -> list[str]:
+    fb, op = report.map_feedback, report.map_open
+    n2 = report.reference.x_star.size
+    lines = [
+        "",
+        f"4. Linearized return map P: (q, dq) at a step start -> (q, dq) at the next one "
+        f"({n2} x {n2}),",
+        "   central differences, one simulated step per perturbed component and sign",
+    ]
+    for label, rm, judged in (("with feedback", fb, True), ("feed-forward", op, False)):
+        verdict = _mark(rm.spectral_radius < 1.0) if judged else "(reported)"
+        tried = ", ".join(f"{h:g}: {_num(r, '.4g')}" for h, r, _ in rm.tried)
+        lines += [
+            f"   {label}: spectral radius {_num(rm.spectral_radius, '.4g')} "
+            f"{'< 1' if rm.spectral_radius < 1 else '>= 1'} {verdict}   (h = {rm.h:g})",
+            f"     {_eigen_line(rm)}",
+            f"     radius per step h tried: {tried}; |P(x*) - x*| = "
+            f"{_num(rm.fixed_point_error, '.2e')} rad",
+        ]
+    return lines
+
+
+def render(report) -> str:
+    """The terminal report of a :class:`~armswing.verify.VerifyReport`."""
+    lines = _render_header(report) + _render_dense(report)
+    if report.closed_loop is not None:
+        lines += _render_closed(report) + _render_open(report) + _render_map(report)
+    else:
+        lines += ["", "2.-4. simulation skipped (--no-simulation)"]
+    checks = report.checks()
+    lines.append("")
+    if report.passed:
+        lines.append(f"verdict: PASS ({len(checks)} checks)")
+    else:
+        lines.append(
+            f"verdict: FAIL ({len(report.failures)} of {len(checks)} checks): "
+            + ", ".join(report.failures)
+        )
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------- main
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``armswing-verify``."""
+    args = parser().parse_args(argv)
+    folder = Path(args.result_dir)
+    if not folder.is_dir():
+        return error(f"{folder}: no such result folder")
+    if not (folder / "result.json").is_file():
+        return error(f"{folder}: no result.json in the folder")
+
+    from armswing.gait.result import load_result
+    from armswing.io import atomic_write_json
+    from armswing.verify import VerifyInputError, verify
+
+    try:
+        result = load_result(folder)
+    except json.JSONDecodeError as exc:
+        return error(f"{folder / 'result.json'}: corrupt JSON ({exc.msg} at line {exc.lineno})")
+    except (OSError, ValueError, TypeError, KeyError, AttributeError) as exc:
+        return error(f"{folder}: unreadable result ({type(exc).__name__}: {exc})")
+
+    def progress(message: str) -> None:
+        if sys.stderr.isatty():
+            print(f"{PROG}: {message} …", file=sys.stderr, flush=True)
+
+    try:
+        report = verify(
+            result, steps=args.steps, simulate=not args.no_simulation, progress=progress
+        )
+    except VerifyInputError as exc:
+        return error(f"{folder}: {exc}")
+    except KeyboardInterrupt:
+        return error("interrupted; nothing was written", EXIT_INTERRUPTED)
+    target = Path(args.json) if args.json else folder / "verify.json"
+    print(f"{PROG} {folder}")
+    print(render(report))
+    try:
+        atomic_write_json(target, report.to_dict())
+    except OSError as exc:
+        return error(f"cannot write {target}: {exc.strerror or exc}")
+    print(f"report written to {target}")
+    if not report.passed:
+        print(f"{PROG}: FAIL: {', '.join(report.failures)}", file=sys.stderr)
+        return EXIT_FAILED_CHECK
+    return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

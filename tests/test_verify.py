@@ -1,0 +1,268 @@
+"""armswing-verify: independent checks of optimized gaits.
+
+Gaits are optimized once per module on a coarse grid (21 instants, one start)
+and reused; corruptions work on copies.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from armswing.config import config_from_dict
+from armswing.gait.problem import GaitProblem
+from armswing.gait.result import load_result
+from armswing.gait.solve import solve
+from armswing.model.biped import Biped
+from armswing.verify import (
+    HybridSimulator,
+    Margin,
+    reference_from_result,
+    result_config,
+    state_distance,
+    worst_margin,
+)
+from armswing.verify_cli import main
+
+#: the closed loop must stay this close to the orbit (scaled state norm, rad)
+ORBIT_TOL = 1e-6
+
+
+@pytest.fixture(scope="module")
+def gaits(tmp_path_factory) -> dict[str, Path]:
+    """One solved gait per mode, 21 instants, one start."""
+    root = tmp_path_factory.mktemp("gaits")
+    out = {}
+    for mode in ("swing", "held", "bound"):
+        cfg = config_from_dict(
+            {
+                "mode": mode,
+                "speed": 0.8,
+                "grid": {"samples": 21},
+                "solver": {"starts": 1, "build": "sx"},
+            }
+        )
+        result = solve(GaitProblem(cfg))
+        assert result.success, f"{mode}: {result.message}"
+        out[mode] = result.write(root / mode)
+    return out
+
+
+@pytest.fixture(scope="module")
+def swing_full(gaits, tmp_path_factory) -> tuple[int, str, dict]:
+    """The whole verification (3 simulated steps) of the swing gait, run once
+    (capsys is function-scoped, so stdout is captured by hand)."""
+    target = tmp_path_factory.mktemp("full") / "verify.json"
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = main([str(gaits["swing"]), "--steps", "3", "--json", str(target)])
+    return code, buf.getvalue(), json.loads(target.read_text("utf-8"))
+
+
+def _copy(src: Path, dst: Path) -> Path:
+    shutil.copytree(src, dst)
+    return dst
+
+
+def _edit(folder: Path, change) -> None:
+    path = folder / "result.json"
+    data = json.loads(path.read_text("utf-8"))
+    change(data)
+    path.write_text(json.dumps(data), "utf-8")
+
+
+# ----------------------------------------------------------------- passing gaits
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["swing", "held", "bound"])
+def test_dense_check_passes_on_each_mode(gaits, mode, tmp_path, capsys):
+    target = tmp_path / "v.json"
+    code = main([str(gaits[mode]), "--no-simulation", "--json", str(target)])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    doc = json.loads(target.read_text("utf-8"))
+    assert doc["passed"] and doc["failures"] == []
+    names = {c["name"] for c in doc["dense"]["constraints"]}
+    assert {"no_takeoff", "friction", "zmp", "clearance", "torque", "impulse_cop"} <= names
+    assert ("arm_swing" in names) == (mode == "swing")
+    assert ("held_pose_at_impact" in names) == (mode == "held")
+    assert doc["dense"]["instants"] == 20 * 20 + 1
+    assert all(c["passed"] for c in doc["cyclicity"])
+    assert doc["criterion"]["relative_difference"] < 0.01
+    assert "closed_loop" not in doc
+    assert "verdict: PASS" in out
+
+
+@pytest.mark.slow
+def test_full_verification_passes_on_swing(swing_full):
+    code, out, doc = swing_full
+    assert code == 0, out
+    cl = doc["closed_loop"]
+    assert cl["simulated_steps"] == cl["steps_in_tube"] == 3
+    assert cl["contact_ok"]
+    assert doc["return_map_feedback"]["spectral_radius"] < 1.0
+    assert len(doc["return_map_feedback"]["moduli"]) == 16
+    for section in ("1. Dense re-check", "2. Hybrid simulation", "3. Feed-forward alone",
+                    "4. Linearized return map", "verdict: PASS"):  # fmt: skip
+        assert section in out
+
+
+@pytest.mark.slow
+def test_feed_forward_is_reported_not_judged(swing_full):
+    code, out, doc = swing_full
+    ff = doc["feed_forward"]
+    assert ff["pass_fail"] is False
+    # open loop: the orbit is unstable, the state leaves the tube within the 3 steps
+    assert ff["left_tube"] is not None and ff["steps_in_tube"] < 3
+    assert doc["return_map_feed_forward"]["spectral_radius"] > 1.0
+    assert code == 0  # and that does not fail the verification
+    assert "reported, not pass/fail" in out
+
+
+@pytest.mark.slow
+def test_closed_loop_stays_on_the_orbit_for_ten_steps(gaits):
+    result = load_result(gaits["swing"])
+    config = result_config(result)
+    biped = Biped(config.n, config.model)
+    ref = reference_from_result(result, biped)
+    steps = HybridSimulator(ref, biped, config).run(10, feedback=True)
+    assert len(steps) == 10
+    for o in steps:
+        assert o.touchdown is not None
+        assert abs(o.touchdown - ref.T) < 1e-8
+        assert o.start_error < ORBIT_TOL
+        assert o.tube_error < ORBIT_TOL
+        assert o.contact_ok, [m.name for m in o.contact if not m.passed]
+
+
+# ----------------------------------------------------------------- failing gaits
+
+
+@pytest.mark.slow
+def test_edited_start_breaks_cyclicity(gaits, tmp_path, capsys):
+    folder = _copy(gaits["swing"], tmp_path / "edited")
+
+    def change(data):
+        data["q_ini"][0] += 0.01
+
+    _edit(folder, change)
+    code = main([str(folder), "--no-simulation"])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert "cyclicity:q" in captured.err
+    assert "FAIL" in captured.out
+    doc = json.loads((folder / "verify.json").read_text("utf-8"))
+    assert not doc["passed"] and "cyclicity:q" in doc["failures"]
+
+
+@pytest.mark.slow
+def test_torque_limit_of_one_newton_metre_fails(gaits, tmp_path, capsys):
+    folder = _copy(gaits["bound"], tmp_path / "weak")
+
+    def change(data):
+        data["config"]["limits"]["torque_max"] = 1.0
+
+    _edit(folder, change)
+    code = main([str(folder), "--no-simulation"])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert "dense:torque" in captured.err
+    doc = json.loads((folder / "verify.json").read_text("utf-8"))
+    torque = next(c for c in doc["dense"]["constraints"] if c["name"] == "torque")
+    assert torque["violation"] > 10.0 and not torque["passed"]
+
+
+# ----------------------------------------------------------------- bad input
+
+
+def _one_error_line(err: str) -> None:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("armswing-verify: error: ")
+
+
+def test_missing_folder_is_bad_input(tmp_path, capsys):
+    assert main([str(tmp_path / "nowhere")]) == 2
+    _one_error_line(capsys.readouterr().err)
+
+
+def test_folder_without_result_is_bad_input(tmp_path, capsys):
+    assert main([str(tmp_path)]) == 2
+    _one_error_line(capsys.readouterr().err)
+
+
+def test_corrupt_json_is_bad_input(tmp_path, capsys):
+    (tmp_path / "result.json").write_text('{"mode": "swing", ', "utf-8")
+    assert main([str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    _one_error_line(err)
+    assert "corrupt JSON" in err
+
+
+def test_json_of_the_wrong_shape_is_bad_input(tmp_path, capsys):
+    (tmp_path / "result.json").write_text("[1, 2, 3]", "utf-8")
+    assert main([str(tmp_path)]) == 2
+    _one_error_line(capsys.readouterr().err)
+
+
+@pytest.mark.slow
+def test_wrong_parameter_count_is_bad_input(gaits, tmp_path, capsys):
+    folder = _copy(gaits["bound"], tmp_path / "short")
+    _edit(folder, lambda data: data["params"].pop())
+    assert main([str(folder), "--no-simulation"]) == 2
+    err = capsys.readouterr().err
+    _one_error_line(err)
+    assert "params" in err
+
+
+@pytest.mark.slow
+def test_invalid_stored_config_is_bad_input(gaits, tmp_path, capsys):
+    folder = _copy(gaits["bound"], tmp_path / "badcfg")
+
+    def change(data):
+        data["config"]["limits"]["friction"] = -1
+
+    _edit(folder, change)
+    assert main([str(folder), "--no-simulation"]) == 2
+    err = capsys.readouterr().err
+    _one_error_line(err)
+    assert "limits.friction" in err
+
+
+def test_bad_steps_flag_is_rejected(tmp_path):
+    with pytest.raises(SystemExit) as info:
+        main([str(tmp_path), "--steps", "0"])
+    assert info.value.code == 2
+
+
+# ----------------------------------------------------------------- helpers
+
+
+def test_worst_margin_reports_the_worst_instant_and_component():
+    t = np.array([0.0, 0.1, 0.2])
+    values = np.array([[1.0, 5.0], [2.0, 9.5], [0.5, 4.0]])
+    m = worst_margin("torque", values, -10.0, 10.0, "N·m", 1e-3, t, ["j1", "j2"])
+    assert m.margin == pytest.approx(0.5)
+    assert m.time == pytest.approx(0.1) and m.component == "j2"
+    assert m.passed
+
+
+def test_margin_tolerance_and_nan():
+    assert Margin("x", -5e-4, "m", 1e-3).passed
+    assert not Margin("x", -2e-3, "m", 1e-3).passed
+    assert not Margin("x", math.nan, "m", 1e-3).passed
+    nan = worst_margin("zmp", np.array([0.0, math.nan]), -1.0, 1.0, "m", 1e-3, np.arange(2.0))
+    assert not nan.passed
+
+
+def test_state_distance_scales_rates_by_the_period():
+    x = np.array([0.01, 0.0, 0.0, 0.5])
+    d = state_distance(x, np.zeros(4), 2, 0.4)
+    assert d[0] == pytest.approx(0.2)  # 0.4 s * 0.5 rad/s beats 0.01 rad
