@@ -1,0 +1,122 @@
+"""Consistency checks: cyclicity, the stored record and the criterion.
+
+Each compares two computations of the same quantity: the impact map against the
+start of the polynomials, the stored boundary values and ``trajectory.csv``
+against the decision vector, and the stored criterion against adaptive quadrature.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import quad
+
+from armswing.gait.result import GaitResult
+from armswing.model.biped import Biped
+from armswing.verify.dense import impact_quantities
+from armswing.verify.reference import Reference, stored_vector
+from armswing.verify.report import INF, Agreement, CriterionCheck
+
+#: tolerance on cyclicity and record consistency (rad, rad/s, m, s; relative for torques)
+EXACT_TOL = 1e-6
+
+
+def cyclicity_check(ref: Reference, biped: Biped) -> list[Agreement]:
+    """Impact map + relabelling of ``(q⁻, q̇⁻)`` against the polynomials' start."""
+    imp = impact_quantities(biped, ref.q_minus, ref.dq_minus)
+    q0, dq0, _ = ref.at(0.0)
+    return [
+        Agreement(
+            "cyclicity q",
+            float(np.max(np.abs(imp.q_next - q0[0]))),
+            EXACT_TOL,
+            "rad",
+            "max |E(q⁻) - q(0)|",
+        ),
+        Agreement(
+            "cyclicity dq",
+            float(np.max(np.abs(imp.dq_next - dq0[0]))),
+            EXACT_TOL,
+            "rad/s",
+            "max |E(Ẋ⁺) - q̇(0)|",
+        ),
+    ]
+
+
+def record_check(ref: Reference, result: GaitResult, biped: Biped) -> list[Agreement]:
+    """The stored boundary values and ``trajectory.csv`` against the recomputation."""
+    n = ref.n
+    out = []
+    if ref.geometry_error is not None:
+        out.append(Agreement("record q_minus", INF, EXACT_TOL, "rad", ref.geometry_error))
+    else:
+        err = np.max(np.abs(stored_vector(result.q_minus, n, "q_minus") - ref.q_minus))
+        out.append(
+            Agreement(
+                "record q_minus", float(err), EXACT_TOL, "rad", "stored q⁻ vs inverse geometry"
+            )
+        )
+    stored = [
+        ("dq_minus", result.dq_minus, ref.dq_minus, "rad/s"),
+        ("q_int", result.q_int, ref.q_mid, "rad"),
+    ]
+    for name, a, b, unit in stored:
+        err = float(np.max(np.abs(stored_vector(a, n, name) - b)))
+        out.append(Agreement(f"record {name}", err, EXACT_TOL, unit, "stored vs parameters"))
+    scalars = [
+        ("step_length", result.step_length, ref.d, "m"),
+        ("period", result.period, ref.T, "s"),
+    ]
+    for name, a, b, unit in scalars:
+        err = abs(float(a) - b) if a is not None else INF
+        out.append(Agreement(f"record {name}", err, EXACT_TOL, unit, "stored vs d / V"))
+    table, t = result.trajectory, result.trajectory_t
+    if table.size:
+        if table.shape[1] < 4 * n:
+            out.append(
+                Agreement(
+                    "record trajectory.csv",
+                    INF,
+                    EXACT_TOL,
+                    "",
+                    f"expected at least {4 * n} columns after t",
+                )
+            )
+            return out
+        q, dq, ddq = ref.at(t)
+        tau = np.array([biped.inverse_dynamics(*row) for row in zip(q, dq, ddq, strict=True)])
+        mine = np.hstack([q, dq, ddq, tau])
+        theirs = table[:, : 4 * n]
+        err = float(np.max(np.abs(mine - theirs) / (1.0 + np.abs(mine))))
+        out.append(
+            Agreement(
+                "record trajectory.csv",
+                err,
+                EXACT_TOL,
+                "relative",
+                f"{len(t)} rows of q, dq, ddq, tau",
+            )
+        )
+    return out
+
+
+def criterion_check(ref: Reference, result: GaitResult, biped: Biped) -> CriterionCheck:
+    """``(1/d) ∫₀ᵀ ΓᵀΓ dt`` by ``scipy.integrate.quad`` (limit 200), arms share too."""
+    calls = [0]
+
+    def torques(t: float) -> np.ndarray:
+        calls[0] += 1
+        q, dq, ddq = ref.at(t)
+        return biped.inverse_dynamics(q[0], dq[0], ddq[0])
+
+    opts = {"limit": 200, "epsabs": 0.0, "epsrel": 1e-10}
+    total, err = quad(lambda t: float(np.sum(torques(t) ** 2)), 0.0, ref.T, **opts)
+    arms = 0.0
+    if ref.n == 8:
+        arms, _ = quad(lambda t: float(np.sum(torques(t)[6:] ** 2)), 0.0, ref.T, **opts)
+    stored_arms = result.criterion_arms if result.criterion_arms is not None else math.nan
+    stored = result.criterion if result.criterion is not None else math.nan
+    return CriterionCheck(
+        total / ref.d, arms / ref.d, float(stored), float(stored_arms), err / ref.d, calls[0]
+    )
