@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 export OMP_NUM_THREADS ?= 1
 export MPLBACKEND ?= Agg
 
-.PHONY: run test lint format sweep bench clean
+.PHONY: run test lint format sweep sweep-smoke reproduction bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -40,3 +40,13 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) results .pytest_cache
+
+sweep-smoke: $(STAMP)
+	$(BIN)/armswing-sweep configs/sweep_smoke.yaml --force
+
+reproduction: $(STAMP)
+	$(BIN)/armswing-sweep configs/sweep_paper.yaml --resume
+	$(BIN)/armswing-sweep configs/sensitivity_epsilon.yaml --resume
+	$(BIN)/armswing-sweep configs/sensitivity_kappa.yaml --resume
+	$(BIN)/armswing-sweep configs/sensitivity_step.yaml --resume
+	$(BIN)/python scripts/make_reproduction.py

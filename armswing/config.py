@@ -715,6 +715,21 @@ def load_config(
         For a missing or unreadable file, non-UTF-8 bytes, invalid YAML, tags such as
         ``!!python/object``, or invalid content. No other exception escapes.
     """
+    source, data = read_yaml_mapping(path)
+    if overrides:
+        data = _with_overrides(data, overrides, source)
+    return config_from_dict(data, source, Path(source).stem)
+
+
+def read_yaml_mapping(path: str | os.PathLike[str]) -> tuple[str, dict[str, Any]]:
+    """``(source, mapping)`` of a YAML file read with the safe loader.
+
+    Raises
+    ------
+    ConfigError
+        For a missing or unreadable file, non-UTF-8 bytes, invalid YAML, tags such as
+        ``!!python/object``, or a document that is not a mapping.
+    """
     if not isinstance(path, str | os.PathLike):
         raise ConfigError("<path>", "", "a file path", _describe(path))
     try:
@@ -743,9 +758,7 @@ def load_config(
         raise ConfigError(source, "", "a mapping", "an empty document")
     if not isinstance(data, Mapping):
         raise ConfigError(source, "", "a mapping", _describe(data))
-    if overrides:
-        data = _with_overrides(data, overrides, source)
-    return config_from_dict(data, source, file.stem)
+    return source, dict(data)
 
 
 def apply_overrides(config: Config, overrides: Mapping[str, object]) -> Config:

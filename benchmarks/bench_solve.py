@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import platform
 import statistics
 import sys
 import time
@@ -175,7 +176,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", default="benchmarks/results_solve.json")
     args = ap.parse_args(argv)
     table = bench_builds(args.modes, args.builds, args.runs, args.speed)
-    out = {"builds": table, "baseline": {}, "machine": os.uname()._asdict(), "runs": args.runs}
+    machine = {"platform": platform.platform(), "cpus": os.cpu_count()}
+    out = {"builds": table, "baseline": {}, "machine": machine, "runs": args.runs}
     if args.baseline:
         fastest = {}
         for mode in args.modes:

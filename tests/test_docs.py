@@ -235,9 +235,8 @@ def test_docs_are_self_contained() -> None:
 
 def test_relative_links_resolve() -> None:
     """Links between our pages point at existing files (pages still to come excepted)."""
-    pending = {"sweep.md", "verification.md"}  # written alongside other commands
     for doc in DOCS:
         for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", doc.read_text("utf-8")):
-            if "://" in target or Path(target).name in pending:
+            if "://" in target:
                 continue
             assert (doc.parent / target).exists(), f"{doc.name}: broken link {target}"

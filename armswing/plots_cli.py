@@ -1,0 +1,85 @@
+"""``armswing-plot``: draw the figures of sweep folders and result folders again.
+
+A sweep folder (holding ``summary.json``) gets the sweep figures in
+``FOLDER/figures/`` (:func:`armswing.sweep_plots.sweep_figures`); with ``--cases``
+also the gait figures of every solved case, in ``FOLDER/figures/cases/<case-id>/``.
+A result folder (holding ``result.json``) gets its gait figures next to the result
+(:func:`armswing.plots.gait_figures`). Exit codes: 0 done, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+EXIT_OK, EXIT_BAD_INPUT = 0, 2
+
+
+def plot_parser() -> argparse.ArgumentParser:
+    """Arguments of ``armswing-plot``."""
+    ap = argparse.ArgumentParser(
+        prog="armswing-plot",
+        description="Figures of sweep folders (criterion, arms' share, step length versus "
+        "speed) and of single result folders (stick diagram, torques ...).",
+    )
+    ap.add_argument("folders", nargs="+", metavar="FOLDER", help="sweep or result folder")
+    ap.add_argument("--out", help="figure folder of a sweep (default: FOLDER/figures)")
+    ap.add_argument("--cases", action="store_true",
+                    help="also the gait figures of every case of a sweep")  # fmt: skip
+    return ap
+
+
+def error(message: str) -> int:
+    """Print one line to stderr and return the bad-input exit code."""
+    print(f"armswing-plot: error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``armswing-plot``."""
+    try:
+        args = plot_parser().parse_args(argv)
+    except SystemExit as stop:
+        return int(stop.code or 0)
+    if args.out and len(args.folders) > 1:
+        return error("--out needs a single FOLDER")
+    from armswing.sweep import SweepError
+
+    for name in args.folders:
+        folder = Path(name)
+        try:
+            if (folder / "summary.json").is_file():
+                paths = _sweep(folder, args.out, args.cases)
+            elif (folder / "result.json").is_file():
+                paths = _result(folder)
+            else:
+                return error(f"{folder} is neither a sweep folder nor a result folder")
+        except (SweepError, OSError, ValueError, KeyError) as exc:
+            return error(f"{folder}: {exc}")
+        for path in paths:
+            print(path)
+    return EXIT_OK
+
+
+def _sweep(folder: Path, out: str | None, cases: bool) -> list[Path]:
+    from armswing.sweep_plots import sweep_figures
+
+    paths = sweep_figures(folder, out)
+    if cases:
+        target = Path(out) if out else folder / "figures"
+        for case in sorted((folder / "cases").glob("*/result.json")):
+            paths += _result(case.parent, target / "cases" / case.parent.name)
+    return paths
+
+
+def _result(folder: Path, out: Path | None = None) -> list[Path]:
+    from armswing.gait.result import load_result
+    from armswing.plots import gait_figures
+
+    return gait_figures(load_result(folder), out or folder)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

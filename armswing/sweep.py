@@ -1,0 +1,1150 @@
+"""Sweeps: many gait optimizations over a grid of configuration values.
+
+A sweep file is a normal configuration (``mode``/``speed`` may be left out when
+they are axes) plus a ``sweep`` section::
+
+    sweep:
+      axes:
+        mode: [swing, held, bound]
+        speed: [0.2, 0.3, 0.4]
+        arms.theta_max: [0.7, 1.05]      # any dotted configuration key
+      continuation: true
+
+The cases are the Cartesian product of the axes. With ``continuation``, the cases
+that differ only by speed form a *chain*, solved in speed order: each case also
+starts from the optimum of its nearest successful slower neighbour (a start with
+origin ``"warm"``); once the chain is through, a backward pass starts each case from
+its faster neighbour's final optimum and keeps that solution when it is better.
+Chains run in parallel on any :class:`concurrent.futures.Executor`; every input of a
+task depends only on its own chain, so the results do not depend on the number of
+workers. A case folder ``<out>/cases/<case-id>/`` (``result.json``,
+``trajectory.csv``, ``case.json``) is written atomically by the worker as soon as
+the case is solved; ``summary.csv`` and ``summary.json`` are rewritten after each
+task. See docs/sweep.md.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import json
+import math
+import multiprocessing
+import os
+import re
+import shutil
+import signal
+import traceback
+from collections import OrderedDict
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    BrokenExecutor,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    wait,
+)
+from dataclasses import dataclass, field, replace
+from difflib import get_close_matches
+from pathlib import Path
+from typing import Any
+
+from armswing.config import Config, ConfigError, config_from_dict, read_yaml_mapping
+from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
+
+__all__ = [
+    "SUMMARY_FIELDS",
+    "Case",
+    "InlineExecutor",
+    "SweepError",
+    "SweepEvent",
+    "SweepOutcome",
+    "SweepPlan",
+    "cached_problem",
+    "case_id",
+    "case_row",
+    "default_workers",
+    "init_worker",
+    "load_summary",
+    "load_sweep",
+    "merge_refinement",
+    "problem_key",
+    "process_pool",
+    "read_case_meta",
+    "run_case",
+    "run_sweep",
+    "summary_csv",
+    "sweep_from_dict",
+    "write_case",
+]
+
+#: Summary columns before and after the non-mode, non-speed axis columns.
+SUMMARY_HEAD: tuple[str, ...] = ("case_id", "mode", "speed")
+SUMMARY_FIELDS: tuple[str, ...] = (
+    "criterion",
+    "criterion_arms",
+    "arms_share_pct",
+    "step_length",
+    "period",
+    "success",
+    "max_violation",
+    "solve_time_total_s",
+    "starts",
+    "best_origin",
+    "warm_from",
+    "improved_by_continuation",
+    "improved_from",
+    "status",
+    "error",
+)
+
+_SWEEP_KEYS = ("axes", "continuation")
+_FORBIDDEN_AXES = ("name", "sweep")
+_ID_CHARS = re.compile(r"[^A-Za-z0-9.,+_-]")
+_RELATIVE_GAIN = 1e-6  # a warm start must beat the incumbent by this fraction to count
+
+
+class SweepError(Exception):
+    """A sweep that cannot run as asked (output folder state, mismatched resume)."""
+
+
+# --------------------------------------------------------------------------- plan
+
+
+@dataclass(frozen=True)
+class Case:
+    """One gait optimization of a sweep."""
+
+    index: int
+    """Position in the plan (the Cartesian product order)."""
+    case_id: str
+    """Folder name, e.g. ``swing_v0.80`` or ``held_v0.80_held_epsilon0.04``."""
+    values: dict[str, Any]
+    """Axis key -> value of this case, in axis order."""
+    config: Config
+    """The validated configuration (named after the sweep)."""
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """A validated sweep: its cases and their continuation chains."""
+
+    name: str
+    source: str
+    base: dict[str, Any]
+    """The configuration document without its ``sweep`` section."""
+    axes: dict[str, tuple[Any, ...]]
+    continuation: bool
+    cases: tuple[Case, ...]
+    chains: tuple[tuple[int, ...], ...]
+    """Case indices of each chain (same values on every axis but speed), slowest first."""
+
+    @property
+    def extra_axes(self) -> list[str]:
+        """Axis keys other than ``mode`` and ``speed`` (extra summary columns)."""
+        return [k for k in self.axes if k not in ("mode", "speed")]
+
+    def columns(self) -> list[str]:
+        """Columns of ``summary.csv``."""
+        return [*SUMMARY_HEAD, *self.extra_axes, *SUMMARY_FIELDS]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON document of the plan (``sweep.json``)."""
+        return {
+            "name": self.name,
+            "source": self.source,
+            "axes": {k: list(v) for k, v in self.axes.items()},
+            "continuation": self.continuation,
+            "base": _jsonable(self.base),
+            "cases": [{"case_id": c.case_id, "values": c.values} for c in self.cases],
+        }
+
+
+def load_sweep(
+    path: str | os.PathLike[str], overrides: Mapping[str, object] | None = None
+) -> SweepPlan:
+    """Read and validate a sweep file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        YAML file; its stem is the default sweep name.
+    overrides : Mapping, optional
+        Dotted key paths of the document set before validation, e.g.
+        ``{"solver.starts": 1, "sweep.axes.speed": [0.6, 0.8]}``.
+
+    Raises
+    ------
+    ConfigError
+        For an unreadable file, invalid YAML, an invalid ``sweep`` section, or any
+        case whose configuration is invalid (an axis value is named as
+        ``sweep.axes.<key>[i]``).
+    """
+    source, data = read_yaml_mapping(path)
+    for dotted, value in (overrides or {}).items():
+        data = _with_dotted(data, str(dotted), value, source, str(dotted))
+    return sweep_from_dict(data, source, Path(source).stem)
+
+
+def sweep_from_dict(
+    data: Mapping[str, Any], source: str = "<dict>", default_name: str = "sweep"
+) -> SweepPlan:
+    """Validate a sweep document (a configuration plus a ``sweep`` section).
+
+    Raises
+    ------
+    ConfigError
+        As :func:`load_sweep`.
+    """
+    if not isinstance(data, Mapping):
+        raise ConfigError(source, "", "a mapping", type(data).__name__)
+    base = {k: v for k, v in data.items() if k != "sweep"}
+    base.setdefault("name", default_name)
+    axes, continuation = _sweep_section(data.get("sweep"), source)
+    name = base["name"]
+    keys = list(axes)
+    for key in keys:
+        _check_axis_key(key, axes[key][0], source)
+    cases: list[Case] = []
+    for index, combo in enumerate(itertools.product(*(range(len(axes[k])) for k in keys))):
+        values = {k: axes[k][i] for k, i in zip(keys, combo, strict=True)}
+        doc = dict(base)
+        for key, value in values.items():
+            doc = _with_dotted(doc, key, value, source, f"sweep.axes.{key}")
+        try:
+            config = config_from_dict(doc, source, str(name))
+        except ConfigError as err:
+            raise _case_error(err, values, combo, keys) from None
+        cases.append(Case(index, "", values, config))
+    cases = _with_ids(cases, keys)
+    return SweepPlan(
+        name=cases[0].config.name,
+        source=source,
+        base=base,
+        axes=axes,
+        continuation=continuation,
+        cases=tuple(cases),
+        chains=_chains(cases, keys),
+    )
+
+
+def _sweep_section(section: object, source: str) -> tuple[dict[str, tuple[Any, ...]], bool]:
+    if section is None:
+        raise ConfigError(source, "sweep", "a mapping with 'axes' (the sweep section)", "nothing")
+    if not isinstance(section, Mapping):
+        raise ConfigError(source, "sweep", "a mapping with 'axes'", _kind(section))
+    for key in section:
+        if key not in _SWEEP_KEYS:
+            got = f"unknown key {key!r}"
+            close = get_close_matches(str(key), _SWEEP_KEYS, n=1)
+            if close:
+                got += f" (did you mean {close[0]!r}?)"
+            raise ConfigError(source, f"sweep.{key}", "one of the keys axes, continuation", got)
+    continuation = section.get("continuation", True)
+    if not isinstance(continuation, bool):
+        raise ConfigError(source, "sweep.continuation", "true or false", _kind(continuation))
+    raw_axes = section.get("axes")
+    if not isinstance(raw_axes, Mapping) or not raw_axes:
+        got = "nothing" if raw_axes is None else _kind(raw_axes)
+        raise ConfigError(source, "sweep.axes", "a non-empty mapping of key -> list", got)
+    axes: dict[str, tuple[Any, ...]] = {}
+    for key, values in raw_axes.items():
+        path = f"sweep.axes.{key}"
+        if not isinstance(key, str) or not key or not all(key.split(".")):
+            raise ConfigError(source, "sweep.axes", "dotted configuration keys", repr(key))
+        if key.split(".")[0] in _FORBIDDEN_AXES:
+            raise ConfigError(source, path, "a configuration key other than name", repr(key))
+        if not isinstance(values, list) or not values:
+            raise ConfigError(source, path, "a non-empty list of values", _kind(values))
+        for i, value in enumerate(values):
+            if value in values[:i]:
+                raise ConfigError(source, f"{path}[{i}]", "distinct values", f"{value!r} again")
+        axes[key] = tuple(values)
+    return axes, continuation
+
+
+def _check_axis_key(key: str, value: object, source: str) -> None:
+    """ConfigError naming ``sweep.axes.<key>`` when ``key`` is no configuration key."""
+    probe = _with_dotted({"mode": "swing", "speed": 1.0}, key, value, source, f"sweep.axes.{key}")
+    try:
+        config_from_dict(probe, source)
+    except ConfigError as err:
+        if err.got.startswith("unknown key") and (key + ".").startswith(err.key + "."):
+            raise ConfigError(source, f"sweep.axes.{key}", err.expected, err.got) from None
+
+
+def _case_error(
+    err: ConfigError, values: dict[str, Any], combo: Sequence[int], keys: list[str]
+) -> ConfigError:
+    """The error of one case, named after the axis value that caused it if any."""
+    unknown = err.got.startswith("unknown key")
+    for key, i in zip(keys, combo, strict=True):
+        if err.key == key:  # the value itself, or an unknown axis key
+            where = f"sweep.axes.{key}" if unknown else f"sweep.axes.{key}[{i}]"
+        elif err.key.startswith(key + "."):  # inside a mapping given as axis value
+            where = f"sweep.axes.{key}[{i}]{err.key[len(key) :]}"
+        elif key.startswith(err.key + ".") and unknown:  # an unknown section on the path
+            where = f"sweep.axes.{key}"
+        else:
+            continue
+        return ConfigError(err.source, where, err.expected, err.got)
+    case = ", ".join(f"{k}={_text(v)}" for k, v in values.items())
+    return ConfigError(err.source, err.key, err.expected, f"{err.got} (in the case {case})")
+
+
+def _with_dotted(
+    data: Mapping[str, Any], dotted: str, value: object, source: str, where: str
+) -> dict[str, Any]:
+    """Copy of ``data`` with the dotted key path set to ``value``."""
+    parts = dotted.split(".")
+    result = dict(data)
+    node = result
+    for depth, part in enumerate(parts[:-1], start=1):
+        child = node.get(part)
+        if child is None:
+            child = {}
+        elif isinstance(child, Mapping):
+            child = dict(child)
+        else:
+            key = ".".join(parts[:depth])
+            raise ConfigError(source, where, f"{key} to be a mapping", _kind(child))
+        node[part] = child
+        node = child
+    node[parts[-1]] = value
+    return result
+
+
+def _with_ids(cases: list[Case], keys: list[str]) -> list[Case]:
+    """Cases with readable, unique, stable ids."""
+    extra = [k for k in keys if k not in ("mode", "speed")]
+    tails = [k.split(".")[-1] for k in extra]
+    labels = {
+        k: (t if tails.count(t) == 1 else k.replace(".", "-"))
+        for k, t in zip(extra, tails, strict=True)
+    }
+    ids = [case_id(c.config.mode, c.config.speed, c.values, labels) for c in cases]
+    seen: dict[str, int] = {}
+    for i, name in enumerate(ids):
+        seen[name] = seen.get(name, 0) + 1
+        if ids.count(name) > 1:
+            ids[i] = f"{name}_c{i}"
+    return [replace(c, case_id=name) for c, name in zip(cases, ids, strict=True)]
+
+
+def case_id(mode: str, speed: float, values: Mapping[str, Any], labels: Mapping[str, str]) -> str:
+    """``<mode>_v<speed>`` then ``_<label><value>`` for each other axis."""
+    parts = [f"{mode}_v{_speed_text(speed)}"]
+    for key, label in labels.items():
+        value = values[key]
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        parts.append(f"{label}{_text(value)}" if number else f"{label}-{_text(value)}")
+    return _ID_CHARS.sub("-", "_".join(parts))[:200]
+
+
+def _speed_text(speed: float) -> str:
+    return f"{speed:.2f}" if round(speed, 2) == speed else repr(float(speed))
+
+
+def _text(value: object) -> str:
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        short = format(value, "g")
+        return short if float(short) == value else repr(value)
+    if isinstance(value, list | tuple):
+        return ",".join(_text(v) for v in value)
+    return str(value)
+
+
+def _kind(value: object) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, Mapping):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of length {len(value)}"
+    return f"{value!r}"[:60]
+
+
+def _chains(cases: list[Case], keys: list[str]) -> tuple[tuple[int, ...], ...]:
+    others = [k for k in keys if k != "speed"]
+    groups: dict[str, list[Case]] = {}
+    for case in cases:
+        label = json.dumps([case.config.mode, *(_jsonable(case.values[k]) for k in others)])
+        groups.setdefault(label, []).append(case)
+    return tuple(
+        tuple(c.index for c in sorted(group, key=lambda c: c.config.speed))
+        for group in groups.values()
+    )
+
+
+def _jsonable(value: object) -> Any:
+    return json.loads(json.dumps(value, default=str))
+
+
+# --------------------------------------------------------------------------- worker
+
+_PROBLEMS: OrderedDict[str, Any] = OrderedDict()
+_PROBLEM_CACHE_SIZE = 6
+
+
+def problem_key(config: Config) -> str:
+    """Cache key of the NLP of ``config``: everything but the speed (an NLP parameter)."""
+    data = config.to_dict()
+    data.pop("speed")
+    return json.dumps(data, sort_keys=True)
+
+
+def cached_problem(config: Config) -> Any:
+    """The :class:`~armswing.gait.problem.GaitProblem` of ``config``, built once per process."""
+    key = problem_key(config)
+    if key in _PROBLEMS:
+        _PROBLEMS.move_to_end(key)
+        return _PROBLEMS[key]
+    os.environ.setdefault("OMP_NUM_THREADS", "1")  # before casadi loads MUMPS
+    from armswing.gait.problem import GaitProblem
+
+    problem = GaitProblem(config)
+    _PROBLEMS[key] = problem
+    while len(_PROBLEMS) > _PROBLEM_CACHE_SIZE:
+        _PROBLEMS.popitem(last=False)
+    return problem
+
+
+def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """Solve (or refine) one case, write its folder atomically, return its summary row.
+
+    Parameters
+    ----------
+    spec : Mapping
+        ``case_id``, ``values`` (axis values), ``config`` (``Config.to_dict()``),
+        ``folder`` (absolute path of the case folder), ``action`` (``"solve"``: the
+        configured multi-start plus the warm starts; ``"refine"``: only the warm
+        starts, kept when better than the case's existing result) and ``warm`` (list
+        of ``{"case_id", "params"}`` neighbour optima).
+
+    Returns
+    -------
+    dict
+        The summary row, plus ``params``: the case's decision vector (or None).
+    """
+    from armswing.gait.result import load_result
+    from armswing.gait.solve import solve
+
+    config = config_from_dict(spec["config"], f"<case {spec['case_id']}>")
+    problem = cached_problem(config)
+    folder = Path(spec["folder"])
+    warm = list(spec.get("warm") or [])
+    guesses = [w["params"] for w in warm]
+    sources = [w["case_id"] for w in warm]
+    if spec["action"] == "solve":
+        result = solve(problem, speed=config.speed, initial_guesses=guesses)
+        improved = _warm_won(result)
+        meta = {
+            "case_id": spec["case_id"],
+            "values": spec["values"],
+            "warm_from": sources,
+            "improved_by_continuation": improved,
+            "improved_from": sources[0] if improved and sources else None,
+            "refined": False,
+        }
+    elif spec["action"] == "refine":
+        old = load_result(folder)
+        meta = read_case_meta(folder, spec["case_id"], spec["values"])
+        new = solve(problem, speed=config.speed, starts=0, initial_guesses=guesses)
+        result, improved = merge_refinement(old, new, sources)
+        meta["warm_from"] = [*meta.get("warm_from", []), *sources]
+        meta["refined"] = True
+        if improved:
+            meta["improved_by_continuation"] = True
+            meta["improved_from"] = sources[0] if sources else None
+    else:
+        raise ValueError(f"unknown action {spec['action']!r}; expected 'solve' or 'refine'")
+    write_case(folder, result, meta)
+    row = case_row(result, meta)
+    row["params"] = list(result.params) if result.params else None
+    return row
+
+
+def _warm_won(result: Any) -> bool:
+    """Whether a warm start gave the result and beat every generated start."""
+    if not result.success or result.best_start < 0:
+        return False
+    if result.starts[result.best_start].origin != "warm":
+        return False
+    cold = [s.criterion for s in result.starts if s.origin != "warm" and s.success]
+    return not cold or _better(result.criterion, min(cold))
+
+
+def _better(new: float, old: float) -> bool:
+    return new < old - _RELATIVE_GAIN * abs(old)
+
+
+def merge_refinement(old: Any, new: Any, sources: Sequence[str]) -> tuple[Any, bool]:
+    """``old`` with the starts of ``new`` appended; ``new``'s gait if it is better."""
+    offset = len(old.starts)
+    starts = [*old.starts, *(replace(s, index=offset + s.index) for s in new.starts)]
+    total = old.solve_time_total_s + new.solve_time_total_s
+    if old.success:
+        improved = new.success and _better(new.criterion, old.criterion)
+    elif new.success:
+        improved = True
+    else:
+        improved = bool(new.params) and new.max_violation < old.max_violation
+    good = sum(s.success for s in starts)
+    counted = f"best of {good} feasible starts (of {len(starts)})"
+    if not improved:
+        message = counted if old.success else old.message
+        return replace(old, starts=starts, solve_time_total_s=total, message=message), False
+    message = counted if new.success else new.message
+    message += f"; the warm start from {', '.join(sources)} improved on {old.criterion:.6g}"
+    merged = replace(
+        new,
+        starts=starts,
+        best_start=offset + new.best_start,
+        solve_time_total_s=total,
+        message=message,
+    )
+    return merged, True
+
+
+def write_case(folder: Path, result: Any, meta: Mapping[str, Any]) -> None:
+    """Write ``result.json``, ``trajectory.csv`` and ``case.json`` into ``folder`` atomically."""
+
+    def fill(tmp: Path) -> None:
+        atomic_write_json(tmp / "result.json", result.to_dict())
+        atomic_write_text(tmp / "trajectory.csv", result.csv_text())
+        atomic_write_json(tmp / "case.json", _jsonable(dict(meta)))
+
+    atomic_write_folder(folder, fill, force=True)
+
+
+def read_case_meta(folder: Path, case_id: str, values: Mapping[str, Any]) -> dict[str, Any]:
+    """``case.json`` of a case folder; a finished case's defaults when it is missing."""
+    path = Path(folder) / "case.json"
+    if path.is_file():
+        return dict(json.loads(path.read_text("utf-8")))
+    return {
+        "case_id": case_id,
+        "values": dict(values),
+        "warm_from": [],
+        "improved_by_continuation": False,
+        "improved_from": None,
+        "refined": True,
+    }
+
+
+def case_row(result: Any, meta: Mapping[str, Any]) -> dict[str, Any]:
+    """Summary row of a solved case (extra axis values come from ``meta["values"]``)."""
+    values = dict(meta.get("values", {}))
+    best = result.starts[result.best_start] if 0 <= result.best_start < len(result.starts) else None
+    criterion, arms = _finite(result.criterion), _finite(result.criterion_arms)
+    share = 100.0 * arms / criterion if criterion and arms is not None else None
+    row = {"case_id": meta["case_id"], "mode": result.mode, "speed": float(result.speed)}
+    row.update({k: v for k, v in values.items() if k not in ("mode", "speed")})
+    row.update(
+        criterion=criterion,
+        criterion_arms=arms,
+        arms_share_pct=share,
+        step_length=_finite(result.step_length),
+        period=_finite(result.period),
+        success=bool(result.success),
+        max_violation=_finite(result.max_violation),
+        solve_time_total_s=_finite(result.solve_time_total_s),
+        starts=len(result.starts),
+        best_origin=best.origin if best else None,
+        warm_from=list(meta.get("warm_from", [])),
+        improved_by_continuation=bool(meta.get("improved_by_continuation", False)),
+        improved_from=meta.get("improved_from"),
+        status=result.status,
+        error=None if result.success else result.message,
+    )
+    return row
+
+
+def _finite(value: object) -> float | None:
+    if value is None:
+        return None
+    x = float(value)  # type: ignore[arg-type]
+    return x if math.isfinite(x) else None
+
+
+# --------------------------------------------------------------------------- executors
+
+
+def default_workers() -> int:
+    """The number of cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def init_worker() -> None:
+    """Process-pool initializer: one OpenMP thread, Ctrl-C left to the parent."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
+    """A process pool of ``workers`` fresh processes (forkserver where available)."""
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    return ProcessPoolExecutor(
+        max_workers=workers or default_workers(), mp_context=context, initializer=init_worker
+    )
+
+
+class InlineExecutor(Executor):
+    """Runs each task in the calling process at submission (debugging, tests)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as exc:
+            future.set_exception(exc)
+        return future
+
+
+def _terminate(executor: Executor) -> None:
+    """Stop a process pool now: its workers are killed, its queue dropped."""
+    # ProcessPoolExecutor has no public way to stop running tasks before Python 3.14
+    processes = dict(getattr(executor, "_processes", None) or {})
+    for process in processes.values():
+        if process.is_alive():
+            process.terminate()
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes.values():
+        process.join(timeout=5)
+
+
+# --------------------------------------------------------------------------- run
+
+
+@dataclass(frozen=True)
+class SweepEvent:
+    """Progress of a sweep: ``begin``, one ``task`` per finished task, ``end``."""
+
+    kind: str
+    done: int
+    total: int
+    case_id: str = ""
+    action: str = ""
+    row: dict[str, Any] | None = None
+    message: str = ""
+
+
+@dataclass
+class SweepOutcome:
+    """What a sweep run left in its folder."""
+
+    folder: Path
+    rows: list[dict[str, Any]]
+    complete: bool
+    resumed: list[str] = field(default_factory=list)
+
+    @property
+    def failed(self) -> list[dict[str, Any]]:
+        """Rows of the cases without a feasible optimum (crashed ones included)."""
+        return [r for r in self.rows if r.get("status") != "pending" and not r.get("success")]
+
+    @property
+    def pending(self) -> list[dict[str, Any]]:
+        """Rows of the cases not run yet."""
+        return [r for r in self.rows if r.get("status") == "pending"]
+
+    @property
+    def all_succeeded(self) -> bool:
+        """Every case finished with a feasible optimum."""
+        return self.complete and not self.failed and not self.pending
+
+
+@dataclass
+class _Task:
+    index: int
+    action: str  # "solve" or "refine"
+    spec: dict[str, Any]
+
+
+# case states: todo -> solving -> forward -> refining -> final; crashed when a solve raised
+_BUSY = ("solving", "refining")
+
+
+class _Run:
+    """The state of one sweep run: case states, rows, optima; the summary files."""
+
+    def __init__(self, plan: SweepPlan, out: Path) -> None:
+        self.plan = plan
+        self.out = out
+        n = len(plan.cases)
+        self.state = ["todo"] * n
+        self.rows: list[dict[str, Any]] = [self._pending_row(c) for c in plan.cases]
+        self.params: list[list[float] | None] = [None] * n
+        self.refined = [False] * n
+        self.resumed: list[str] = []
+        self.last = {ch[-1] for ch in plan.chains}
+
+    # ---------------------------------------------------------------- rows
+    def _pending_row(self, case: Case) -> dict[str, Any]:
+        row: dict[str, Any] = dict.fromkeys(self.plan.columns())
+        row.update(case_id=case.case_id, mode=case.config.mode, speed=case.config.speed)
+        row.update({k: case.values[k] for k in self.plan.extra_axes})
+        row.update(status="pending", warm_from=[], improved_by_continuation=False)
+        return row
+
+    def _row(self, case: Case, row: Mapping[str, Any]) -> dict[str, Any]:
+        full = self._pending_row(case)
+        full.update({k: row[k] for k in self.plan.columns() if k in row})
+        return full
+
+    def folder(self, case: Case) -> Path:
+        return self.out / "cases" / case.case_id
+
+    # ---------------------------------------------------------------- resume
+    def load_existing(self) -> None:
+        """Take every case whose folder holds a ``result.json`` as solved."""
+        from armswing.gait.result import GaitResult
+
+        for case in self.plan.cases:
+            folder = self.folder(case)
+            path = folder / "result.json"
+            if not path.is_file():
+                continue
+            try:
+                data = json.loads(path.read_text("utf-8"))
+                result = GaitResult.from_dict(data)
+            except (OSError, ValueError, TypeError, KeyError) as err:
+                raise SweepError(
+                    f"{path}: unreadable result ({err}); remove it or use --force"
+                ) from None
+            _check_same_config(path, data.get("config") or {}, case.config)
+            meta = read_case_meta(folder, case.case_id, case.values)
+            i = case.index
+            self.rows[i] = self._row(case, case_row(result, meta))
+            self.params[i] = list(result.params) if result.params else None
+            self.refined[i] = bool(meta.get("refined", True))
+            done = self.refined[i] or not self.plan.continuation
+            self.state[i] = "final" if done else "forward"
+            self.resumed.append(case.case_id)
+
+    # ---------------------------------------------------------------- scheduling
+    def ready(self) -> list[_Task]:
+        """Tasks whose inputs are all known (at most one per chain with continuation)."""
+        tasks: list[_Task] = []
+        for chain in self.plan.chains:
+            if not self.plan.continuation:
+                tasks += [self._task(i, "solve", None) for i in chain if self.state[i] == "todo"]
+                continue
+            if any(self.state[i] in _BUSY for i in chain):
+                continue
+            todo = [p for p, i in enumerate(chain) if self.state[i] == "todo"]
+            if todo:  # forward pass: from the nearest feasible slower case
+                pos = todo[0]
+                tasks.append(self._task(chain[pos], "solve", self._warm(chain[:pos][::-1])))
+                continue
+            for pos in reversed(range(len(chain))):  # backward pass, fastest first
+                i = chain[pos]
+                if self.state[i] != "forward":
+                    continue
+                upper = self._warm(chain[pos + 1 :])
+                if upper is None:
+                    self.state[i] = "final"
+                    continue
+                tasks.append(self._task(i, "refine", upper))
+                break
+        return tasks
+
+    def _warm(self, candidates: Iterable[int]) -> int | None:
+        """The first of ``candidates`` with a feasible optimum."""
+        for j in candidates:
+            if self.params[j] is not None and self.rows[j].get("success"):
+                return j
+        return None
+
+    def _task(self, i: int, action: str, warm: int | None) -> _Task:
+        case = self.plan.cases[i]
+        spec = {
+            "case_id": case.case_id,
+            "values": _jsonable(case.values),
+            "config": case.config.to_dict(),
+            "folder": str(self.folder(case)),
+            "action": action,
+            "warm": []
+            if warm is None
+            else [{"case_id": self.plan.cases[warm].case_id, "params": self.params[warm]}],
+        }
+        return _Task(i, action, spec)
+
+    def start(self, task: _Task) -> None:
+        self.state[task.index] = "solving" if task.action == "solve" else "refining"
+
+    def unstart(self, task: _Task) -> None:
+        """Back to the state before ``start`` (a task cancelled or to be retried)."""
+        if self.state[task.index] in _BUSY:
+            self.state[task.index] = "todo" if task.action == "solve" else "forward"
+
+    def remaining(self) -> int:
+        """Tasks still to run (an upper estimate: a refinement may turn out unneeded)."""
+        count = sum(s in ("todo", *_BUSY) for s in self.state)
+        if self.plan.continuation:
+            count += sum(
+                s in ("todo", "solving", "forward") and i not in self.last and not self.refined[i]
+                for i, s in enumerate(self.state)
+            )
+        return count
+
+    # ---------------------------------------------------------------- outcomes
+    def finished(self, task: _Task, row: dict[str, Any]) -> dict[str, Any]:
+        i = task.index
+        self.params[i] = row.pop("params", None)
+        self.rows[i] = self._row(self.plan.cases[i], row)
+        if task.action == "refine":
+            self.refined[i] = True
+        done = task.action == "refine" or not self.plan.continuation
+        self.state[i] = "final" if done else "forward"
+        return self.rows[i]
+
+    def crashed(self, task: _Task, exc: BaseException) -> dict[str, Any]:
+        i = task.index
+        case = self.plan.cases[i]
+        reason = _one_line(f"{type(exc).__name__}: {exc}")
+        text = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+        atomic_write_text(self.out / "errors" / f"{case.case_id}.{task.action}.txt", text)
+        if task.action == "refine":  # the forward result stays
+            self.state[i] = "final"
+            self.rows[i]["error"] = f"continuation pass failed: {reason}"
+        else:
+            self.state[i] = "crashed"
+            self.rows[i] = self._pending_row(case)
+            self.rows[i].update(success=False, status="crashed", error=reason)
+        return self.rows[i]
+
+    def complete(self) -> bool:
+        return all(s in ("final", "crashed") for s in self.state)
+
+    def write_summary(self) -> None:
+        """``summary.csv`` and ``summary.json``, atomically."""
+        rows = self.rows
+        pending = sum(r["status"] == "pending" for r in rows)
+        succeeded = sum(bool(r.get("success")) for r in rows)
+        document = {
+            "name": self.plan.name,
+            "source": self.plan.source,
+            "axes": {k: list(v) for k, v in self.plan.axes.items()},
+            "extra_axes": self.plan.extra_axes,
+            "continuation": self.plan.continuation,
+            "complete": self.complete(),
+            "counts": {
+                "cases": len(rows),
+                "succeeded": succeeded,
+                "failed": len(rows) - succeeded - pending,
+                "pending": pending,
+            },
+            "columns": self.plan.columns(),
+            "cases": rows,
+        }
+        atomic_write_json(self.out / "summary.json", _jsonable(document))
+        atomic_write_text(self.out / "summary.csv", summary_csv(rows, self.plan.columns()))
+
+
+class _Loop:
+    """Submits ready tasks, collects outcomes, replaces a broken executor."""
+
+    def __init__(
+        self,
+        run: _Run,
+        executor: Executor,
+        own: bool,
+        make_executor: Callable[[], Executor] | None,
+        runner: Callable[[dict[str, Any]], dict[str, Any]],
+        notify: Callable[[SweepEvent], None],
+        max_tasks: int | None,
+    ) -> None:
+        self.run, self.executor, self.own = run, executor, own
+        self.make_executor, self.runner, self.notify = make_executor, runner, notify
+        self.max_tasks = max_tasks
+        self.running: dict[Future, _Task] = {}
+        self.suspects: list[_Task] = []  # in flight when a pool broke: re-run one at a time
+        self.submitted = 0
+        self.done = 0
+        self.stopped = False
+
+    def go(self) -> None:
+        while True:
+            refused = self._submit()
+            if not self.running and not refused:
+                return
+            broken: list[_Task] = []
+            if self.running and not refused:
+                finished, _ = wait(list(self.running), return_when=FIRST_COMPLETED)
+                broken = self._collect(finished)
+            if broken or refused:
+                self._recover(broken, refused)
+
+    def _submit(self) -> list[_Task]:
+        """Submit the ready tasks; those refused by a broken executor are returned."""
+        if self.stopped:
+            return []
+        if self.suspects:
+            tasks = [self.suspects.pop(0)] if not self.running else []
+        else:
+            tasks = self.run.ready()
+        for k, task in enumerate(tasks):
+            if self.max_tasks is not None and self.submitted >= self.max_tasks:
+                self.stopped = True
+                return []
+            self.run.start(task)
+            try:
+                future = self.executor.submit(self.runner, task.spec)
+            except BrokenExecutor:
+                return tasks[k:]
+            self.running[future] = task
+            self.submitted += 1
+        return []
+
+    def _collect(self, futures: Iterable[Future]) -> list[_Task]:
+        """Record finished futures; the tasks whose executor broke are returned."""
+        broken: list[_Task] = []
+        for future in sorted(futures, key=lambda f: self.running[f].index):
+            task = self.running.pop(future)
+            try:
+                row = future.result()
+            except BrokenExecutor:
+                broken.append(task)
+                continue
+            except Exception as exc:
+                row = self.run.crashed(task, exc)
+            else:
+                row = self.run.finished(task, dict(row))
+            self._report(task, row)
+        return broken
+
+    def _report(self, task: _Task, row: dict[str, Any]) -> None:
+        self.run.write_summary()
+        self.done += 1
+        case = self.run.plan.cases[task.index]
+        total = self.done + self.run.remaining()
+        self.notify(SweepEvent("task", self.done, total, case.case_id, task.action, row))
+
+    def _recover(self, broken: list[_Task], refused: list[_Task]) -> None:
+        """After a broken pool: its one task failed, or its several tasks re-run alone.
+
+        ``broken`` were running when the executor broke, ``refused`` never started
+        (they are simply handed out again).
+        """
+        wait(list(self.running), timeout=60)  # the other futures of a broken pool fail too
+        broken += self._collect([f for f in self.running if f.done()])
+        broken += list(self.running.values())  # never finished: retried as well
+        self.running.clear()
+        for task in refused:
+            self.run.unstart(task)
+        if len(broken) == 1 or (broken and self.make_executor is None):
+            reason = "the worker process died" if len(broken) == 1 else "the executor broke"
+            for task in broken:
+                self._report(task, self.run.crashed(task, BrokenExecutor(reason)))
+        else:
+            self.suspects.extend(broken)  # still busy: ready() does not hand them out
+        if self.own:
+            self.executor.shutdown(wait=False, cancel_futures=True)
+        if self.make_executor is None:
+            self.stopped = True
+            return
+        self.executor = self.make_executor()
+        self.own = True
+
+    def interrupt(self) -> None:
+        """Ctrl-C: keep what finished, drop the queue, stop owned workers."""
+        self._collect([f for f in self.running if f.done() and not f.cancelled()])
+        for future in self.running:
+            future.cancel()
+        if self.own:
+            _terminate(self.executor)
+        for task in [*self.running.values(), *self.suspects]:
+            self.run.unstart(task)
+
+    def close(self) -> None:
+        if self.own:
+            self.executor.shutdown(wait=True)
+        for task in self.suspects:
+            self.run.unstart(task)
+
+
+def summary_csv(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> str:
+    """The summary table as CSV (empty cells for missing values, lists joined by ';')."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([_cell(row.get(c)) for c in columns])
+    return buf.getvalue()
+
+
+def _cell(value: object) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, list | tuple):
+        return ";".join(_cell(v) for v in value)
+    return str(value)
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())[:300]
+
+
+def _check_same_config(path: Path, stored: Mapping[str, Any], config: Config) -> None:
+    """SweepError when a stored case was computed with other settings than planned."""
+    ignored = ("name", "output")
+    planned = {k: v for k, v in _jsonable(config.to_dict()).items() if k not in ignored}
+    found = {k: v for k, v in stored.items() if k not in ignored}
+    difference = _first_difference(planned, found, "")
+    if difference is not None:
+        raise SweepError(
+            f"{path} was computed with other settings ({difference}); "
+            "use --force to start over or --out for another folder"
+        )
+
+
+def _first_difference(a: object, b: object, prefix: str) -> str | None:
+    if isinstance(a, Mapping) and isinstance(b, Mapping):
+        for key in sorted(set(a) | set(b)):
+            path = f"{prefix}.{key}" if prefix else str(key)
+            if key not in a or key not in b:
+                return f"{path} only in one of them"
+            found = _first_difference(a[key], b[key], path)
+            if found is not None:
+                return found
+        return None
+    return None if a == b else f"{prefix}: planned {a!r}, found {b!r}"
+
+
+def _prepare_folder(out: Path, plan: SweepPlan, resume: bool, force: bool) -> None:
+    if resume and force:
+        raise SweepError("--resume and --force exclude each other")
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"{out} exists and is not a folder")
+    used = out.is_dir() and any(out.iterdir())
+    sweep_folder = (out / "sweep.json").is_file() or (out / "cases").is_dir()
+    if used and not sweep_folder:
+        raise SweepError(f"{out} is not empty and holds no sweep; choose another --out")
+    if used and not (resume or force):
+        raise SweepError(f"{out} exists; use --resume to continue it or --force to start over")
+    if used and force:
+        for name in ("cases", "errors", "figures"):
+            shutil.rmtree(out / name, ignore_errors=True)
+        for name in ("summary.csv", "summary.json", "sweep.json"):
+            (out / name).unlink(missing_ok=True)
+    cases = out / "cases"
+    if cases.is_dir():  # temporary folders of writes cut short
+        for stale in cases.glob(".*"):
+            shutil.rmtree(stale, ignore_errors=True)
+    atomic_write_json(out / "sweep.json", plan.to_dict())
+
+
+def run_sweep(
+    plan: SweepPlan,
+    out: str | os.PathLike[str],
+    *,
+    executor: Executor | None = None,
+    make_executor: Callable[[], Executor] | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    force: bool = False,
+    progress: Callable[[SweepEvent], None] | None = None,
+    max_tasks: int | None = None,
+    runner: Callable[[dict[str, Any]], dict[str, Any]] = run_case,
+) -> SweepOutcome:
+    """Run the cases of ``plan`` and write the sweep folder ``out``.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+        The validated sweep.
+    out : path
+        Sweep folder: ``sweep.json``, ``summary.csv``, ``summary.json``, ``cases/``,
+        ``errors/`` (tracebacks of crashed tasks).
+    executor : Executor, optional
+        Where the tasks run, e.g. a Dask ``Client.get_executor()``; not shut down here.
+    make_executor : callable, optional
+        Makes an executor: the one used when ``executor`` is None (then owned and shut
+        down here), and the replacement of a broken one. Default: a
+        :func:`process_pool` of ``workers`` processes when ``executor`` is None.
+    workers : int, optional
+        Size of the default process pool (default: the core count).
+    resume : bool
+        Keep the cases whose folder already holds a ``result.json``.
+    force : bool
+        Clear an existing sweep folder first.
+    progress : callable, optional
+        Called with each :class:`SweepEvent`.
+    max_tasks : int, optional
+        Submit at most this many tasks, then stop (the rest stay pending).
+    runner : callable
+        The task function (:func:`run_case`); picklable for process pools.
+
+    Raises
+    ------
+    SweepError
+        When the folder exists without ``resume``/``force``, or a stored case was
+        computed with other settings.
+    KeyboardInterrupt
+        Re-raised after the summary of the finished cases is written.
+    """
+    out = Path(out).absolute()
+    _prepare_folder(out, plan, resume, force)
+    run = _Run(plan, out)
+    if resume:
+        run.load_existing()
+    run.write_summary()
+    if executor is None and make_executor is None:
+
+        def make_executor() -> Executor:
+            return process_pool(workers)
+
+    own = executor is None
+    current = make_executor() if executor is None else executor  # type: ignore[misc]
+    notify = progress or (lambda event: None)
+    begin = f"{len(run.resumed)} of {len(plan.cases)} cases already done"
+    notify(SweepEvent("begin", 0, run.remaining(), message=begin))
+    loop = _Loop(run, current, own, make_executor, runner, notify, max_tasks)
+    try:
+        loop.go()
+    except KeyboardInterrupt:
+        loop.interrupt()
+        run.write_summary()
+        raise
+    loop.close()
+    run.write_summary()
+    notify(SweepEvent("end", loop.done, loop.done + run.remaining()))
+    return SweepOutcome(out, list(run.rows), run.complete(), list(run.resumed))
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def load_summary(folder: str | os.PathLike[str]) -> dict[str, Any]:
+    """The ``summary.json`` document of a sweep folder.
+
+    Raises
+    ------
+    SweepError
+        When the folder holds no readable ``summary.json``.
+    """
+    path = Path(folder) / "summary.json"
+    try:
+        data = json.loads(path.read_text("utf-8"))
+    except FileNotFoundError:
+        raise SweepError(f"{folder} is not a sweep folder (no summary.json)") from None
+    except (OSError, ValueError) as err:
+        raise SweepError(f"{path}: unreadable ({err})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("cases"), list):
+        raise SweepError(f"{path}: not a sweep summary")
+    return data

@@ -1,0 +1,237 @@
+"""``armswing-sweep``: run a sweep file on worker processes or a Dask cluster.
+
+Exit codes: 0 every case found a feasible optimum; 2 bad input (sweep file,
+arguments, output folder state, Dask missing or unreachable); 3 some case failed or
+was not run (the summary is complete all the same); 130 interrupted (finished cases
+are kept; ``--resume`` continues).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from pathlib import Path
+from typing import Any, TextIO
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 130
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def sweep_parser() -> argparse.ArgumentParser:
+    """Arguments of ``armswing-sweep``."""
+    ap = argparse.ArgumentParser(
+        prog="armswing-sweep",
+        description="Optimal gaits over a grid of modes, speeds and settings (docs/sweep.md).",
+    )
+    ap.add_argument("config", help="sweep file: a configuration plus a 'sweep:' section")
+    ap.add_argument("--out", help="sweep folder (default: <output.folder>/<name>)")
+    ap.add_argument("--workers", type=positive_int,
+                    help="worker processes (default: the core count)")  # fmt: skip
+    where = ap.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run on the Dask cluster of this scheduler")  # fmt: skip
+    where.add_argument("--local-cluster", action="store_true",
+                       help="run on a local Dask cluster of --workers processes")  # fmt: skip
+    again = ap.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true",
+                       help="keep the cases already in the folder, run the others")  # fmt: skip
+    again.add_argument("--force", action="store_true", help="clear an existing sweep folder")
+    ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
+                    help="draw the sweep figures at the end (default: output.plots)")  # fmt: skip
+    return ap
+
+
+def error(message: str, code: int = EXIT_BAD_INPUT) -> int:
+    """Print one line to stderr and return ``code``."""
+    print(f"armswing-sweep: error: {message}", file=sys.stderr)
+    return code
+
+
+class Progress:
+    """Sweep progress on ``stream``: a tqdm bar on a terminal, else one line per task."""
+
+    def __init__(self, name: str, stream: TextIO | None = None, bar: bool | None = None) -> None:
+        self.name = name
+        self.stream = stream or sys.stderr
+        self.bar_wanted = self.stream.isatty() if bar is None else bar
+        self.bar: Any = None
+        self.t0 = time.monotonic()
+
+    def __call__(self, event: Any) -> None:
+        if event.kind == "begin":
+            self.t0 = time.monotonic()
+            self._line(f"{self.name}: {event.message}; about {event.total} tasks to run")
+            if self.bar_wanted:
+                from tqdm import tqdm
+
+                self.bar = tqdm(total=event.total, desc=self.name, unit="task", file=self.stream,
+                                dynamic_ncols=True)  # fmt: skip
+        elif event.kind == "task":
+            text = f"{event.case_id} {event.action}: {describe(event.row or {}, event.action)}"
+            if self.bar is not None:
+                self.bar.total = event.total
+                self.bar.set_postfix_str(event.case_id, refresh=False)
+                self.bar.update(1)
+                if not (event.row or {}).get("success"):
+                    self.bar.write(text, file=self.stream)
+            else:
+                self._line(f"[{event.done}/{event.total}] {text}{self._eta(event)}")
+        elif event.kind == "end":
+            self.close()
+
+    def _eta(self, event: Any) -> str:
+        left = event.total - event.done
+        if left <= 0 or event.done == 0:
+            return ""
+        seconds = (time.monotonic() - self.t0) / event.done * left
+        return f"  (eta {_duration(seconds)})"
+
+    def _line(self, text: str) -> None:
+        if self.bar is not None:
+            self.bar.write(text, file=self.stream)
+        else:
+            print(text, file=self.stream, flush=True)
+
+    def close(self) -> None:
+        """Close the bar (if any)."""
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def describe(row: dict[str, Any], action: str = "solve") -> str:
+    """One-line outcome of a task."""
+    if not row.get("success"):
+        return f"FAILED ({row.get('status')}: {row.get('error')})"
+    share = row.get("arms_share_pct")
+    text = f"criterion {row['criterion']:.6g}"
+    if share:
+        text += f" (arms {share:.3g} %)"
+    text += f", {row.get('starts')} starts, {row.get('solve_time_total_s') or 0:.1f} s"
+    source = row.get("improved_from")
+    warm = row.get("warm_from") or []
+    if row.get("improved_by_continuation") and source and (action == "solve" or source == warm[-1]):
+        text += f", improved by the warm start from {source}"
+    return text
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+class MissingDaskError(RuntimeError):
+    """The Dask options without dask[distributed] installed."""
+
+
+def dask_executor(scheduler: str | None, workers: int) -> tuple[Executor, Callable[[], None]]:
+    """A Dask executor (a scheduler's cluster, or a local one) and its closing function.
+
+    Raises
+    ------
+    MissingDaskError
+        When ``distributed`` cannot be imported.
+    OSError
+        When the scheduler cannot be reached.
+    """
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as err:
+        raise MissingDaskError(
+            f"the Dask options need dask[distributed] ({err}); "
+            "install it with: pip install 'armswing[dask]'"
+        ) from None
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler, timeout="20s")
+
+    def close() -> None:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+    return client.get_executor(pure=False), close
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``armswing-sweep``."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    try:
+        args = sweep_parser().parse_args(argv)
+    except SystemExit as stop:  # argparse: usage error (2) or --help (0)
+        return int(stop.code or 0)
+    from armswing.config import ConfigError
+    from armswing.sweep import SweepError, default_workers, load_sweep, run_sweep
+
+    try:
+        plan = load_sweep(args.config)
+    except ConfigError as exc:
+        return error(str(exc))
+    base = plan.cases[0].config
+    out = Path(args.out) if args.out else Path(base.output.folder) / plan.name
+    workers = args.workers or default_workers()
+    plots = base.output.plots if args.plots is None else args.plots
+    executor, close = None, None
+    progress = Progress(plan.name)
+    try:
+        if args.scheduler or args.local_cluster:
+            try:
+                executor, close = dask_executor(args.scheduler, workers)
+            except MissingDaskError as exc:
+                return error(str(exc))
+            except (OSError, TimeoutError) as exc:
+                return error(f"cannot reach the Dask scheduler {args.scheduler}: {exc}")
+        outcome = run_sweep(plan, out, executor=executor, workers=workers, resume=args.resume,
+                            force=args.force, progress=progress)  # fmt: skip
+    except SweepError as exc:
+        return error(str(exc))
+    except KeyboardInterrupt:
+        progress.close()
+        return error(
+            f"interrupted; the finished cases are kept in {out}/ (--resume continues)",
+            EXIT_INTERRUPTED,
+        )
+    finally:
+        progress.close()
+        if close is not None:
+            close()
+    if plots:
+        from armswing.sweep_plots import sweep_figures
+
+        sweep_figures(out)
+    return report(outcome)
+
+
+def report(outcome: Any) -> int:
+    """Print the outcome of a sweep and return the exit code."""
+    rows = outcome.rows
+    good = sum(bool(r.get("success")) for r in rows)
+    print(f"{len(rows)} cases: {good} succeeded, {len(outcome.failed)} failed, "
+          f"{len(outcome.pending)} not run; summary in {outcome.folder}/summary.csv")  # fmt: skip
+    for row in outcome.failed:
+        print(f"  failed: {row['case_id']} ({row.get('status')}: {row.get('error')})")
+    return EXIT_OK if outcome.all_succeeded else EXIT_FAILED
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

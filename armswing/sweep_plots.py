@@ -1,0 +1,249 @@
+"""Figures of a sweep (the paper's figures 10 and 11, and more) from its summary rows.
+
+:func:`sweep_figures` writes into ``<sweep>/figures/``:
+
+- ``criterion.png``: criterion versus speed, one curve per mode (figure 10);
+- ``arms_share.png``: the arms' part of the criterion, absolute and in percent,
+  versus speed for the swing and held modes (figure 11);
+- ``step_length.png``: step length versus speed;
+- ``relative.png``: criterion of the held and bound modes relative to swing, in
+  percent, beside the human metabolic data of Collins, Adamczyk and Kuo (2009).
+
+A curve joins the cases with a feasible optimum; a case without one is drawn as a
+cross (when it has a value at all). Extra axes (other than mode and speed) split
+the curves, labelled ``mode, key=value``. Figures are :class:`~matplotlib.figure.Figure`
+objects on the Agg canvas: no pyplot, no display.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+__all__ = [
+    "HUMAN_RELATIVE",
+    "MODE_STYLE",
+    "arms_share_figure",
+    "criterion_figure",
+    "relative_figure",
+    "series",
+    "step_length_figure",
+    "sweep_figures",
+]
+
+#: Colour, line style and label of each mode.
+MODE_STYLE: dict[str, dict[str, str]] = {
+    "swing": {"color": "tab:blue", "linestyle": "-", "label": "arms swing"},
+    "held": {"color": "tab:red", "linestyle": "--", "label": "arms held"},
+    "bound": {"color": "tab:green", "linestyle": ":", "label": "arms bound"},
+}
+_MARKERS = ("o", "s", "^", "D", "v", "P", "*")
+
+#: Human walking at 1.25 m/s, metabolic cost relative to normal arm swing (%):
+#: Collins, Adamczyk and Kuo, Proc. R. Soc. B 276 (2009) 3679-3688.
+HUMAN_RELATIVE: dict[str, float] = {"bound": 7.0, "held": 12.0}
+HUMAN_SPEED = 1.25
+
+
+def series(
+    rows: Sequence[Mapping[str, Any]], key: str, extra_axes: Sequence[str] = ()
+) -> dict[tuple[Any, ...], list[tuple[float, float, bool]]]:
+    """``(mode, *extra values) -> [(speed, value, success), ...]`` sorted by speed.
+
+    Rows without a finite ``key`` value (pending, crashed) are left out.
+    """
+    out: dict[tuple[Any, ...], list[tuple[float, float, bool]]] = {}
+    for row in rows:
+        value = row.get(key)
+        if value is None or not math.isfinite(float(value)) or row.get("speed") is None:
+            continue
+        label = (row["mode"], *(_hashable(row.get(k)) for k in extra_axes))
+        out.setdefault(label, []).append((float(row["speed"]), float(value), bool(row["success"])))
+    return {k: sorted(v) for k, v in out.items()}
+
+
+def _hashable(value: object) -> Any:
+    return tuple(value) if isinstance(value, list) else value
+
+
+def _label(key: tuple[Any, ...], extra_axes: Sequence[str]) -> str:
+    parts = [MODE_STYLE.get(key[0], {}).get("label", str(key[0]))]
+    parts += [f"{a.split('.')[-1]}={_text(v)}" for a, v in zip(extra_axes, key[1:], strict=True)]
+    return ", ".join(parts)
+
+
+def _text(value: object) -> str:
+    return (
+        "none" if value is None else format(value, "g") if isinstance(value, float) else str(value)
+    )
+
+
+def _plot(
+    ax: Axes,
+    data: dict[tuple[Any, ...], list[tuple[float, float, bool]]],
+    extra_axes: Sequence[str],
+    modes: Sequence[str] = ("swing", "held", "bound"),
+) -> None:
+    """One curve per series (feasible points joined), crosses for failed points."""
+    variants: dict[tuple[Any, ...], int] = {}
+    for key in sorted(data, key=lambda k: (_mode_order(k[0]), [str(v) for v in k[1:]])):
+        if key[0] not in modes:
+            continue
+        points = data[key]
+        style = MODE_STYLE.get(key[0], {"color": "black", "linestyle": "-"})
+        variant = variants.setdefault(key[1:], len(variants))
+        marker = _MARKERS[variant % len(_MARKERS)]
+        good = [(v, c) for v, c, ok in points if ok]
+        bad = [(v, c) for v, c, ok in points if not ok]
+        if good:
+            ax.plot(*zip(*good, strict=True), color=style["color"], linestyle=style["linestyle"],
+                    marker=marker, markersize=4, label=_label(key, extra_axes))  # fmt: skip
+        if bad:
+            label = None if good else _label(key, extra_axes) + " (failed)"
+            ax.plot(*zip(*bad, strict=True), color=style["color"], linestyle="none", marker="x",
+                    markersize=7, label=label)  # fmt: skip
+    ax.grid(True, alpha=0.3)
+    ax.set_xlabel("walking speed V (m/s)")
+
+
+def _mode_order(mode: str) -> int:
+    return list(MODE_STYLE).index(mode) if mode in MODE_STYLE else len(MODE_STYLE)
+
+
+def _figure(width: float = 6.4, height: float = 4.4) -> Figure:
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _legend(ax: Axes, failed: bool) -> None:
+    handles, labels = ax.get_legend_handles_labels()
+    if failed:
+        from matplotlib.lines import Line2D
+
+        handles.append(Line2D([], [], color="gray", linestyle="none", marker="x"))
+        labels.append("no feasible optimum")
+    if handles:
+        ax.legend(handles, labels, fontsize="small")
+
+
+def _any_failed(data: dict[tuple[Any, ...], list[tuple[float, float, bool]]]) -> bool:
+    return any(not ok for points in data.values() for _, _, ok in points)
+
+
+def criterion_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
+    """Criterion versus speed for every mode (the paper's figure 10)."""
+    fig = _figure()
+    ax = fig.add_subplot()
+    data = series(rows, "criterion", extra_axes)
+    _plot(ax, data, extra_axes)
+    ax.set_ylabel("criterion C (N²·m·s)")
+    ax.set_title("Criterion versus walking speed")
+    _legend(ax, _any_failed(data))
+    return fig
+
+
+def arms_share_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
+    """The arms' criterion and its share versus speed, swing and held (figure 11)."""
+    fig = _figure(10.0, 4.4)
+    left, right = fig.subplots(1, 2)
+    absolute = series(rows, "criterion_arms", extra_axes)
+    share = series(rows, "arms_share_pct", extra_axes)
+    _plot(left, absolute, extra_axes, modes=("swing", "held"))
+    _plot(right, share, extra_axes, modes=("swing", "held"))
+    left.set_ylabel("arms' criterion (N²·m·s)")
+    left.set_title("Criterion of the shoulder torques")
+    right.set_ylabel("arms' share of the criterion (%)")
+    right.set_title("Share of the arms in the criterion")
+    _legend(left, _any_failed(absolute))
+    return fig
+
+
+def step_length_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
+    """Optimal step length versus speed for every mode."""
+    fig = _figure()
+    ax = fig.add_subplot()
+    data = series(rows, "step_length", extra_axes)
+    _plot(ax, data, extra_axes)
+    ax.set_ylabel("step length d (m)")
+    ax.set_title("Step length versus walking speed")
+    _legend(ax, _any_failed(data))
+    return fig
+
+
+def relative_rows(
+    rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()
+) -> list[dict[str, Any]]:
+    """Rows of held and bound cases with ``relative_pct``: 100 (C / C_swing - 1).
+
+    The swing case is the one with the same speed and extra axis values; both must
+    have a feasible optimum.
+    """
+    swing = {
+        (float(r["speed"]), *(_hashable(r.get(k)) for k in extra_axes)): r
+        for r in rows
+        if r.get("mode") == "swing" and r.get("success") and r.get("criterion")
+    }
+    out = []
+    for row in rows:
+        if row.get("mode") not in ("held", "bound") or not row.get("success"):
+            continue
+        ref = swing.get((float(row["speed"]), *(_hashable(row.get(k)) for k in extra_axes)))
+        if ref is None or row.get("criterion") is None:
+            continue
+        pct = 100.0 * (row["criterion"] / ref["criterion"] - 1.0)
+        out.append({**row, "relative_pct": pct})
+    return out
+
+
+def relative_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
+    """Criterion of held and bound relative to swing (%), with the human data."""
+    fig = _figure()
+    ax = fig.add_subplot()
+    data = series(relative_rows(rows, extra_axes), "relative_pct", extra_axes)
+    _plot(ax, data, extra_axes, modes=("held", "bound"))
+    for mode, pct in HUMAN_RELATIVE.items():
+        style = MODE_STYLE[mode]
+        label = f"human, {style['label']} (Collins et al. 2009)"
+        ax.plot([HUMAN_SPEED], [pct], color=style["color"], marker="*", markersize=12,
+                linestyle="none", label=label)  # fmt: skip
+    ax.axhline(0.0, color="tab:blue", linewidth=0.8)
+    ax.set_ylabel("criterion relative to arms swing (%)")
+    ax.set_title("Cost of not swinging the arms")
+    _legend(ax, False)
+    return fig
+
+
+def sweep_figures(folder: str | Path, out: str | Path | None = None, dpi: int = 120) -> list[Path]:
+    """Write the figures of the sweep in ``folder`` into ``out`` (default ``folder/figures``).
+
+    Raises
+    ------
+    armswing.sweep.SweepError
+        When ``folder`` holds no readable ``summary.json``.
+    """
+    from armswing.sweep import load_summary
+
+    summary = load_summary(folder)
+    rows = summary["cases"]
+    extra = list(summary.get("extra_axes", []))
+    target = Path(out) if out is not None else Path(folder) / "figures"
+    target.mkdir(parents=True, exist_ok=True)
+    figures = [
+        ("criterion.png", criterion_figure(rows, extra)),
+        ("arms_share.png", arms_share_figure(rows, extra)),
+        ("step_length.png", step_length_figure(rows, extra)),
+        ("relative.png", relative_figure(rows, extra)),
+    ]
+    paths = []
+    for name, fig in figures:
+        path = target / name
+        fig.savefig(path, dpi=dpi)
+        paths.append(path)
+    return paths

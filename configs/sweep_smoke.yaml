@@ -1,0 +1,21 @@
+# Smoke test of the sweep machinery: 2 speeds x 3 arm modes on a coarse grid, one
+# start each (about a minute on 2 cores). Not a reproduction: see sweep_paper.yaml.
+# Every key not written here takes its default (configs/swing_0.8.yaml lists them).
+
+name: sweep_smoke
+
+grid:
+  samples: 21                # coarse: a few seconds per solve
+
+solver:
+  starts: 1                  # the nominal start only (plus the continuation warm starts)
+  feasibility_tol: 1.0e-2    # between 21 instants a binding constraint overshoots more
+
+output:
+  plots: true                # sweep figures into <out>/figures/
+
+sweep:
+  axes:
+    mode: [swing, held, bound]
+    speed: [0.6, 0.8]
+  continuation: true
