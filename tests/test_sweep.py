@@ -269,11 +269,22 @@ def test_continuation_warm_starts_from_the_neighbour(pool_sweep):
 
 
 def test_dask_and_process_pool_agree(pool_sweep, dask_sweep):
+    """Same config and seed: the same optima on 2 pool workers (interrupted and
+    resumed) and on a Dask cluster, to 1e-9."""
     pool, dask = criteria(pool_sweep[0]), criteria(dask_sweep[0])
     assert dask_sweep[1].all_succeeded
     assert set(pool) == set(dask) == set(IDS)
     for case_id in IDS:
-        assert math.isclose(pool[case_id], dask[case_id], rel_tol=1e-6), case_id
+        assert math.isclose(pool[case_id], dask[case_id], rel_tol=1e-9), case_id
+
+
+def test_one_worker_gives_the_same_optima(pool_sweep, tmp_path):
+    plan = sweep_from_dict(SMALL, "<test>")
+    serial = run_sweep(plan, tmp_path / "serial", workers=1)
+    assert serial.all_succeeded
+    one, two = criteria(tmp_path / "serial"), criteria(pool_sweep[0])
+    for case_id in IDS:
+        assert math.isclose(one[case_id], two[case_id], rel_tol=1e-9), case_id
 
 
 def test_summary_files(pool_sweep):
