@@ -165,6 +165,56 @@ def slsqp_baseline(mode: str, speed: float, target: float, match: float) -> dict
     }
 
 
+def trust_constr_baseline(
+    mode: str, speed: float, target: float, match: float, limit_s: float
+) -> dict:
+    """SciPy's trust-constr with finite-difference gradients and BFGS Hessians: the
+    closest SciPy counterpart of fmincon's default (interior point, FD, BFGS)."""
+    from scipy.optimize import BFGS, Bounds, NonlinearConstraint, minimize
+
+    cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": "map"})
+    problem = GaitProblem(cfg)
+    tr = problem.transcription("map")
+    fg = ca.Function("fg", [tr.x, tr.p], [tr.f, tr.g])
+
+    def f(x):
+        return float(fg(x, speed)[0])
+
+    def g(x):
+        return np.array(fg(x, speed)[1]).ravel()
+
+    x0 = nominal_guess(problem, speed)
+    state = {"time": None, "iterations": 0}
+    tic = time.perf_counter()
+
+    def callback(x, info):
+        state["iterations"] = info.nit
+        elapsed = time.perf_counter() - tic
+        if info.constr_violation <= 1e-6 and info.fun <= target * (1 + match):
+            state["time"] = elapsed
+            return True
+        return elapsed > limit_s
+
+    res = minimize(
+        f, x0, method="trust-constr", jac="2-point", hess=BFGS(),
+        constraints=[NonlinearConstraint(g, tr.lbg, tr.ubg, jac="2-point", hess=BFGS())],
+        bounds=Bounds(tr.lbx, tr.ubx), callback=callback,
+        options={"maxiter": 5000, "gtol": 1e-8, "xtol": 1e-10},
+    )  # fmt: skip
+    total = time.perf_counter() - tic
+    message = "reached the IPOPT criterion" if state["time"] else str(res.message)
+    if not state["time"] and total > limit_s:
+        message = f"stopped at the {limit_s:.0f} s limit"
+    return {
+        "time_to_match_s": state["time"],
+        "total_s": total,
+        "iterations": state["iterations"],
+        "final_criterion": float(res.fun),
+        "final_violation": float(res.constr_violation),
+        "message": message,
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5)
@@ -173,6 +223,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--builds", nargs="+", default=["sx", "map", "compiled"])
     ap.add_argument("--baseline", action=argparse.BooleanOptionalAction, default=True)
     ap.add_argument("--match", type=float, default=1e-4, help="relative criterion match")
+    ap.add_argument("--limit", type=float, default=600.0, help="s per baseline run")
     ap.add_argument("--json", default="benchmarks/results_solve.json")
     args = ap.parse_args(argv)
     table = bench_builds(args.modes, args.builds, args.runs, args.speed)
@@ -188,13 +239,19 @@ def main(argv: list[str] | None = None) -> int:
             t_base = base["time_to_match_s"] or base["total_s"]
             base["ratio_to_fastest_build"] = t_base / rows[best]["solve_s"]["median"]
             base["fastest_build"] = best
-            out["baseline"][mode] = base
-            print(
-                f"{mode:6s} SLSQP+FD: {t_base:8.2f} s ({base['message']}; final "
-                f"C = {base['final_criterion']:.6f}) -> {base['ratio_to_fastest_build']:.1f}x "
-                f"slower than '{best}'",
-                flush=True,
+            trust = trust_constr_baseline(
+                mode, args.speed, rows[best]["criterion"], args.match, args.limit
             )
+            t_trust = trust["time_to_match_s"] or trust["total_s"]
+            trust["ratio_to_fastest_build"] = t_trust / rows[best]["solve_s"]["median"]
+            out["baseline"][mode] = {"slsqp": base, "trust_constr": trust}
+            for name, b, t in (("SLSQP+FD", base, t_base), ("trust-constr+FD", trust, t_trust)):
+                print(
+                    f"{mode:6s} {name}: {t:8.2f} s ({b['message']}; final "
+                    f"C = {b['final_criterion']:.6f}) -> {b['ratio_to_fastest_build']:.1f}x "
+                    f"the time of '{best}' (C = {rows[best]['criterion']:.6f})",
+                    flush=True,
+                )
     for row in out["builds"].values():
         row.pop("x", None)
     with open(args.json, "w", encoding="utf-8") as fh:

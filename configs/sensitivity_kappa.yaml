@@ -11,5 +11,5 @@ sweep:
   axes:
     mode: [swing, held, bound]
     limits.knee_min_impact: [0.01, 0.06]   # rad
-    speed: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2]
+    speed: [0.2, 0.4, 0.6, 0.8, 1.0, 1.2]   # every other speed: 36 cases
   continuation: true

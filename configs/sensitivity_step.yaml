@@ -11,5 +11,5 @@ sweep:
   axes:
     mode: [swing, bound]
     limits.step_length_min: [0.05, 0.3]    # m
-    speed: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2]
+    speed: [0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.2]   # dense where the curves cross
   continuation: true
