@@ -30,6 +30,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch
 
+from armswing.cli_common import EXIT_OK, OneLineParser, fail, positive_float, positive_int
 from armswing.gait.result import GaitResult, load_result
 from armswing.model.biped import Biped
 from armswing.plots import (
@@ -294,75 +295,39 @@ _write_still = still  # `animate` has a parameter named `still`
 # --------------------------------------------------------------------------- CLI
 
 
-class _UsageError(Exception):
-    pass
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # type: ignore[override]
-        raise _UsageError(message)
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
-    if not (value > 0 and np.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
-    return value
-
-
 def parser() -> argparse.ArgumentParser:
     """Arguments of ``armswing-animate``."""
-    ap = _Parser(
+    ap = OneLineParser(
         prog=PROG,
         description="Animated GIF (and a still PNG) of an optimized gait's result folder.",
     )
     ap.add_argument("result_dir", metavar="RESULT_DIR", help="result folder (result.json, ...)")
-    ap.add_argument("--steps", type=_positive_int, default=2, help="steps to show (default 2)")
+    ap.add_argument("--steps", type=positive_int, default=2, help="steps to show (default 2)")
     ap.add_argument("--out", help="GIF file (default RESULT_DIR/gait.gif)")
-    ap.add_argument("--fps", type=_positive_float, default=30.0, help="frame rate (default 30)")
+    ap.add_argument("--fps", type=positive_float, default=30.0, help="frame rate (default 30)")
     ap.add_argument("--still", help="still PNG at mid-step (default RESULT_DIR/gait.png)")
     ap.add_argument("--no-still", action="store_true", help="do not write the still PNG")
     return ap
-
-
-def _error(message: str) -> int:
-    print(f"{PROG}: error: {' '.join(str(message).split())}", file=sys.stderr)
-    return 2
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``armswing-animate RESULT_DIR [--steps K] [--out GIF] [--fps F] [--still PNG]``."""
     try:
         args = parser().parse_args(argv)
-    except _UsageError as exc:
-        return _error(str(exc))
-    except SystemExit as exc:  # --help
+    except SystemExit as exc:  # a usage error (2, its line printed) or --help (0)
         return int(exc.code or 0)
     folder = Path(args.result_dir)
     if not folder.exists():
-        return _error(f"{folder}: no such folder")
+        return fail(PROG, f"{folder}: no such folder")
     if not folder.is_dir():
-        return _error(f"{folder}: not a folder")
+        return fail(PROG, f"{folder}: not a folder")
     if not (folder / "result.json").is_file():
-        return _error(f"{folder}: no result.json (not a result folder)")
+        return fail(PROG, f"{folder}: no result.json (not a result folder)")
     try:
         result = load_result(folder)
         trajectory_columns(result)
     except (OSError, ValueError, TypeError, KeyError) as exc:
-        return _error(f"{folder}: cannot read the result: {exc}")
+        return fail(PROG, f"{folder}: cannot read the result: {exc}")
     gif = Path(args.out) if args.out else folder / "gait.gif"
     png = None if args.no_still else Path(args.still) if args.still else folder / "gait.png"
     try:
@@ -370,11 +335,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         if png is not None:
             still(result, png)
     except (OSError, ValueError) as exc:
-        return _error(str(exc))
+        return fail(PROG, str(exc))
     print(gif)
     if png is not None:
         print(png)
-    return 0
+    return EXIT_OK
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -11,56 +11,19 @@ import argparse
 import os
 import sys
 from pathlib import Path
-from typing import NoReturn
 
-EXIT_OK, EXIT_FAILED_CHECK, EXIT_BAD_INPUT, EXIT_NO_OPTIMUM, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+from armswing.cli_common import (
+    EXIT_INTERRUPTED,
+    EXIT_NO_OPTIMUM,
+    EXIT_OK,
+    OneLineParser,
+    fail,
+    nonnegative_int,
+    positive_float,
+    positive_int,
+)
 
-
-class OneLineParser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line on stderr and exit code 2."""
-
-    def error(self, message: str) -> NoReturn:
-        """Print ``<prog>: error: <message>`` and exit with code 2."""
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
-
-
-def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
-    if not (value > 0 and value < float("inf")):
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer ≥ 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
-
-
-def nonnegative_int(text: str) -> int:
-    """argparse type: an integer ≥ 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
-
-
-def error(message: str, code: int = EXIT_BAD_INPUT) -> int:
-    """Print one line to stderr and return ``code``."""
-    print(f"armswing: error: {message}", file=sys.stderr)
-    return code
+PROG = "armswing"  # the prefix of armswing-opt's own error lines
 
 
 def opt_parser() -> argparse.ArgumentParser:
@@ -112,12 +75,14 @@ def opt_main(argv: list[str] | None = None) -> int:
     try:
         config = load_config(args.config, overrides)
     except ConfigError as exc:
-        return error(str(exc))
+        return fail(PROG, str(exc))
     folder = result_folder(config, args.out, "speed" in overrides or "mode" in overrides)
     if folder.exists() and not args.force:
-        return error(f"{folder} exists; use --force to overwrite it or --out to choose another")
+        return fail(
+            PROG, f"{folder} exists; use --force to overwrite it or --out to choose another"
+        )
     if folder.exists() and not folder.is_dir():
-        return error(f"{folder} exists and is not a folder")
+        return fail(PROG, f"{folder} exists and is not a folder")
     plots = config.output.plots if args.plots is None else args.plots
 
     from armswing.gait.problem import GaitProblem
@@ -141,7 +106,7 @@ def opt_main(argv: list[str] | None = None) -> int:
 
             gait_figures(result, folder)
     except KeyboardInterrupt:
-        return error("interrupted; nothing was written", EXIT_INTERRUPTED)
+        return fail(PROG, "interrupted; nothing was written", EXIT_INTERRUPTED)
     print(result.summary())
     print(f"  written to      {folder}/")
     if not result.success:

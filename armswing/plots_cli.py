@@ -14,13 +14,15 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-EXIT_OK, EXIT_BAD_INPUT = 0, 2
+from armswing.cli_common import EXIT_OK, OneLineParser, fail
+
+PROG = "armswing-plot"
 
 
 def plot_parser() -> argparse.ArgumentParser:
     """Arguments of ``armswing-plot``."""
-    ap = argparse.ArgumentParser(
-        prog="armswing-plot",
+    ap = OneLineParser(
+        prog=PROG,
         description="Figures of sweep folders (criterion, arms' share, step length versus "
         "speed) and of single result folders (stick diagram, torques ...).",
     )
@@ -31,12 +33,6 @@ def plot_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def error(message: str) -> int:
-    """Print one line to stderr and return the bad-input exit code."""
-    print(f"armswing-plot: error: {message}", file=sys.stderr)
-    return EXIT_BAD_INPUT
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``armswing-plot``."""
     try:
@@ -44,7 +40,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as stop:
         return int(stop.code or 0)
     if args.out and len(args.folders) > 1:
-        return error("--out needs a single FOLDER")
+        return fail(PROG, "--out needs a single FOLDER")
     from armswing.sweep import SweepError
 
     for name in args.folders:
@@ -55,9 +51,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             elif (folder / "result.json").is_file():
                 paths = _result(folder)
             else:
-                return error(f"{folder} is neither a sweep folder nor a result folder")
+                return fail(PROG, f"{folder} is neither a sweep folder nor a result folder")
         except (SweepError, OSError, ValueError, KeyError) as exc:
-            return error(f"{folder}: {exc}")
+            return fail(PROG, f"{folder}: {exc}")
         for path in paths:
             print(path)
     return EXIT_OK

@@ -51,7 +51,13 @@ from difflib import get_close_matches
 from pathlib import Path
 from typing import Any
 
-from armswing.config import Config, ConfigError, config_from_dict, read_yaml_mapping
+from armswing.config import (
+    Config,
+    ConfigError,
+    config_from_dict,
+    read_yaml_mapping,
+    with_dotted,
+)
 from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
 
 __all__ = [
@@ -184,7 +190,7 @@ def load_sweep(
     """
     source, data = read_yaml_mapping(path)
     for dotted, value in (overrides or {}).items():
-        data = _with_dotted(data, str(dotted), value, source, str(dotted))
+        data = with_dotted(data, str(dotted), value, source)
     return sweep_from_dict(data, source, Path(source).stem)
 
 
@@ -212,7 +218,7 @@ def sweep_from_dict(
         values = {k: axes[k][i] for k, i in zip(keys, combo, strict=True)}
         doc = dict(base)
         for key, value in values.items():
-            doc = _with_dotted(doc, key, value, source, f"sweep.axes.{key}")
+            doc = with_dotted(doc, key, value, source, f"sweep.axes.{key}")
         try:
             config = config_from_dict(doc, source, str(name))
         except ConfigError as err:
@@ -267,7 +273,7 @@ def _sweep_section(section: object, source: str) -> tuple[dict[str, tuple[Any, .
 
 def _check_axis_key(key: str, value: object, source: str) -> None:
     """ConfigError naming ``sweep.axes.<key>`` when ``key`` is no configuration key."""
-    probe = _with_dotted({"mode": "swing", "speed": 1.0}, key, value, source, f"sweep.axes.{key}")
+    probe = with_dotted({"mode": "swing", "speed": 1.0}, key, value, source, f"sweep.axes.{key}")
     try:
         config_from_dict(probe, source)
     except ConfigError as err:
@@ -292,28 +298,6 @@ def _case_error(
         return ConfigError(err.source, where, err.expected, err.got)
     case = ", ".join(f"{k}={_text(v)}" for k, v in values.items())
     return ConfigError(err.source, err.key, err.expected, f"{err.got} (in the case {case})")
-
-
-def _with_dotted(
-    data: Mapping[str, Any], dotted: str, value: object, source: str, where: str
-) -> dict[str, Any]:
-    """Copy of ``data`` with the dotted key path set to ``value``."""
-    parts = dotted.split(".")
-    result = dict(data)
-    node = result
-    for depth, part in enumerate(parts[:-1], start=1):
-        child = node.get(part)
-        if child is None:
-            child = {}
-        elif isinstance(child, Mapping):
-            child = dict(child)
-        else:
-            key = ".".join(parts[:depth])
-            raise ConfigError(source, where, f"{key} to be a mapping", _kind(child))
-        node[part] = child
-        node = child
-    node[parts[-1]] = value
-    return result
 
 
 def _with_ids(cases: list[Case], keys: list[str]) -> list[Case]:

@@ -17,24 +17,23 @@ from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any, TextIO
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 130
+from armswing.cli_common import (
+    EXIT_INTERRUPTED,
+    EXIT_NO_OPTIMUM,
+    EXIT_OK,
+    OneLineParser,
+    fail,
+    positive_int,
+)
 
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
+PROG = "armswing-sweep"
+EXIT_FAILED = EXIT_NO_OPTIMUM  # some case failed or was not run
 
 
 def sweep_parser() -> argparse.ArgumentParser:
     """Arguments of ``armswing-sweep``."""
-    ap = argparse.ArgumentParser(
-        prog="armswing-sweep",
+    ap = OneLineParser(
+        prog=PROG,
         description="Optimal gaits over a grid of modes, speeds and settings (docs/sweep.md).",
     )
     ap.add_argument("config", help="sweep file: a configuration plus a 'sweep:' section")
@@ -53,12 +52,6 @@ def sweep_parser() -> argparse.ArgumentParser:
     ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
                     help="draw the sweep figures at the end (default: output.plots)")  # fmt: skip
     return ap
-
-
-def error(message: str, code: int = EXIT_BAD_INPUT) -> int:
-    """Print one line to stderr and return ``code``."""
-    print(f"armswing-sweep: error: {message}", file=sys.stderr)
-    return code
 
 
 class Progress:
@@ -186,7 +179,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         plan = load_sweep(args.config)
     except ConfigError as exc:
-        return error(str(exc))
+        return fail(PROG, str(exc))
     base = plan.cases[0].config
     out = Path(args.out) if args.out else Path(base.output.folder) / plan.name
     workers = args.workers or default_workers()
@@ -198,16 +191,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             try:
                 executor, close = dask_executor(args.scheduler, workers)
             except MissingDaskError as exc:
-                return error(str(exc))
+                return fail(PROG, str(exc))
             except (OSError, TimeoutError) as exc:
-                return error(f"cannot reach the Dask scheduler {args.scheduler}: {exc}")
+                return fail(PROG, f"cannot reach the Dask scheduler {args.scheduler}: {exc}")
         outcome = run_sweep(plan, out, executor=executor, workers=workers, resume=args.resume,
                             force=args.force, progress=progress)  # fmt: skip
     except SweepError as exc:
-        return error(str(exc))
+        return fail(PROG, str(exc))
     except KeyboardInterrupt:
         progress.close()
-        return error(
+        return fail(
+            PROG,
             f"interrupted; the finished cases are kept in {out}/ (--resume continues)",
             EXIT_INTERRUPTED,
         )

@@ -15,26 +15,21 @@ import math
 import sys
 from pathlib import Path
 
-from armswing.cli import (
-    EXIT_BAD_INPUT,
+from armswing.cli_common import (
     EXIT_FAILED_CHECK,
     EXIT_INTERRUPTED,
     EXIT_OK,
+    OneLineParser,
+    fail,
     positive_int,
 )
 
 PROG = "armswing-verify"
 
 
-def error(message: str, code: int = EXIT_BAD_INPUT) -> int:
-    """Print one line ``armswing-verify: error: …`` to stderr and return ``code``."""
-    print(f"{PROG}: error: {' '.join(str(message).split())}", file=sys.stderr)
-    return code
-
-
 def parser() -> argparse.ArgumentParser:
     """Arguments of ``armswing-verify``."""
-    ap = argparse.ArgumentParser(
+    ap = OneLineParser(
         prog=PROG,
         description="Verify an optimized gait: dense constraint re-check, cyclicity, "
         "criterion, hybrid simulation, feed-forward stability and the return map.",
@@ -248,9 +243,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     folder = Path(args.result_dir)
     if not folder.is_dir():
-        return error(f"{folder}: no such result folder")
+        return fail(PROG, f"{folder}: no such result folder")
     if not (folder / "result.json").is_file():
-        return error(f"{folder}: no result.json in the folder")
+        return fail(PROG, f"{folder}: no result.json in the folder")
 
     from armswing.gait.result import load_result
     from armswing.io import atomic_write_json
@@ -259,9 +254,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         result = load_result(folder)
     except json.JSONDecodeError as exc:
-        return error(f"{folder / 'result.json'}: corrupt JSON ({exc.msg} at line {exc.lineno})")
+        return fail(
+            PROG, f"{folder / 'result.json'}: corrupt JSON ({exc.msg} at line {exc.lineno})"
+        )
     except (OSError, ValueError, TypeError, KeyError, AttributeError) as exc:
-        return error(f"{folder}: unreadable result ({type(exc).__name__}: {exc})")
+        return fail(PROG, f"{folder}: unreadable result ({type(exc).__name__}: {exc})")
 
     def progress(message: str) -> None:
         if sys.stderr.isatty():
@@ -272,16 +269,16 @@ def main(argv: list[str] | None = None) -> int:
             result, steps=args.steps, simulate=not args.no_simulation, progress=progress
         )
     except VerifyInputError as exc:
-        return error(f"{folder}: {exc}")
+        return fail(PROG, f"{folder}: {exc}")
     except KeyboardInterrupt:
-        return error("interrupted; nothing was written", EXIT_INTERRUPTED)
+        return fail(PROG, "interrupted; nothing was written", EXIT_INTERRUPTED)
     target = Path(args.json) if args.json else folder / "verify.json"
     print(f"{PROG} {folder}")
     print(render(report))
     try:
         atomic_write_json(target, report.to_dict())
     except OSError as exc:
-        return error(f"cannot write {target}: {exc.strerror or exc}")
+        return fail(PROG, f"cannot write {target}: {exc.strerror or exc}")
     print(f"report written to {target}")
     if not report.passed:
         print(f"{PROG}: FAIL: {', '.join(report.failures)}", file=sys.stderr)

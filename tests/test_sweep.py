@@ -62,8 +62,8 @@ def test_shipped_sweep_configs_validate():
         "sweep_smoke.yaml": 6,
         "sweep_paper.yaml": 33,
         "sensitivity_epsilon.yaml": 33,
-        "sensitivity_kappa.yaml": 66,
-        "sensitivity_step.yaml": 44,
+        "sensitivity_kappa.yaml": 36,
+        "sensitivity_step.yaml": 32,
     }
     for name, count in counts.items():
         plan = load_sweep(CONFIGS / name)
