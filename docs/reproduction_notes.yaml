@@ -1,0 +1,90 @@
+# Discussion of docs/reproduction.md, written after the sweeps had run.
+# scripts/make_reproduction.py puts each entry under its section; every number in the
+# report's tables and verdicts is computed from the sweeps, the prose here only reads them.
+
+intro: |
+  We re-ran the paper's study with our own model of the robot (docs/model.md): the
+  three arm modes at eleven speeds from 0.2 to 1.2 m/s, 51 instants per step, 8 starts
+  per case plus the continuation warm starts along the speed axis (forward, then
+  backward), the compiled build. Every optimum below was re-checked on a grid ten times
+  denser than the optimized one (the `max_violation` of each case) and, for the
+  0.8 m/s cases, by `armswing-verify` (hybrid simulation and return map, see
+  docs/verification.md). The paper prints no numbers, only curves, so the comparison is
+  claim by claim. Where the paper leaves a value out we use a documented assumption
+  (docs/model.md, A1–A6), and the sensitivity sweeps at the end re-run the study with
+  the assumptions that decide a claim changed.
+
+claim1: |
+  Swinging the arms is cheaper than binding them above 0.5 m/s, as the paper finds; but
+  in our optima it is cheaper at *every* speed, so the crossover the paper implies near
+  0.5 m/s does not appear. Two checks decide why. (a) Step length: at the low speeds the
+  bound optimum takes very short, quick steps (step-length figure); ruling short steps
+  out (step-length sensitivity below, d ≥ 0.3 m) makes every low-speed gait much dearer
+  but leaves swing below bound at every speed, so step length is not the reason.
+  (b) Local optima: at 0.2 m/s the swing problem has (at least) two optima, the one in
+  the table, where the arms swing and carry about one percent of the criterion, and one
+  where the arms hardly move and the criterion is level with bound's. Our 8-start search
+  with continuation finds the first; the 4-start searches of the sensitivity sweeps
+  land on the second at 0.2 m/s (compare the swing rows at 0.2 m/s of the κ and step
+  sensitivity tables with the table above). A search from fewer starting points, as a
+  single `fmincon` run from a hand-made guess is, would see swing and bound level at
+  low speed, which is our best explanation of the paper's low-speed picture.
+
+claim2: |
+  Holding the arms costs more than binding them at every speed, as in the paper. The
+  size of the gap, though, is set almost entirely by the bound ε on the arms' velocity
+  relative to the trunk just after impact (the paper's (20), 0.04 rad/s): the impact
+  changes the arms' rates differently from the trunk's (they are separate bodies on a
+  hinge), so ending the impact with nearly equal rates constrains the whole pre-impact
+  state, and the optimizer pays for it with large leg torques. The ε sensitivity sweep
+  shows it: with ε = 0.4 rad/s the held curve falls to within a few percent of bound up
+  to 0.8 m/s, and without the ε bound it lies a percent or two above bound at every
+  speed, which is what the held mode is meant to be (the bound robot with two small
+  extra actuators that must keep the arms aligned).
+
+claim3: |
+  Follows from the two above: swing is below bound, and bound below held, at every
+  speed; it holds for every ε we tried.
+
+claim4: |
+  The first half holds: in swing, the shoulders' share of the criterion grows with
+  speed (from about one percent at the slowest speed to about fourteen percent near
+  1 m/s, then levelling off). The second half fails by the rule we set (the held share
+  varies by more than two percentage points): the held share is largest at the slowest
+  speeds and falls to a small, nearly constant value above 0.5 m/s. The arms'
+  *absolute* criterion in held stays small and changes little over the whole range while
+  the total grows with speed, so its share falls; read as the absolute arm criterion
+  (figure 11 of the paper may be either), held is "roughly flat" next to swing's steep
+  growth. With ε relaxed the held arms carry a larger part of a much smaller total
+  (ε sensitivity tables), so this verdict too depends on ε.
+
+claim5: |
+  Holds without doubt: the shoulders take a tenth or more of the criterion in swing above
+  0.3 m/s and their peak torques are several N·m to tens of N·m. The optimal arm swing
+  is actuated, not a pendulum, as the paper says. (The swing amplitude rides on the
+  ±60° bound θ_max at the faster speeds: left free the arms would swing further, as the
+  paper also observed.)
+
+human: |
+  With the paper's ε the held mode is far dearer than humans find holding their arms;
+  binding the arms costs our robot about as much more as it costs a human. Without the
+  ε bound (ε sensitivity, last column) the held robot is also in the human range, a
+  little dearer than bound, so the ranking of the three conditions matches the human
+  data. The criterion is a sum of squared torques, not metabolic energy: only the
+  ranking and the rough size are comparable.
+
+epsilon: |
+  The held curve is the one assumption-sensitive result of the study. ε = 0.04 rad/s
+  (the paper's value) makes held several times dearer than bound at the middle
+  speeds; ε = 0.4 rad/s brings it close to bound until 1 m/s; with no ε bound it lies
+  just above bound everywhere. At 1.1 and 1.2 m/s with ε = 0.4 the optimum has the
+  10 rad/s joint-velocity limit active, and between the optimized instants it overshoots
+  it by up to about 0.01 rad/s: more than our 1e-3 feasibility tolerance on the dense
+  grid, so those two cases are reported as without a feasible optimum (every start
+  converged to the same point), not hidden. Every ε keeps claims (2) and (3).
+
+step: |
+  Ruling out steps shorter than 0.3 m changes nothing above 0.6 m/s (the optima take
+  longer steps anyway) and makes the slow gaits much dearer, bound more than swing: the
+  swing-versus-bound ordering is the same at every speed, with or without short steps.
+  There is no crossover speed to move.
