@@ -12,7 +12,9 @@ intro: |
   docs/verification.md). The paper prints no numbers, only curves, so the comparison is
   claim by claim. Where the paper leaves a value out we use a documented assumption
   (docs/model.md, A1–A6), and the sensitivity sweeps at the end re-run the study with
-  the assumptions that decide a claim changed.
+  the assumptions that decide a claim changed. The summaries of the four sweeps this
+  page was generated from are kept in docs/data/ (one CSV per sweep); `make reproduction`
+  re-runs the sweeps and regenerates the page.
 
 claim1: |
   Swinging the arms is cheaper than binding them above 0.5 m/s, as the paper finds; but
@@ -88,3 +90,22 @@ step: |
   longer steps anyway) and makes the slow gaits much dearer, bound more than swing: the
   swing-versus-bound ordering is the same at every speed, with or without short steps.
   There is no crossover speed to move.
+
+kappa: |
+  Forcing more knee flexion at impact (κ_min from 0.01 to 0.06 rad, Assumption A4) makes
+  swing and bound dearer by roughly a tenth to a sixth above 0.4 m/s (their optima land
+  with an almost straight knee, which the larger κ_min forbids) and leaves the held
+  optima unchanged at and above 0.6 m/s, whose knees are already flexed at impact. The
+  ordering swing < bound < held is the same for both values at every speed, so none of
+  the claims depends on κ_min; only the sizes do.
+
+conclusion: |
+  Does swinging the arms save energy? In this model, yes: at every speed from 0.2 to
+  1.2 m/s the optimal gait with swinging arms has a lower torque criterion than the
+  same robot with its arms bound, and the shoulders do a real share of the work
+  (claims 1 and 5 hold). The paper's held mode is dearer than bound (claim 2), but by an
+  amount that the paper's own ε decides; with the velocity bound after impact relaxed,
+  held and bound cost nearly the same and the three conditions are ranked and sized
+  much as in human walking. What we do not reproduce is a low-speed region where
+  binding the arms is as good as swinging them; we find a local optimum with idle arms
+  there, which a less exhaustive search finds instead of the better one.

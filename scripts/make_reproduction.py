@@ -368,13 +368,21 @@ def provenance(sweep: Sweep) -> str:
     build = config.get("solver", {}).get("build", "?")
     total = sum(float(r.get("solve_time_total_s") or 0.0) for r in sweep.rows)
     return (
-        f"`{sweep.folder}` (sweep `{s.get('name')}` from `{s.get('source')}`): "
+        f"`{_shown(sweep.folder)}` (sweep `{s.get('name')}` from `{s.get('source')}`): "
         f"{counts.get('cases')} cases, {counts.get('succeeded')} feasible, "
         f"{counts.get('failed')} failed, {counts.get('pending')} not run"
         f"{'' if s.get('complete') else ' (incomplete)'}; {grid} instants, {starts} starts "
         f"per case, {build} build, continuation {'on' if s.get('continuation') else 'off'}; "
         f"{total / 60:.1f} min of IPOPT time in all"
     )
+
+
+def _shown(folder: Path) -> str:
+    """``folder`` relative to the repository when it is inside it."""
+    try:
+        return str(Path(folder).resolve().relative_to(ROOT))
+    except ValueError:
+        return str(folder)
 
 
 def _first_config(sweep: Sweep) -> dict[str, Any]:
