@@ -35,6 +35,7 @@ from armswing.gait.result import GaitResult, load_result
 from armswing.model.biped import Biped
 from armswing.plots import (
     PART_COLORS,
+    SEGMENT_PART,
     biped_for,
     biped_segments,
     part_colors,
@@ -50,15 +51,6 @@ FORCE_SCALE = 1.0e-3
 FIGSIZE = (6.0, 4.0)  # in
 GIF_DPI = 80
 STILL_DPI = 110
-_SEGMENT_PART = {
-    "foot1": "leg1",
-    "leg1": "leg1",
-    "foot2": "leg2",
-    "leg2": "leg2",
-    "trunk": "trunk",
-    "arm1": "arm1",
-    "arm2": "arm2",
-}
 _ORDER = ("arm2", "leg2", "foot2", "trunk", "leg1", "foot1", "arm1")  # far to near
 
 
@@ -212,7 +204,7 @@ class _Scene:
         for name, line in self.lines.items():
             xy = self.segments[i][name]
             line.set_data(xy[:, 0], xy[:, 1])
-            line.set_color(colors[_SEGMENT_PART[name]])
+            line.set_color(colors[SEGMENT_PART[name]])
         self.com_dot.set_data([self.com[i, 0]], [self.com[i, 1]])
         x_zmp = self.offsets[i, 0] + self.zmp[i]
         self.zmp_dot.set_data([x_zmp], [0.0])

@@ -87,7 +87,7 @@ PART_CMAPS: dict[str, str] = {
     "arm1": "Greens",
     "arm2": "Oranges",
 }
-_SEGMENT_PART: dict[str, str] = {
+SEGMENT_PART: dict[str, str] = {
     "foot1": "leg1",
     "leg1": "leg1",
     "foot2": "leg2",
@@ -263,7 +263,7 @@ def draw_biped(
         (line,) = ax.plot(
             xy[:, 0],
             xy[:, 1],
-            color=colors[_SEGMENT_PART[name]],
+            color=colors[SEGMENT_PART[name]],
             alpha=alpha,
             lw=linewidth * (0.8 if is_foot else 1.0),
             solid_joinstyle="round",
@@ -433,11 +433,16 @@ def trunk_arms_figure(result: GaitResult) -> Figure:
         ax2.set_ylim(min(lo, -reach), max(hi, reach))
     ax2.set_ylabel("shoulder angle (deg)")
     ax2.set_xlabel("t (s)")
-    for ax in (ax1, ax2):
+    _finish_time_axes((ax1, ax2), t)
+    return fig
+
+
+def _finish_time_axes(axes, t: np.ndarray) -> None:
+    """Grid, legend beside the plot, and the step's time span on each axis."""
+    for ax in axes:
         ax.grid(True, lw=0.3, alpha=0.5)
         ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
         ax.set_xlim(t[0], t[-1])
-    return fig
 
 
 def grf_zmp_figure(result: GaitResult) -> Figure:
@@ -466,10 +471,7 @@ def grf_zmp_figure(result: GaitResult) -> Figure:
     ax2.set_ylim(lo, hi)
     ax2.set_ylabel("ZMP from stance ankle (m)")
     ax2.set_xlabel("t (s)")
-    for ax in (ax1, ax2):
-        ax.grid(True, lw=0.3, alpha=0.5)
-        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
-        ax.set_xlim(t[0], t[-1])
+    _finish_time_axes((ax1, ax2), t)
     return fig
 
 
