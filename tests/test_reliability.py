@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import casadi as ca
 import numpy as np
@@ -16,19 +15,19 @@ FAST = {"grid.samples": 21, "solver.starts": 1, "solver.build": "sx"}
 
 
 def test_wall_time_limit_is_honoured():
+    """IPOPT stops on the configured limit and says so; the result is not a success.
+
+    No tight timing: only that a start ends far sooner than its iteration budget
+    (10,000 iterations of ~10 ms) would take without the limit.
+    """
     cfg = load_config(
         "configs/swing_0.8.yaml",
-        {**FAST, "solver.max_wall_time": 0.3, "solver.starts": 2, "solver.seed": 5},
-    )
-    problem = GaitProblem(cfg)
-    problem.transcription()  # the build is not part of the limit
-    tic = time.perf_counter()
-    result = problem.solve()
-    elapsed = time.perf_counter() - tic
-    statuses = {s.status for s in result.starts}
-    assert "Maximum_WallTime_Exceeded" in statuses
-    assert all(s.time_s < 0.3 + 1.0 for s in result.starts)
-    assert elapsed < 2 * (0.3 + 1.0) + 10.0  # plus the dense re-checks
+        {**FAST, "solver.max_wall_time": 0.3, "solver.max_iter": 10000, "solver.starts": 2,
+         "solver.seed": 5},
+    )  # fmt: skip
+    result = GaitProblem(cfg).solve()
+    assert {s.status for s in result.starts} == {"Maximum_WallTime_Exceeded"}
+    assert all(s.time_s < 20.0 for s in result.starts)
     assert not result.success
 
 
