@@ -121,7 +121,7 @@ class GaitProblem:
         self._instant: ca.Function | None = None
         self._boundary: ca.Function | None = None
         self._groups: list[GroupInfo] | None = None
-        self._solver_cache: dict = {}
+        self.solvers: dict = {}  # IPOPT solvers built for this problem (see gait.solve)
 
     # -------------------------------------------------------- user constraints
     def add_path_constraint(

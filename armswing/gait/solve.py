@@ -47,7 +47,7 @@ def nlp_solver(problem, log=None) -> ca.Function:
     hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`),
     or falls back to ``sx`` with a warning when no C compiler is found.
     """
-    cache = problem._solver_cache
+    cache = problem.solvers
     if "ipopt" not in cache:
         opts = ipopt_options(problem.config.solver)
         build = problem.config.solver.build
