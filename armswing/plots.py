@@ -437,6 +437,16 @@ def trunk_arms_figure(result: GaitResult) -> Figure:
     return fig
 
 
+def save_figures(figures: list[tuple[str, Figure]], folder: Path, dpi: int) -> list[Path]:
+    """Write each ``(file name, figure)`` into ``folder``; the paths, in order."""
+    paths = []
+    for name, fig in figures:
+        path = Path(folder) / name
+        fig.savefig(path, dpi=dpi)
+        paths.append(path)
+    return paths
+
+
 def _finish_time_axes(axes, t: np.ndarray) -> None:
     """Grid, legend beside the plot, and the step's time span on each axis."""
     for ax in axes:
@@ -507,9 +517,4 @@ def gait_figures(result: GaitResult, folder: str | Path, dpi: int = 120) -> list
     if result.n == 8:
         figures.append(("trunk_arms.png", trunk_arms_figure(result)))
     figures.append(("grf_zmp.png", grf_zmp_figure(result)))
-    paths = []
-    for name, fig in figures:
-        path = folder / name
-        fig.savefig(path, dpi=dpi)
-        paths.append(path)
-    return paths
+    return save_figures(figures, folder, dpi)

@@ -26,6 +26,8 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from armswing.plots import save_figures
+
 __all__ = [
     "HUMAN_RELATIVE",
     "MODE_STYLE",
@@ -137,16 +139,26 @@ def _any_failed(data: dict[tuple[Any, ...], list[tuple[float, float, bool]]]) ->
     return any(not ok for points in data.values() for _, _, ok in points)
 
 
-def criterion_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
-    """Criterion versus speed for every mode (the paper's figure 10)."""
+def _versus_speed(
+    rows: Sequence[Mapping[str, Any]], column: str, ylabel: str, title: str,
+    extra_axes: Sequence[str],
+) -> Figure:  # fmt: skip
+    """One summary column versus speed, a curve per mode (and extra-axis value)."""
     fig = _figure()
     ax = fig.add_subplot()
-    data = series(rows, "criterion", extra_axes)
+    data = series(rows, column, extra_axes)
     _plot(ax, data, extra_axes)
-    ax.set_ylabel("criterion C (N²·m·s)")
-    ax.set_title("Criterion versus walking speed")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     _legend(ax, _any_failed(data))
     return fig
+
+
+def criterion_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
+    """Criterion versus speed for every mode (the paper's figure 10)."""
+    return _versus_speed(
+        rows, "criterion", "criterion C (N²·m·s)", "Criterion versus walking speed", extra_axes
+    )
 
 
 def arms_share_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
@@ -167,14 +179,9 @@ def arms_share_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[st
 
 def step_length_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
     """Optimal step length versus speed for every mode."""
-    fig = _figure()
-    ax = fig.add_subplot()
-    data = series(rows, "step_length", extra_axes)
-    _plot(ax, data, extra_axes)
-    ax.set_ylabel("step length d (m)")
-    ax.set_title("Step length versus walking speed")
-    _legend(ax, _any_failed(data))
-    return fig
+    return _versus_speed(
+        rows, "step_length", "step length d (m)", "Step length versus walking speed", extra_axes
+    )
 
 
 def relative_rows(
@@ -241,9 +248,4 @@ def sweep_figures(folder: str | Path, out: str | Path | None = None, dpi: int = 
         ("step_length.png", step_length_figure(rows, extra)),
         ("relative.png", relative_figure(rows, extra)),
     ]
-    paths = []
-    for name, fig in figures:
-        path = target / name
-        fig.savefig(path, dpi=dpi)
-        paths.append(path)
-    return paths
+    return save_figures(figures, target, dpi)
