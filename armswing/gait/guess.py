@@ -79,7 +79,7 @@ def starting_points(problem, speed: float, starts: int, seed: int, spread: float
         amp = spread
         for attempt in range(200):
             x = np.clip(x0 + amp * scale * rng.standard_normal(x0.size), lbx, ubx)
-            if np.all(np.isfinite(np.array(boundary(x, speed)[3]))):
+            if np.all(np.isfinite(np.array(boundary(x=x, V=speed)["g_impact"]))):
                 break
             if attempt % 20 == 19:
                 amp /= 2

@@ -111,7 +111,7 @@ def solve(
 
     dense = 10 * (problem.samples - 1) + 1
     outcomes: list[StartOutcome] = []
-    candidates: list[tuple[np.ndarray, StartOutcome]] = []
+    candidates: list[tuple[np.ndarray, StartOutcome, dict, dict]] = []
     for i, (x0, origin) in enumerate(points):
         if x0.shape != (problem.layout.size,):
             raise ValueError(
@@ -125,11 +125,10 @@ def solve(
         stats = solver.stats()
         status = str(stats.get("return_status", "unknown"))
         x = np.array(sol["x"], dtype=float).ravel()
-        criterion, worst = math.nan, math.inf
+        criterion, worst, grid_eval, dense_eval = math.nan, math.inf, {}, {}
         if np.all(np.isfinite(x)):
-            dense_eval = problem.evaluate(x, V, dense)
-            worst = max((v["violation"] for v in dense_eval["violations"].values()), default=0.0)
-            criterion = problem.evaluate(x, V)["criterion"]
+            grid_eval, dense_eval = problem.evaluate(x, V), problem.evaluate(x, V, dense)
+            worst, criterion = _worst(dense_eval), grid_eval["criterion"]
         finite = math.isfinite(criterion) and math.isfinite(worst)
         ok = status in CONVERGED and finite and worst <= cfg.solver.feasibility_tol
         outcome = StartOutcome(
@@ -142,7 +141,7 @@ def solve(
         if progress is not None:
             progress(outcome)
         if finite:
-            candidates.append((x, outcome))
+            candidates.append((x, outcome, grid_eval, dense_eval))
 
     return _best_result(problem, V, outcomes, candidates)
 
@@ -151,27 +150,32 @@ def _best_result(problem, V: float, outcomes, candidates) -> GaitResult:
     total = sum(o.time_s for o in outcomes)
     good = [c for c in candidates if c[1].success]
     if good:
-        x, best = min(good, key=lambda c: c[1].criterion)
+        x, best, grid, dense = min(good, key=lambda c: c[1].criterion)
         message = f"best of {len(good)} feasible starts (of {len(outcomes)})"
     elif candidates:
-        x, best = min(candidates, key=lambda c: c[1].max_violation)
+        x, best, grid, dense = min(candidates, key=lambda c: c[1].max_violation)
         message = (
             f"no start reached a feasible optimum (of {len(outcomes)}); "
             f"the least violating one is reported"
         )
     else:
         return _failed_result(problem, V, outcomes, total)
-    return assemble_result(problem, x, V, best, outcomes, total, message)
+    return assemble_result(problem, x, V, best, outcomes, total, message, grid, dense)
 
 
-def assemble_result(problem, x, V, best: StartOutcome, outcomes, total, message) -> GaitResult:
-    """A :class:`GaitResult` for decision vector ``x`` (best start ``best``)."""
-    grid = problem.evaluate(x, V)
-    dense = problem.evaluate(x, V, 10 * (problem.samples - 1) + 1)
+def _worst(evaluation: dict) -> float:
+    """Largest violation of any constraint family in a :meth:`GaitProblem.evaluate` result."""
+    return max((v["violation"] for v in evaluation["violations"].values()), default=0.0)
+
+
+def assemble_result(
+    problem, x, V, best: StartOutcome, outcomes, total, message, grid: dict, dense: dict
+) -> GaitResult:
+    """A :class:`GaitResult` for decision vector ``x`` (best start ``best``), from its
+    evaluations on the optimized grid and on the ten times denser one."""
     b = grid["boundary"]
     parts = problem.layout.unpack(np.asarray(x))
-    worst_grid = max((v["violation"] for v in grid["violations"].values()), default=0.0)
-    worst = max((v["violation"] for v in dense["violations"].values()), default=0.0)
+    worst_grid, worst = _worst(grid), _worst(dense)
 
     def flat(key: str) -> list[float]:
         return np.asarray(b[key], dtype=float).ravel().tolist()

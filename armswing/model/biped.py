@@ -13,7 +13,6 @@ them numerically and return numpy arrays.
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import cached_property
 
 import casadi as ca
 import numpy as np
@@ -24,7 +23,7 @@ from armswing.model.dynamics import (
     point_acceleration,
     point_velocity,
 )
-from armswing.model.geometry import leg_angles
+from armswing.model.geometry import leg_angles, min_reach
 from armswing.model.impact import impact_solve, relabel_permutation
 from armswing.model.kinematics import (
     anatomical_angles,
@@ -74,9 +73,10 @@ class Biped:
         lag = lagrangian_terms(sk.bodies, q, dq, p.gravity)
         rel = relative_angles(n, zero, q)
         B = ca.evalf(ca.jacobian(rel, q).T)
-        B_inv = ca.DM(np.linalg.inv(np.array(B)))
+        self.B = np.array(B)
+        self.B_inv = np.linalg.inv(self.B)  # constant: the actuation matrix's inverse
         generalized = generalized_forces(sk.bodies, q, dq, ddq, p.gravity)
-        torques = B_inv @ generalized
+        torques = ca.DM(self.B_inv) @ generalized
 
         mass = sum(b.mass for b in sk.bodies)
         com = sk.com()
@@ -88,7 +88,6 @@ class Biped:
         names = list(sk.points)
         self.point_names: tuple[str, ...] = tuple(names)
         self.total_mass = float(mass)
-        self.B = np.array(B)
 
         F = self._add
         F("positions", [q], [sk.points[k] for k in names], ["q"], names)
@@ -309,16 +308,12 @@ class Biped:
         if arms.size != self.n - 6:
             raise ValueError(f"arms must have {self.n - 6} entries for n = {self.n}")
         L_t, L_f = self.params.tibia.length, self.params.femur.length
+        shortest, longest = min_reach(L_t, L_f), L_t + L_f
         for label, ankle_x in (("stance", 0.0), ("swing", d)):
             r = float(np.hypot(hip[0] - ankle_x, hip[1]))
-            if not abs(L_t - L_f) <= r <= L_t + L_f:
+            if not shortest <= r <= longest:
                 raise ValueError(
                     f"hip {hip.tolist()} is out of reach of the {label} leg: ankle-hip "
-                    f"distance {r:.4f} m, reachable [{abs(L_t - L_f):.4f}, {L_t + L_f:.4f}] m"
+                    f"distance {r:.4f} m, reachable [{shortest:.4f}, {longest:.4f}] m"
                 )
         return self._call("inverse_geometry", d, hip, trunk, arms)[0]
-
-    @cached_property
-    def B_inv(self) -> np.ndarray:
-        """Inverse of the actuation matrix (constant)."""
-        return np.linalg.inv(self.B)

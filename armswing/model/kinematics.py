@@ -16,10 +16,6 @@ import casadi as ca
 
 from armswing.model.parameters import BipedParameters, Link
 
-#: Names of the points returned by :func:`skeleton`, in a fixed order.
-POINT_NAMES_LEGS = ("A1", "K1", "H", "S", "K2", "A2", "heel1", "toe1", "heel2", "toe2")
-POINT_NAMES_ARMS = ("P7", "P8")
-
 
 def unit(theta: ca.SX) -> ca.SX:
     """Unit vector of a link at absolute angle ``theta``."""
