@@ -193,6 +193,23 @@ def _integer(minimum: int) -> Check:
     return check
 
 
+def _optional_integer(minimum: int) -> Check:
+    expected = f"an integer >= {minimum}, or null"
+
+    def check(value: object, key: str) -> int | None:
+        if value is None:
+            return None
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, numbers.Integral)
+            or int(value) < minimum
+        ):
+            _fail(key, expected, value)
+        return int(value)
+
+    return check
+
+
 def _choice(options: tuple[str, ...]) -> Check:
     expected = "one of " + ", ".join(repr(o) for o in options)
 
@@ -542,6 +559,15 @@ class Solver(_Section):
     on the grid ten times denser than the optimized one, of a result still called
     feasible; > 0. Between the optimized instants a binding constraint overshoots by
     ~1e-4 at 51 instants."""
+    screen_samples: int | None = 11
+    """Instants of the screening grid. Every generated start is first solved on
+    this coarser grid (a few times cheaper per iteration), and only the ``refine``
+    best distinct optima found there are solved again on the full grid, starting
+    where they ended; warm starts go to the full grid directly. ``None`` (YAML
+    null), or a value >= ``grid.samples``, solves every start on the full grid only.
+    >= 5, odd for Simpson quadrature."""
+    refine: int = 2
+    """Number of the best distinct screened optima re-solved on the full grid; >= 1."""
     build: Build = "compiled"
     """NLP construction: ``"sx"`` (every instant inlined into one SX graph),
     ``"map"`` (one per-instant kernel mapped over the instants, MX graph) or
@@ -560,6 +586,8 @@ class Solver(_Section):
         "tol": _positive,
         "max_wall_time": _positive,
         "feasibility_tol": _positive,
+        "screen_samples": _optional_integer(5),
+        "refine": _integer(1),
         "build": _choice(BUILDS),
         "ipopt": _ipopt,
     }
@@ -655,6 +683,22 @@ class Config(_Section):
         "mode": "one of 'swing', 'held', 'bound' (required)",
         "speed": "a number in (0, 5] (required)",
     }
+
+    def _check_together(self) -> None:
+        screen = self.solver.screen_samples
+        if (
+            screen is not None
+            and screen < self.grid.samples
+            and self.grid.quadrature == "simpson"
+            and screen % 2 == 0
+        ):
+            raise ConfigError(
+                _INIT,
+                "solver.screen_samples",
+                "an odd integer >= 5, or null (the screening grid uses the simpson "
+                "quadrature of grid.quadrature)",
+                str(screen),
+            )
 
     @property
     def n(self) -> int:

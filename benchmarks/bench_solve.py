@@ -5,6 +5,9 @@ repeated: problem build time (graph + solver; for ``compiled`` the cached librar
 with the first compile reported apart), solve wall time, iterations, and the split
 of the solve time between IPOPT's own work and CasADi's functions (f, g, grad_f,
 jac_g, hess_l, from the solver's statistics). Medians and spreads of one run.
+``screened`` is the default path of ``armswing-opt`` for one start: the compiled
+build, the start solved on the coarse screening grid, then refined on the full grid
+(its time is both IPOPT runs).
 
 Baseline: SciPy's SLSQP with finite-difference gradients of numeric objective and
 constraint functions (what MATLAB's fmincon does by default, the paper's tool),
@@ -14,13 +17,14 @@ of IPOPT's optimum with constraints met to 1e-6, or at its own convergence.
 Usage::
 
     python benchmarks/bench_solve.py [--runs 5] [--modes swing held bound]
-        [--builds sx map compiled] [--baseline/--no-baseline] [--json out.json]
+        [--builds sx map compiled screened] [--baseline/--no-baseline] [--json out.json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import statistics
@@ -65,6 +69,35 @@ def one_run(mode: str, build: str, speed: float) -> dict:
     }
 
 
+def one_run_screened(mode: str, speed: float) -> dict:
+    """The default path of ``armswing-opt`` for one start: compiled build, the start
+    screened on the coarse grid, then refined on the full grid."""
+    cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": "compiled"})
+    tic = time.perf_counter()
+    problem = GaitProblem(cfg)
+    nlp_solver(problem.screening_problem())
+    nlp_solver(problem, refine=True)
+    build_s = time.perf_counter() - tic
+    tic = time.perf_counter()
+    result = problem.solve(speed=speed, starts=1)
+    wall_s = time.perf_counter() - tic
+    start = result.starts[0]
+    screen = start.screen
+    return {
+        "build_s": build_s,
+        "solve_s": start.time_s,  # IPOPT time of both stages, as for the other builds
+        "wall_s": wall_s,  # with the dense-grid evaluations of the result
+        "iterations": start.iterations,
+        "screen_iterations": screen["iterations"],
+        "screen_s": screen["time_s"],
+        "status": start.status,
+        "criterion": result.criterion,
+        "split_s": {k: math.nan for k in FUNCTIONS},
+        "ipopt_own_s": math.nan,
+        "x": list(result.params),
+    }
+
+
 def median_spread(values: list[float]) -> dict:
     """Median, min and max of ``values``."""
     return {"median": statistics.median(values), "min": min(values), "max": max(values)}
@@ -75,11 +108,17 @@ def bench_builds(modes, builds, runs: int, speed: float) -> dict:
     table = {}
     for mode in modes:
         for build in builds:
-            if build == "compiled":  # the first call may pay the compiler: report it apart
+
+            def run(mode=mode, build=build):
+                if build == "screened":
+                    return one_run_screened(mode, speed)
+                return one_run(mode, build, speed)
+
+            if build in ("compiled", "screened"):  # the first call may pay the compiler
                 tic = time.perf_counter()
-                one_run(mode, build, speed)
+                run()
                 first = time.perf_counter() - tic
-            samples = [one_run(mode, build, speed) for _ in range(runs)]
+            samples = [run() for _ in range(runs)]
             row = {
                 "build_s": median_spread([s["build_s"] for s in samples]),
                 "solve_s": median_spread([s["solve_s"] for s in samples]),
@@ -93,7 +132,11 @@ def bench_builds(modes, builds, runs: int, speed: float) -> dict:
                 "x": samples[0]["x"],
             }
             row["ipopt_own_per_iter_ms"] = 1e3 * row["ipopt_own_s"] / max(row["iterations"], 1)
-            if build == "compiled":
+            if build == "screened":
+                for key in ("wall_s", "screen_s"):
+                    row[key] = median_spread([s[key] for s in samples])
+                row["screen_iterations"] = samples[0]["screen_iterations"]
+            if build in ("compiled", "screened"):
                 row["first_call_s"] = first
             table[f"{mode}/{build}"] = row
             print(
@@ -220,7 +263,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--speed", type=float, default=0.8)
     ap.add_argument("--modes", nargs="+", default=["swing", "held", "bound"])
-    ap.add_argument("--builds", nargs="+", default=["sx", "map", "compiled"])
+    ap.add_argument("--builds", nargs="+", default=["sx", "map", "compiled", "screened"])
     ap.add_argument("--baseline", action=argparse.BooleanOptionalAction, default=True)
     ap.add_argument("--match", type=float, default=1e-4, help="relative criterion match")
     ap.add_argument("--limit", type=float, default=600.0, help="s per baseline run")

@@ -4,12 +4,14 @@ Reports wall time, cases per minute and the speed-up, and checks that both runs
 reach the same optima (relative difference of every case's criterion). By default
 it runs configs/sweep_paper.yaml in full (3 modes x 11 speeds, 8 starts: long);
 ``--starts`` and ``--speeds`` shrink it for a quick comparison, and ``--build``
-picks the NLP build.
+picks the NLP build; ``--direct`` adds the same sweep without screening (every
+start solved on the full grid), the slow path whose optima the screened one must
+match.
 
 Usage::
 
     python benchmarks/bench_sweep.py [--starts 8] [--speeds 0.2 0.3 ...]
-        [--build compiled] [--workers 1 2] [--json benchmarks/results_sweep.json]
+        [--build compiled] [--workers 1 2] [--direct] [--json benchmarks/results_sweep.json]
 """
 
 from __future__ import annotations
@@ -49,6 +51,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speeds", type=float, nargs="+", help="speed axis (default: the config's)")
     ap.add_argument("--build", choices=["sx", "map", "compiled"])
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    ap.add_argument(
+        "--direct",
+        action="store_true",
+        help="also run the sweep without screening (solver.screen_samples: null) on the "
+        "largest worker count, and compare its optima and time",
+    )
     ap.add_argument("--json", default="benchmarks/results_sweep.json")
     args = ap.parse_args(argv)
     overrides: dict = {}
@@ -68,7 +76,31 @@ def main(argv: list[str] | None = None) -> int:
                 f"({run['cases_per_min']:.1f} cases/min), all feasible: {run['all_succeeded']}",
                 flush=True,
             )
+        if args.direct:
+            workers = max(args.workers)
+            direct = {**overrides, "solver.screen_samples": None}
+            slow = one_sweep(args.config, direct, workers, Path(tmp) / "direct")
+            slow["screening"] = False
+            print(
+                f"without screening, {workers} worker(s): {slow['wall_s']:.1f} s, "
+                f"all feasible: {slow['all_succeeded']}",
+                flush=True,
+            )
     base = runs[0]
+    if args.direct:
+        fast = runs[-1]
+        slow["time_ratio_to_screened"] = slow["wall_s"] / fast["wall_s"]
+        slow["relative_difference"] = {
+            k: (fast["criteria"][k] - v) / abs(v)
+            for k, v in slow["criteria"].items()
+            if v and fast["criteria"].get(k) is not None
+        }
+        same = sum(abs(d) <= 1e-5 for d in slow["relative_difference"].values())
+        print(
+            f"screened vs direct: {slow['time_ratio_to_screened']:.1f}x faster; "
+            f"{same} of {len(slow['relative_difference'])} cases within 1e-5 relative",
+            flush=True,
+        )
     for run in runs[1:]:
         run["speedup"] = base["wall_s"] / run["wall_s"]
         diffs = [
@@ -82,7 +114,10 @@ def main(argv: list[str] | None = None) -> int:
             f"largest relative criterion difference {run['max_relative_difference']:.2e}"
         )
     with open(args.json, "w", encoding="utf-8") as fh:
-        json.dump({"overrides": overrides, "runs": runs}, fh, indent=2)
+        record = {"overrides": overrides, "runs": runs}
+        if args.direct:
+            record["direct"] = slow
+        json.dump(record, fh, indent=2)
     print(f"written {args.json}")
     return 0
 

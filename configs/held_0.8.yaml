@@ -67,6 +67,8 @@ solver:
   tol: 1.0e-8                # IPOPT tol
   max_wall_time: 120.0       # s, IPOPT max_wall_time per start
   feasibility_tol: 1.0e-3    # largest violation (constraint's own unit) on the 10x denser grid
+  screen_samples: 11         # instants of the coarse screening grid every start is solved on first; null = off
+  refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
   build: compiled           # sx | map | compiled (C, compiled once, cached)
   ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}
 

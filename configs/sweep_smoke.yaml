@@ -10,6 +10,8 @@ grid:
 solver:
   starts: 1                  # the nominal start only (plus the continuation warm starts)
   feasibility_tol: 1.0e-2    # between 21 instants a binding constraint overshoots more
+  screen_samples: 11         # instants of the coarse screening grid every start is solved on first; null = off
+  refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
 
 output:
   plots: true                # sweep figures into <out>/figures/

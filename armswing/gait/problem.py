@@ -16,6 +16,7 @@ The NLP graph is built once, on first use, and reused by every start and speed.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -121,7 +122,23 @@ class GaitProblem:
         self._instant: ca.Function | None = None
         self._boundary: ca.Function | None = None
         self._groups: list[GroupInfo] | None = None
+        self._screening: GaitProblem | None = None
         self.solvers: dict = {}  # IPOPT solvers built for this problem (see gait.solve)
+
+    def screening_problem(self) -> GaitProblem | None:
+        """The same problem on the coarser screening grid (``solver.screen_samples``
+        instants, same model, limits and user constraints), or ``None`` when
+        screening is off or would not be coarser than ``grid.samples``."""
+        samples = self.config.solver.screen_samples
+        if samples is None or samples >= self.samples:
+            return None
+        if self._screening is None:
+            grid = dataclasses.replace(self.config.grid, samples=samples)
+            coarse = GaitProblem(dataclasses.replace(self.config, grid=grid), self.biped)
+            coarse._user_path = list(self._user_path)
+            coarse._user_impact = list(self._user_impact)
+            self._screening = coarse
+        return self._screening
 
     # -------------------------------------------------------- user constraints
     def add_path_constraint(

@@ -30,6 +30,13 @@ class StartOutcome:
     time_s: float
     max_violation: float | None
     success: bool
+    stage: str = "full"
+    """``"full"``: solved on the full grid from its start; ``"refined"``: solved on
+    the screening grid, then on the full grid from the screened optimum;
+    ``"screened"``: solved on the screening grid only (not among the best)."""
+    screen: dict | None = None
+    """The screening solve (``samples``, ``status``, ``criterion`` on the screening
+    grid, ``iterations``, ``time_s``), or ``None`` when the start was not screened."""
 
 
 @dataclass

@@ -40,31 +40,68 @@ def ipopt_options(solver_cfg) -> dict:
     return opts
 
 
-def nlp_solver(problem, log=None) -> ca.Function:
+#: IPOPT options of a refinement: it starts at a screened optimum, close to the
+#: full-grid one, so the barrier starts small (1e-4 took the fewest iterations of
+#: 1e-3, 1e-4 and 1e-6 with warm-started multipliers; docs/performance.md)
+REFINE_OPTIONS = {"ipopt.mu_init": 1e-4}
+
+#: two screened optima are the same when their decision vectors agree to this
+#: (largest entry difference, in m, rad or rad/s) and their criteria to SAME_CRITERION
+SAME_POINT = 1e-2
+SAME_CRITERION = 1e-5
+
+
+def nlp_solver(problem, log=None, refine: bool = False) -> ca.Function:
     """The IPOPT solver of ``problem`` (created once and cached on the problem).
 
     ``solver.build``: ``sx`` and ``map`` hand CasADi's graph to IPOPT; ``compiled``
     hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`),
-    or falls back to ``sx`` with a warning when no C compiler is found.
+    or falls back to ``sx`` with a warning when no C compiler is found. ``refine``
+    gives the solver of refinements (:data:`REFINE_OPTIONS` under the user's raw
+    IPOPT options); both share the compiled library.
     """
     cache = problem.solvers
-    if "ipopt" not in cache:
+    kind = "refine" if refine else "ipopt"
+    if kind not in cache:
         opts = ipopt_options(problem.config.solver)
-        build = problem.config.solver.build
-        library = None
-        if build == "compiled":
-            tr = problem.transcription("compiled")
-            nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-            library = compiled_or_none(nlp, log)
-            if library is None:
-                build = "sx"
+        if refine:
+            opts = {**REFINE_OPTIONS, **opts}
+        if "library" not in cache:
+            library = None
+            if problem.config.solver.build == "compiled":
+                tr = problem.transcription("compiled")
+                nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
+                library = compiled_or_none(nlp, log)
+            cache["library"] = library
+        library = cache["library"]
         if library is not None:
-            cache["ipopt"] = ca.nlpsol("gait", "ipopt", str(library), opts)
+            cache[kind] = ca.nlpsol("gait", "ipopt", str(library), opts)
         else:
-            tr = problem.transcription(build)
+            build = problem.config.solver.build
+            tr = problem.transcription("sx" if build == "compiled" else build)
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-            cache["ipopt"] = ca.nlpsol("gait", "ipopt", nlp, opts)
-    return cache["ipopt"]
+            cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
+    return cache[kind]
+
+
+def _transcription(problem):
+    """The transcription the problem's solver was built from."""
+    build = problem.config.solver.build
+    if build == "compiled" and problem.solvers.get("library") is None:
+        build = "sx"
+    return problem.transcription(build)
+
+
+def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, float, float]:
+    """One IPOPT run: ``(x, status, iterations, objective, seconds)``."""
+    tic = time.perf_counter()
+    x0 = np.clip(x0, tr.lbx, tr.ubx)
+    sol = solver(x0=x0, p=V, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    elapsed = time.perf_counter() - tic
+    stats = solver.stats()
+    x = np.array(sol["x"], dtype=float).ravel()
+    status = str(stats.get("return_status", "unknown"))
+    return x, status, int(stats.get("iter_count", 0)), float(sol["f"]), elapsed
 
 
 def solve(
@@ -77,6 +114,15 @@ def solve(
     log: Callable[[str], None] | None = None,
 ) -> GaitResult:
     """Optimize the gait of ``problem`` from several starts and keep the best.
+
+    With screening (``solver.screen_samples``), every generated start is first
+    solved on the coarse screening grid; the ``solver.refine`` best distinct
+    optima found there are then solved on the full grid from where they ended.
+    Should none of those succeed, every generated start is solved on the full grid
+    from its own starting point, as without screening. Warm starts always go to the
+    full grid directly, with the refinement's options (:data:`REFINE_OPTIONS`), as
+    they are optima of a neighbouring problem. Every reported gait is a full-grid
+    optimum, judged on the ten times denser grid.
 
     Parameters
     ----------
@@ -91,7 +137,7 @@ def solve(
         Extra starting points (warm starts), e.g. the decision vector of an
         earlier result (``GaitResult.params``); they are tried first.
     progress : callable, optional
-        Called with each :class:`StartOutcome` as it finishes.
+        Called with each :class:`StartOutcome` as it is settled.
     log : callable, optional
         Called with a line of text for slow one-off work (compiling the NLP).
     """
@@ -99,8 +145,6 @@ def solve(
     V = float(cfg.speed if speed is None else speed)
     k = int(cfg.solver.starts if starts is None else starts)
     rng_seed = int(cfg.solver.seed if seed is None else seed)
-    solver = nlp_solver(problem, log)
-    tr = problem.transcription()
 
     points = [(np.asarray(g, dtype=float), "warm") for g in initial_guesses]
     if k > 0:
@@ -108,42 +152,169 @@ def solve(
         points += [(x, "nominal" if i == 0 else "random") for i, x in enumerate(generated)]
     if not points:
         raise ValueError("no starting point: starts = 0 and no initial guess given")
-
-    dense = 10 * (problem.samples - 1) + 1
-    outcomes: list[StartOutcome] = []
-    candidates: list[tuple[np.ndarray, StartOutcome, dict, dict]] = []
-    for i, (x0, origin) in enumerate(points):
+    for i, (x0, _) in enumerate(points):
         if x0.shape != (problem.layout.size,):
             raise ValueError(
                 f"initial guess {i} has {x0.size} entries, expected {problem.layout.size}"
             )
-        tic = time.perf_counter()
-        sol = solver(
-            x0=np.clip(x0, tr.lbx, tr.ubx), p=V, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg
-        )
-        elapsed = time.perf_counter() - tic
-        stats = solver.stats()
-        status = str(stats.get("return_status", "unknown"))
-        x = np.array(sol["x"], dtype=float).ravel()
+
+    run = _Runner(problem, V, log, progress)
+    cold = [i for i, (_, origin) in enumerate(points) if origin != "warm"]
+    for i, (x0, origin) in enumerate(points):
+        if origin == "warm":  # an optimum of a neighbouring problem: start as a refinement
+            run.full(i, origin, x0, from_optimum=True)
+    screen = problem.screening_problem() if cold else None
+    if screen is None:
+        for i in cold:
+            run.full(i, points[i][1], points[i][0])
+    else:
+        screened = {i: run.screen(screen, points[i][0]) for i in cold}
+        chosen, reasons = refine_choice(screened, cfg.solver.refine)
+        for i in chosen:
+            run.refine(i, points[i][1], screened[i])
+        for i in cold:
+            if i not in chosen:
+                run.screened_only(i, points[i][1], screened[i], reasons[i])
+        if not any(run.outcomes[i].success for i in chosen):
+            for i in cold:  # the screening found nothing good: solve every start in full
+                run.full(i, points[i][1], points[i][0], screened[i])
+
+    outcomes = [run.outcomes[i] for i in range(len(points))]
+    return _best_result(problem, V, outcomes, list(run.candidates.values()))
+
+
+def refine_choice(screened: dict, count: int) -> tuple[list[int], dict[int, str]]:
+    """Which screened starts to refine: the ``count`` lowest criteria among the
+    converged ones, one per distinct optimum.
+
+    Parameters
+    ----------
+    screened : dict
+        Start index -> screening record (``x``, ``status``, ``criterion``, …).
+    count : int
+        How many distinct optima to refine.
+
+    Returns
+    -------
+    chosen : list of int
+        Start indices to refine, best first.
+    reasons : dict
+        Start index -> why a start is not refined.
+    """
+    converged = [
+        i for i, r in screened.items()
+        if r["status"] in CONVERGED and math.isfinite(r["criterion"])
+    ]  # fmt: skip
+    converged.sort(key=lambda i: (screened[i]["criterion"], i))
+    reasons = {
+        i: f"not refined: screening ended with {r['status']}"
+        for i, r in screened.items()
+        if i not in converged
+    }
+    chosen: list[int] = []
+    for i in converged:
+        same = next((j for j in chosen if _same_optimum(screened[i], screened[j])), None)
+        if same is not None:
+            reasons[i] = f"not refined: same screened optimum as start {same}"
+        elif len(chosen) < count:
+            chosen.append(i)
+        else:
+            reasons[i] = f"not refined: screened criterion above the best {count}"
+    return chosen, reasons
+
+
+def _same_optimum(a: dict, b: dict) -> bool:
+    close = np.max(np.abs(a["x"] - b["x"])) <= SAME_POINT
+    scale = max(1.0, abs(a["criterion"]), abs(b["criterion"]))
+    return bool(close and abs(a["criterion"] - b["criterion"]) <= SAME_CRITERION * scale)
+
+
+class _Runner:
+    """The IPOPT runs of one :func:`solve` call and their outcomes."""
+
+    def __init__(self, problem, V: float, log, progress) -> None:
+        self.problem, self.V, self.log, self.progress = problem, V, log, progress
+        self.outcomes: dict[int, StartOutcome] = {}
+        self.candidates: dict[int, tuple[np.ndarray, StartOutcome, dict, dict]] = {}
+        self.dense = 10 * (problem.samples - 1) + 1
+
+    def screen(self, screen, x0: np.ndarray) -> dict:
+        """Solve on the screening grid from ``x0``."""
+        solver = nlp_solver(screen, self.log)
+        x, status, its, f, elapsed = _ipopt(solver, _transcription(screen), x0, self.V)
+        criterion = f if np.all(np.isfinite(x)) and math.isfinite(f) else math.nan
+        return {
+            "x": x, "samples": screen.samples, "status": status,
+            "criterion": criterion, "iterations": its, "time_s": elapsed,
+        }  # fmt: skip
+
+    def full(
+        self,
+        i: int,
+        origin: str,
+        x0: np.ndarray,
+        screened: dict | None = None,
+        from_optimum: bool = False,
+    ) -> None:
+        """Solve on the full grid from the start's own point (``from_optimum``: the
+        point is an earlier optimum, solved with the refinement options)."""
+        self._settle(i, origin, x0, "full", screened, refine=from_optimum)
+
+    def refine(self, i: int, origin: str, screened: dict) -> None:
+        """Solve on the full grid from the start's screened optimum."""
+        self._settle(i, origin, screened["x"], "refined", screened, refine=True)
+
+    def screened_only(self, i: int, origin: str, screened: dict, reason: str) -> None:
+        """Record a start that stays on the screening grid."""
+        self._record(StartOutcome(
+            index=i, origin=origin, status=reason, criterion=None,
+            iterations=screened["iterations"], time_s=screened["time_s"],
+            max_violation=None, success=False, stage="screened", screen=_public(screened),
+        ))  # fmt: skip
+
+    def _settle(self, i, origin, x0, stage, screened, refine: bool) -> None:
+        problem, V = self.problem, self.V
+        solver = nlp_solver(problem, self.log, refine=refine)
+        x, status, its, _, elapsed = _ipopt(solver, _transcription(problem), x0, V)
         criterion, worst, grid_eval, dense_eval = math.nan, math.inf, {}, {}
         if np.all(np.isfinite(x)):
-            grid_eval, dense_eval = problem.evaluate(x, V), problem.evaluate(x, V, dense)
+            grid_eval, dense_eval = problem.evaluate(x, V), problem.evaluate(x, V, self.dense)
             worst, criterion = _worst(dense_eval), grid_eval["criterion"]
         finite = math.isfinite(criterion) and math.isfinite(worst)
-        ok = status in CONVERGED and finite and worst <= cfg.solver.feasibility_tol
+        ok = status in CONVERGED and finite and worst <= problem.config.solver.feasibility_tol
+        before_its, before_s = 0, 0.0
+        if screened is not None:
+            before_its, before_s = screened["iterations"], screened["time_s"]
+        previous = self.outcomes.get(i)
+        if previous is not None:  # a start solved again in full after its refinement
+            before_its, before_s = previous.iterations, previous.time_s
         outcome = StartOutcome(
             index=i, origin=origin, status=status,
             criterion=criterion if math.isfinite(criterion) else None,
-            iterations=int(stats.get("iter_count", 0)), time_s=elapsed,
+            iterations=its + before_its, time_s=elapsed + before_s,
             max_violation=worst if math.isfinite(worst) else None, success=ok,
+            stage=stage, screen=None if screened is None else _public(screened),
         )  # fmt: skip
-        outcomes.append(outcome)
-        if progress is not None:
-            progress(outcome)
+        self._record(outcome)
         if finite:
-            candidates.append((x, outcome, grid_eval, dense_eval))
+            self.candidates[i] = (x, outcome, grid_eval, dense_eval)
+        else:
+            self.candidates.pop(i, None)
 
-    return _best_result(problem, V, outcomes, candidates)
+    def _record(self, outcome: StartOutcome) -> None:
+        self.outcomes[outcome.index] = outcome
+        if self.progress is not None:
+            self.progress(outcome)
+
+
+def _public(screened: dict) -> dict:
+    """The screening record as stored in the result (no decision vector)."""
+    criterion = screened["criterion"]
+    return {
+        "samples": int(screened["samples"]), "status": screened["status"],
+        "criterion": criterion if math.isfinite(criterion) else None,
+        "iterations": int(screened["iterations"]), "time_s": float(screened["time_s"]),
+    }  # fmt: skip
 
 
 def _best_result(problem, V: float, outcomes, candidates) -> GaitResult:
