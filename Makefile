@@ -46,7 +46,9 @@ sweep-smoke: $(STAMP)
 
 reproduction: $(STAMP)
 	$(BIN)/armswing-sweep configs/sweep_paper.yaml --resume
+	$(BIN)/armswing-sweep configs/sweep_paper_direct.yaml --resume
+	$(BIN)/python scripts/merge_sweeps.py results/sweep_paper_best results/sweep_paper results/sweep_paper_direct --force
 	$(BIN)/armswing-sweep configs/sensitivity_epsilon.yaml --resume
 	$(BIN)/armswing-sweep configs/sensitivity_kappa.yaml --resume
 	$(BIN)/armswing-sweep configs/sensitivity_step.yaml --resume
-	$(BIN)/python scripts/make_reproduction.py
+	$(BIN)/python scripts/make_reproduction.py --paper results/sweep_paper_best

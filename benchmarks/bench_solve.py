@@ -17,7 +17,8 @@ of IPOPT's optimum with constraints met to 1e-6, or at its own convergence.
 Usage::
 
     python benchmarks/bench_solve.py [--runs 5] [--modes swing held bound]
-        [--builds sx map compiled screened] [--baseline/--no-baseline] [--json out.json]
+        [--builds sx map compiled screened] [--floor 11 25 51]
+        [--baseline/--no-baseline] [--json out.json]
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ def one_run_screened(mode: str, speed: float) -> dict:
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
     nlp_solver(problem.screening_problem())
-    nlp_solver(problem, refine=True)
+    nlp_solver(problem, stage="refine")
     build_s = time.perf_counter() - tic
     tic = time.perf_counter()
     result = problem.solve(speed=speed, starts=1)
@@ -96,6 +97,38 @@ def one_run_screened(mode: str, speed: float) -> dict:
         "ipopt_own_s": math.nan,
         "x": list(result.params),
     }
+
+
+def ipopt_floor(mode: str, speed: float, samples: list[int], iterations: int = 40) -> dict:
+    """IPOPT's own time per iteration against the number of instants (constraint rows):
+    the first ``iterations`` iterations from the nominal guess, ``sx`` build (IPOPT's own
+    work does not depend on how the functions are evaluated)."""
+    rows = {}
+    for n in samples:
+        cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": "sx", "grid.samples": n})
+        problem = GaitProblem(cfg)
+        tr = problem.transcription("sx")
+        nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
+        opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                "ipopt.max_iter": iterations}  # fmt: skip
+        solver = ca.nlpsol("floor", "ipopt", nlp, opts)
+        x0 = nominal_guess(problem, speed)
+        tic = time.perf_counter()
+        solver(x0=x0, p=speed, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+        wall = time.perf_counter() - tic
+        st = solver.stats()
+        own = wall - sum(st[f"t_wall_{k}"] for k in FUNCTIONS)
+        rows[str(n)] = {
+            "constraint_rows": int(tr.g.numel()),
+            "iterations": int(st["iter_count"]),
+            "ipopt_own_ms_per_iteration": 1e3 * own / max(st["iter_count"], 1),
+        }
+        print(
+            f"{mode:6s} {n:3d} instants: {tr.g.numel():5d} rows, IPOPT own "
+            f"{rows[str(n)]['ipopt_own_ms_per_iteration']:.2f} ms/iteration",
+            flush=True,
+        )
+    return rows
 
 
 def median_spread(values: list[float]) -> dict:
@@ -267,11 +300,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--baseline", action=argparse.BooleanOptionalAction, default=True)
     ap.add_argument("--match", type=float, default=1e-4, help="relative criterion match")
     ap.add_argument("--limit", type=float, default=600.0, help="s per baseline run")
+    ap.add_argument("--floor", type=int, nargs="*", default=[11, 25, 51],
+                    help="instants at which to measure IPOPT's own time per iteration")  # fmt: skip
     ap.add_argument("--json", default="benchmarks/results_solve.json")
     args = ap.parse_args(argv)
     table = bench_builds(args.modes, args.builds, args.runs, args.speed)
+    floor = {m: ipopt_floor(m, args.speed, args.floor) for m in args.modes} if args.floor else {}
     machine = {"platform": platform.platform(), "cpus": os.cpu_count()}
-    out = {"builds": table, "baseline": {}, "machine": machine, "runs": args.runs}
+    out = {"builds": table, "floor": floor, "baseline": {}, "machine": machine, "runs": args.runs}
     if args.baseline:
         fastest = {}
         for mode in args.modes:

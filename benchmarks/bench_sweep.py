@@ -11,7 +11,8 @@ match.
 Usage::
 
     python benchmarks/bench_sweep.py [--starts 8] [--speeds 0.2 0.3 ...]
-        [--build compiled] [--workers 1 2] [--direct] [--json benchmarks/results_sweep.json]
+        [--build compiled] [--workers 1 2] [--direct] [--keep DIR]
+        [--json benchmarks/results_sweep.json]
 """
 
 from __future__ import annotations
@@ -57,6 +58,11 @@ def main(argv: list[str] | None = None) -> int:
         help="also run the sweep without screening (solver.screen_samples: null) on the "
         "largest worker count, and compare its optima and time",
     )
+    ap.add_argument(
+        "--keep",
+        help="write the sweep folders under this folder (default: a "
+        "temporary one, removed at the end)",
+    )
     ap.add_argument("--json", default="benchmarks/results_sweep.json")
     args = ap.parse_args(argv)
     overrides: dict = {}
@@ -67,7 +73,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.build:
         overrides["solver.build"] = args.build
     runs = []
-    with tempfile.TemporaryDirectory(prefix="armswing-bench-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="armswing-bench-") as scratch:
+        tmp = args.keep or scratch
         for workers in args.workers:
             run = one_sweep(args.config, overrides, workers, Path(tmp) / f"w{workers}")
             runs.append(run)

@@ -6,15 +6,22 @@ intro: |
   We re-ran the paper's study with our own model of the robot (docs/model.md): the
   three arm modes at eleven speeds from 0.2 to 1.2 m/s, 51 instants per step, 8 starts
   per case plus the continuation warm starts along the speed axis (forward, then
-  backward), the compiled build. Every optimum below was re-checked on a grid ten times
-  denser than the optimized one (the `max_violation` of each case) and, for the
-  0.8 m/s cases, by `armswing-verify` (hybrid simulation and return map, see
-  docs/verification.md). The paper prints no numbers, only curves, so the comparison is
-  claim by claim. Where the paper leaves a value out we use a documented assumption
-  (docs/model.md, A1–A6), and the sensitivity sweeps at the end re-run the study with
-  the assumptions that decide a claim changed. The summaries of the four sweeps this
-  page was generated from are kept in docs/data/ (one CSV per sweep); `make reproduction`
-  re-runs the sweeps and regenerates the page.
+  backward), the compiled build. The sweep was searched twice, and every case reports
+  the better of the two optima (`search` column of the summary): once with screening
+  (the default: every start solved on 11 instants first, the best distinct optima
+  refined on 51; `configs/sweep_paper.yaml`) and once with every start solved on the 51
+  instants directly (`configs/sweep_paper_direct.yaml`). The two agree to a millionth
+  in 25 of the 33 cases; the screened search found lower held optima at seven speeds
+  (30–43 % lower), the direct one a lower swing optimum at 0.2 m/s (claim 1). Every
+  optimum below was re-checked on a grid ten times denser than the optimized one (the
+  `max_violation` of each case) and, for the 0.8 m/s cases, by `armswing-verify`
+  (hybrid simulation and return map, see docs/verification.md). The paper prints no
+  numbers, only curves, so the comparison is claim by claim. Where the paper leaves a
+  value out we use a documented assumption (docs/model.md, A1–A6), and the sensitivity
+  sweeps at the end (screened, 4 starts) re-run the study with the assumptions that
+  decide a claim changed. The summaries this page was generated from are kept in
+  docs/data/ (one CSV per sweep); `make reproduction` re-runs the sweeps and
+  regenerates the page.
 
 claim1: |
   Swinging the arms is cheaper than binding them above 0.5 m/s, as the paper finds; but
@@ -25,28 +32,31 @@ claim1: |
   but leaves swing below bound at every speed, so step length is not the reason.
   (b) Local optima: at 0.2 m/s the swing problem has (at least) two optima, the one in
   the table, where the arms swing and carry about one percent of the criterion, and one
-  where the arms hardly move and the criterion is level with bound's. Our 8-start search
-  with continuation finds the first; the 4-start searches of the sensitivity sweeps
-  land on the second at 0.2 m/s (compare the swing rows at 0.2 m/s of the κ and step
-  sensitivity tables with the table above). A search from fewer starting points, as a
-  single `fmincon` run from a hand-made guess is, would see swing and bound level at
-  low speed, which is our best explanation of the paper's low-speed picture.
+  where the arms hardly move and the criterion is level with bound's (11.547 against
+  11.556 N²·m·s). Only the direct search finds the first, from one of its 8 starts;
+  the screened search (even from 24 starts) and the 4-start sensitivity searches all
+  land on the second. A search that lands there sees swing and bound level at low
+  speed, which is our best explanation of the paper's low-speed picture.
 
 claim2: |
-  Holding the arms costs more than binding them at every speed, as in the paper. The
-  size of the gap, though, is set almost entirely by the bound ε on the arms' velocity
-  relative to the trunk just after impact (the paper's (20), 0.04 rad/s): the impact
-  changes the arms' rates differently from the trunk's (they are separate bodies on a
-  hinge), so ending the impact with nearly equal rates constrains the whole pre-impact
-  state, and the optimizer pays for it with large leg torques. The ε sensitivity sweep
-  shows it: with ε = 0.4 rad/s the held curve falls to within a few percent of bound up
-  to 0.8 m/s, and without the ε bound it lies a percent or two above bound at every
-  speed, which is what the held mode is meant to be (the bound robot with two small
-  extra actuators that must keep the arms aligned).
+  Holding the arms costs more than binding them at ten of the eleven speeds, but not
+  at 0.2 m/s: there the held optimum (8.99 N²·m·s, found by the screened search) is
+  below bound's (11.56) and close to swing's (8.80); the paper's claim, read as "at
+  every speed", fails there. Above 0.2 m/s held is dearer than bound by a factor of
+  about 2 to 5, a size set almost entirely by the bound ε on the arms' velocity relative
+  to the trunk just after impact (the paper's (20), 0.04 rad/s): the impact changes the
+  arms' rates differently from the trunk's (they are separate bodies on a hinge), so
+  ending the impact with nearly equal rates constrains the whole pre-impact state, and
+  the optimizer pays for it with leg torques. The held problem also has several optima:
+  the screened search found ones 30–43 % below the direct search's at 0.2, 0.6, 0.7 and
+  0.9–1.2 m/s. At 0.8 m/s the lower one (627.6 N²·m·s) exists too but overshoots a
+  constraint by 0.010 between the optimized instants, ten times our dense-grid
+  tolerance, so the case keeps 1053.9 and the held curve has a bump there. The ε
+  sensitivity sweep below shows how much of the gap ε makes.
 
 claim3: |
-  Follows from the two above: swing is below bound, and bound below held, at every
-  speed; it holds for every ε we tried.
+  Swing is below held at every speed, by 2 % at 0.2 m/s (where held is below bound)
+  and by half or more above it; it holds for every ε we tried.
 
 claim4: |
   The first half holds: in swing, the shoulders' share of the criterion grows with
@@ -69,11 +79,11 @@ claim5: |
 
 human: |
   With the paper's ε the held mode is far dearer than humans find holding their arms;
-  binding the arms costs our robot about as much more as it costs a human. Without the
-  ε bound (ε sensitivity, last column) the held robot is also in the human range, a
-  little dearer than bound, so the ranking of the three conditions matches the human
-  data. The criterion is a sum of squared torques, not metabolic energy: only the
-  ranking and the rough size are comparable.
+  binding the arms costs our robot about as much more as it costs a human. With the ε
+  bound relaxed (ε sensitivity below) the held robot comes much closer to bound, so the
+  ranking of the three conditions matches the human data. The criterion is a sum of
+  squared torques, not metabolic energy: only the ranking and the rough size are
+  comparable.
 
 epsilon: |
   The held curve is the one assumption-sensitive result of the study. ε = 0.04 rad/s
@@ -102,10 +112,12 @@ kappa: |
 conclusion: |
   Does swinging the arms save energy? In this model, yes: at every speed from 0.2 to
   1.2 m/s the optimal gait with swinging arms has a lower torque criterion than the
-  same robot with its arms bound, and the shoulders do a real share of the work
-  (claims 1 and 5 hold). The paper's held mode is dearer than bound (claim 2), but by an
-  amount that the paper's own ε decides; with the velocity bound after impact relaxed,
-  held and bound cost nearly the same and the three conditions are ranked and sized
-  much as in human walking. What we do not reproduce is a low-speed region where
-  binding the arms is as good as swinging them; we find a local optimum with idle arms
-  there, which a less exhaustive search finds instead of the better one.
+  same robot with its arms bound or held, and the shoulders do a real share of the work
+  (claims 1, 3 and 5 hold). The paper's held mode is dearer than bound above 0.2 m/s,
+  by an amount that the paper's own ε decides, but not at 0.2 m/s (claim 2 fails
+  there). What we do not reproduce is a low-speed region where binding the arms is as
+  good as swinging them; we find a local optimum with idle arms there, which most of
+  our searches land on instead of the better one. Both the swing optimum at 0.2 m/s and
+  the held optima were found by only one of our two searches: the landscape has several
+  optima, and a single search from a few starting points can miss the best one.
+

@@ -51,21 +51,22 @@ SAME_POINT = 1e-2
 SAME_CRITERION = 1e-5
 
 
-def nlp_solver(problem, log=None, refine: bool = False) -> ca.Function:
+def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     """The IPOPT solver of ``problem`` (created once and cached on the problem).
 
     ``solver.build``: ``sx`` and ``map`` hand CasADi's graph to IPOPT; ``compiled``
     hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`),
-    or falls back to ``sx`` with a warning when no C compiler is found. ``refine``
-    gives the solver of refinements (:data:`REFINE_OPTIONS` under the user's raw
-    IPOPT options); both share the compiled library.
+    or falls back to ``sx`` with a warning when no C compiler is found. ``stage``
+    picks the options: ``"cold"`` (a generated start, and the screening solves: a
+    looser tolerance there saved under 2 % of their iterations) or ``"refine"`` (a
+    start at an optimum, :data:`REFINE_OPTIONS` under the user's raw IPOPT options);
+    both share the compiled library.
     """
     cache = problem.solvers
-    kind = "refine" if refine else "ipopt"
+    kind = f"ipopt_{stage}"
     if kind not in cache:
-        opts = ipopt_options(problem.config.solver)
-        if refine:
-            opts = {**REFINE_OPTIONS, **opts}
+        extra = {"cold": {}, "refine": REFINE_OPTIONS}[stage]
+        opts = {**extra, **ipopt_options(problem.config.solver)}
         if "library" not in cache:
             library = None
             if problem.config.solver.build == "compiled":
@@ -258,11 +259,11 @@ class _Runner:
     ) -> None:
         """Solve on the full grid from the start's own point (``from_optimum``: the
         point is an earlier optimum, solved with the refinement options)."""
-        self._settle(i, origin, x0, "full", screened, refine=from_optimum)
+        self._settle(i, origin, x0, "full", screened, "refine" if from_optimum else "cold")
 
     def refine(self, i: int, origin: str, screened: dict) -> None:
         """Solve on the full grid from the start's screened optimum."""
-        self._settle(i, origin, screened["x"], "refined", screened, refine=True)
+        self._settle(i, origin, screened["x"], "refined", screened, "refine")
 
     def screened_only(self, i: int, origin: str, screened: dict, reason: str) -> None:
         """Record a start that stays on the screening grid."""
@@ -272,9 +273,9 @@ class _Runner:
             max_violation=None, success=False, stage="screened", screen=_public(screened),
         ))  # fmt: skip
 
-    def _settle(self, i, origin, x0, stage, screened, refine: bool) -> None:
+    def _settle(self, i, origin, x0, stage, screened, options: str) -> None:
         problem, V = self.problem, self.V
-        solver = nlp_solver(problem, self.log, refine=refine)
+        solver = nlp_solver(problem, self.log, options)
         x, status, its, _, elapsed = _ipopt(solver, _transcription(problem), x0, V)
         criterion, worst, grid_eval, dense_eval = math.nan, math.inf, {}, {}
         if np.all(np.isfinite(x)):

@@ -1,0 +1,121 @@
+"""Best of several searches of one sweep: per case, the lowest feasible criterion.
+
+    python scripts/merge_sweeps.py OUT SWEEP_DIR [SWEEP_DIR ...] [--force]
+
+The sweep folders must hold the same cases (the same plan searched differently,
+e.g. with and without screening). For each case the successful row with the
+lowest criterion is kept (a case no search solved keeps the first folder's row),
+its case folder is copied into ``OUT/cases/``, and the row gains a ``search``
+column naming the folder it came from. ``OUT`` is written complete or not at all;
+``scripts/make_reproduction.py --paper OUT`` reads it like any sweep folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import shutil
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+try:
+    import armswing  # noqa: F401
+except ImportError:  # run from a checkout without installing the package
+    sys.path.insert(0, str(ROOT))
+
+from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text  # noqa: E402
+from armswing.sweep import SweepError, load_summary, summary_csv  # noqa: E402
+
+
+def _criterion(row: dict[str, Any]) -> float:
+    value = row.get("criterion")
+    ok = row.get("success") and isinstance(value, int | float) and math.isfinite(value)
+    return float(value) if ok else math.inf
+
+
+def best_rows(summaries: Sequence[dict[str, Any]], names: Sequence[str]) -> list[dict[str, Any]]:
+    """Per case (in the first summary's order), the best row of all summaries, with
+    ``search`` set to the name of the summary it came from.
+
+    Raises
+    ------
+    SweepError
+        When the summaries do not hold the same cases.
+    """
+    ids = [[r["case_id"] for r in s["cases"]] for s in summaries]
+    for name, other in zip(names[1:], ids[1:], strict=True):
+        if set(other) != set(ids[0]):
+            missing = sorted(set(ids[0]) ^ set(other))[:3]
+            raise SweepError(f"{name} holds other cases than {names[0]} (e.g. {missing})")
+    by_id = [{r["case_id"]: r for r in s["cases"]} for s in summaries]
+    merged = []
+    for case_id in ids[0]:
+        candidates = [(table[case_id], name) for table, name in zip(by_id, names, strict=True)]
+        row, name = min(candidates, key=lambda c: _criterion(c[0]))  # ties: the first folder
+        merged.append({**row, "search": name})
+    return merged
+
+
+def merge(out: Path, folders: Sequence[Path], force: bool = False) -> Path:
+    """Write the best-of folder ``out`` from the sweep ``folders``."""
+    summaries = [load_summary(f) for f in folders]
+    names = [f.name for f in folders]
+    rows = best_rows(summaries, names)
+    first = summaries[0]
+    columns = [*first["columns"], "search"]
+    source = {name: str(f) for name, f in zip(names, folders, strict=True)}
+    succeeded = sum(bool(r.get("success")) for r in rows)
+    pending = sum(r.get("status") == "pending" for r in rows)
+    document = {
+        **{k: first[k] for k in ("axes", "extra_axes", "continuation")},
+        "name": f"best of {', '.join(names)}",
+        "source": "; ".join(str(s.get("source")) for s in summaries),
+        "searches": source,
+        "complete": all(s.get("complete") for s in summaries),
+        "counts": {
+            "cases": len(rows),
+            "succeeded": succeeded,
+            "failed": len(rows) - succeeded - pending,
+            "pending": pending,
+        },
+        "columns": columns,
+        "cases": rows,
+    }
+
+    def fill(tmp: Path) -> None:
+        for row in rows:
+            case = source[row["search"]]
+            src = Path(case) / "cases" / str(row["case_id"])
+            if src.is_dir():
+                shutil.copytree(src, tmp / "cases" / str(row["case_id"]))
+        atomic_write_json(tmp / "summary.json", document)
+        atomic_write_text(tmp / "summary.csv", summary_csv(rows, columns))
+
+    return atomic_write_folder(out, fill, force=force)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out", type=Path, help="folder to write")
+    ap.add_argument("folders", type=Path, nargs="+", help="sweep folders of the same cases")
+    ap.add_argument("--force", action="store_true", help="replace an existing OUT")
+    args = ap.parse_args(argv)
+    try:
+        out = merge(args.out, args.folders, args.force)
+    except (SweepError, FileExistsError) as err:
+        print(f"merge_sweeps: error: {err}", file=sys.stderr)
+        return 2
+    summary = load_summary(out)
+    picked = {}
+    for row in summary["cases"]:
+        picked[row["search"]] = picked.get(row["search"], 0) + 1
+    counts = ", ".join(f"{n} from {name}" for name, n in picked.items())
+    print(f"wrote {out}: {summary['counts']['cases']} cases ({counts})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
