@@ -52,3 +52,7 @@ reproduction: $(STAMP)
 	$(BIN)/armswing-sweep configs/sensitivity_kappa.yaml --resume
 	$(BIN)/armswing-sweep configs/sensitivity_step.yaml --resume
 	$(BIN)/python scripts/make_reproduction.py --paper results/sweep_paper_best
+	cp results/sweep_paper_best/summary.csv docs/data/sweep_paper.csv
+	cp results/sweep_paper/summary.csv docs/data/sweep_paper_screened.csv
+	cp results/sweep_paper_direct/summary.csv docs/data/sweep_paper_direct.csv
+	for s in epsilon kappa step; do cp results/sensitivity_$$s/summary.csv docs/data/sensitivity_$$s.csv; done

@@ -10,9 +10,10 @@ intro: |
   the better of the two optima (`search` column of the summary): once with screening
   (the default: every start solved on 11 instants first, the best distinct optima
   refined on 51; `configs/sweep_paper.yaml`) and once with every start solved on the 51
-  instants directly (`configs/sweep_paper_direct.yaml`). The two agree to a millionth
-  in 25 of the 33 cases; the screened search found lower held optima at seven speeds
-  (30–43 % lower), the direct one a lower swing optimum at 0.2 m/s (claim 1). Every
+  instants directly (`configs/sweep_paper_direct.yaml`). The two agree to about a
+  millionth (1.3e-6 at most) in 27 of the 33 cases; the screened search found lower
+  held optima at five speeds (0.2 and 0.9–1.2 m/s, 30–41 % lower), the direct one a
+  lower swing optimum at 0.2 m/s (claim 1). Every
   optimum below was re-checked on a grid ten times denser than the optimized one (the
   `max_violation` of each case) and, for the 0.8 m/s cases, by `armswing-verify`
   (hybrid simulation and return map, see docs/verification.md). The paper prints no
@@ -48,8 +49,8 @@ claim2: |
   arms' rates differently from the trunk's (they are separate bodies on a hinge), so
   ending the impact with nearly equal rates constrains the whole pre-impact state, and
   the optimizer pays for it with leg torques. The held problem also has several optima:
-  the screened search found ones 30–43 % below the direct search's at 0.2, 0.6, 0.7 and
-  0.9–1.2 m/s. At 0.8 m/s the lower one (627.6 N²·m·s) exists too but overshoots a
+  the screened search found ones 30–41 % below the direct search's at 0.2 and
+  0.9–1.2 m/s. At 0.8 m/s a lower one (627.6 N²·m·s) exists too but overshoots a
   constraint by 0.010 between the optimized instants, ten times our dense-grid
   tolerance, so the case keeps 1053.9 and the held curve has a bump there. The ε
   sensitivity sweep below shows how much of the gap ε makes.
@@ -87,13 +88,19 @@ human: |
 
 epsilon: |
   The held curve is the one assumption-sensitive result of the study. ε = 0.04 rad/s
-  (the paper's value) makes held several times dearer than bound at the middle
-  speeds; ε = 0.4 rad/s brings it close to bound until 1 m/s; with no ε bound it lies
-  just above bound everywhere. At 1.1 and 1.2 m/s with ε = 0.4 the optimum has the
+  (the paper's value) makes held two to five times as dear as bound above 0.2 m/s;
+  ε = 0.4 rad/s brings it within 1–18 % of bound up to 1 m/s; with no ε bound it lies
+  1–6 % above bound everywhere. At 1.1 and 1.2 m/s with ε = 0.4 the optimum has the
   10 rad/s joint-velocity limit active, and between the optimized instants it overshoots
   it by up to about 0.01 rad/s: more than our 1e-3 feasibility tolerance on the dense
-  grid, so those two cases are reported as without a feasible optimum (every start
-  converged to the same point), not hidden. Every ε keeps claims (2) and (3).
+  grid, so those two cases are reported as without a feasible optimum, not hidden. These
+  sweeps use 4 starts, and it shows: at 0.2 m/s the case without an ε bound reports
+  12.19 N²·m·s, dearer than the 8.99 the paper sweep found *with* the bound, although
+  dropping a constraint can only lower the optimum; the 4-start search missed that
+  basin, as it missed the lower held optima at 0.9–1.2 m/s that the 8-start screened
+  search found (its ε = 0.04 rows repeat the direct search's values there). So claim (3)
+  holds for every ε, and claim (2) holds above 0.2 m/s for every ε; at 0.2 m/s the
+  held optimum below bound exists for ε = 0.04, hence also for the looser bounds.
 
 step: |
   Ruling out steps shorter than 0.3 m changes nothing above 0.6 m/s (the optima take
@@ -103,11 +110,16 @@ step: |
 
 kappa: |
   Forcing more knee flexion at impact (κ_min from 0.01 to 0.06 rad, Assumption A4) makes
-  swing and bound dearer by roughly a tenth to a sixth above 0.4 m/s (their optima land
+  swing and bound dearer by roughly a tenth to a sixth from 0.4 m/s up (their optima land
   with an almost straight knee, which the larger κ_min forbids) and leaves the held
   optima unchanged at and above 0.6 m/s, whose knees are already flexed at impact. The
-  ordering swing < bound < held is the same for both values at every speed, so none of
-  the claims depends on κ_min; only the sizes do.
+  ordering swing < bound < held is the same for both values at every speed above
+  0.2 m/s. The two verdicts that fail for κ_min = 0.01 fail at 0.2 m/s only, and on the
+  optima this 4-start search found there: held at 8.99 (the low held optimum of the
+  paper sweep) below bound, and swing at its arms-idle optimum (11.55), above that held
+  value, where the paper sweep's swing optimum (8.80) is below it. With κ_min = 0.06
+  the held search did not find a low optimum at 0.2 m/s (13.50). κ_min changes the
+  sizes, not the claims.
 
 conclusion: |
   Does swinging the arms save energy? In this model, yes: at every speed from 0.2 to
