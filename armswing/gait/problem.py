@@ -123,7 +123,7 @@ class GaitProblem:
         self._boundary: ca.Function | None = None
         self._groups: list[GroupInfo] | None = None
         self._screening: GaitProblem | None = None
-        self.solvers: dict = {}  # IPOPT solvers built for this problem (see gait.solve)
+        self.solvers: dict = {}  # IPOPT solvers, compiled library, transcription (gait.solve)
 
     def screening_problem(self) -> GaitProblem | None:
         """The same problem on the coarser screening grid (``solver.screen_samples``

@@ -68,29 +68,20 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
         extra = {"cold": {}, "refine": REFINE_OPTIONS}[stage]
         opts = {**extra, **ipopt_options(problem.config.solver)}
         if "library" not in cache:
-            library = None
-            if problem.config.solver.build == "compiled":
+            build, library = problem.config.solver.build, None
+            if build == "compiled":
                 tr = problem.transcription("compiled")
-                nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-                library = compiled_or_none(nlp, log)
+                library = compiled_or_none({"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}, log)
+                build = "compiled" if library is not None else "sx"
             cache["library"] = library
-        library = cache["library"]
+            cache["transcription"] = problem.transcription(build)
+        library, tr = cache["library"], cache["transcription"]
         if library is not None:
             cache[kind] = ca.nlpsol("gait", "ipopt", str(library), opts)
         else:
-            build = problem.config.solver.build
-            tr = problem.transcription("sx" if build == "compiled" else build)
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
             cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
     return cache[kind]
-
-
-def _transcription(problem):
-    """The transcription the problem's solver was built from."""
-    build = problem.config.solver.build
-    if build == "compiled" and problem.solvers.get("library") is None:
-        build = "sx"
-    return problem.transcription(build)
 
 
 def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, float, float]:
@@ -163,7 +154,7 @@ def solve(
     cold = [i for i, (_, origin) in enumerate(points) if origin != "warm"]
     for i, (x0, origin) in enumerate(points):
         if origin == "warm":  # an optimum of a neighbouring problem: start as a refinement
-            run.full(i, origin, x0, from_optimum=True)
+            run.full(i, origin, x0, options="refine")
     screen = problem.screening_problem() if cold else None
     if screen is None:
         for i in cold:
@@ -242,7 +233,7 @@ class _Runner:
     def screen(self, screen, x0: np.ndarray) -> dict:
         """Solve on the screening grid from ``x0``."""
         solver = nlp_solver(screen, self.log)
-        x, status, its, f, elapsed = _ipopt(solver, _transcription(screen), x0, self.V)
+        x, status, its, f, elapsed = _ipopt(solver, screen.solvers["transcription"], x0, self.V)
         criterion = f if np.all(np.isfinite(x)) and math.isfinite(f) else math.nan
         return {
             "x": x, "samples": screen.samples, "status": status,
@@ -250,16 +241,11 @@ class _Runner:
         }  # fmt: skip
 
     def full(
-        self,
-        i: int,
-        origin: str,
-        x0: np.ndarray,
-        screened: dict | None = None,
-        from_optimum: bool = False,
+        self, i: int, origin: str, x0: np.ndarray, screened: dict | None = None, options="cold"
     ) -> None:
-        """Solve on the full grid from the start's own point (``from_optimum``: the
-        point is an earlier optimum, solved with the refinement options)."""
-        self._settle(i, origin, x0, "full", screened, "refine" if from_optimum else "cold")
+        """Solve on the full grid from the start's own point (``options``: the
+        :func:`nlp_solver` stage; ``"refine"`` for a point that is an earlier optimum)."""
+        self._settle(i, origin, x0, "full", screened, options)
 
     def refine(self, i: int, origin: str, screened: dict) -> None:
         """Solve on the full grid from the start's screened optimum."""
@@ -276,7 +262,7 @@ class _Runner:
     def _settle(self, i, origin, x0, stage, screened, options: str) -> None:
         problem, V = self.problem, self.V
         solver = nlp_solver(problem, self.log, options)
-        x, status, its, _, elapsed = _ipopt(solver, _transcription(problem), x0, V)
+        x, status, its, _, elapsed = _ipopt(solver, problem.solvers["transcription"], x0, V)
         criterion, worst, grid_eval, dense_eval = math.nan, math.inf, {}, {}
         if np.all(np.isfinite(x)):
             grid_eval, dense_eval = problem.evaluate(x, V), problem.evaluate(x, V, self.dense)
