@@ -47,7 +47,9 @@ sweep-smoke: $(STAMP)
 reproduction: $(STAMP)
 	$(BIN)/armswing-sweep configs/sweep_paper.yaml --resume
 	$(BIN)/armswing-sweep configs/sweep_paper_direct.yaml --resume
-	$(BIN)/python scripts/merge_sweeps.py results/sweep_paper_best results/sweep_paper results/sweep_paper_direct --force
+	for d in results/sweep_paper/cases/* results/sweep_paper_direct/cases/*; do \
+		$(BIN)/armswing-verify $$d > $$d/verify.log || test $$? -eq 1 || exit 1; done
+	$(BIN)/python scripts/merge_sweeps.py results/sweep_paper_best results/sweep_paper results/sweep_paper_direct --verified --force
 	$(BIN)/armswing-sweep configs/sensitivity_epsilon.yaml --resume
 	$(BIN)/armswing-sweep configs/sensitivity_kappa.yaml --resume
 	$(BIN)/armswing-sweep configs/sensitivity_step.yaml --resume

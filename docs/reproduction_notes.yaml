@@ -6,23 +6,34 @@ intro: |
   We re-ran the paper's study with our own model of the robot (docs/model.md): the
   three arm modes at eleven speeds from 0.2 to 1.2 m/s, 51 instants per step, 8 starts
   per case plus the continuation warm starts along the speed axis (forward, then
-  backward), the compiled build. The sweep was searched twice, and every case reports
-  the better of the two optima (`search` column of the summary): once with screening
-  (the default: every start solved on 11 instants first, the best distinct optima
-  refined on 51; `configs/sweep_paper.yaml`) and once with every start solved on the 51
+  backward), the compiled build. The sweep was searched twice: once with screening (the
+  default: every start solved on 11 instants first, the best distinct optima refined
+  on 51; `configs/sweep_paper.yaml`) and once with every start solved on the 51
   instants directly (`configs/sweep_paper_direct.yaml`). The two agree to about a
   millionth (1.3e-6 at most) in 27 of the 33 cases; the screened search found lower
   held optima at five speeds (0.2 and 0.9–1.2 m/s, 30–41 % lower), the direct one a
-  lower swing optimum at 0.2 m/s (claim 1). Every
-  optimum below was re-checked on a grid ten times denser than the optimized one (the
-  `max_violation` of each case) and, for the 0.8 m/s cases, by `armswing-verify`
-  (hybrid simulation and return map, see docs/verification.md). The paper prints no
-  numbers, only curves, so the comparison is claim by claim. Where the paper leaves a
-  value out we use a documented assumption (docs/model.md, A1–A6), and the sensitivity
-  sweeps at the end (screened, 4 starts) re-run the study with the assumptions that
-  decide a claim changed. The summaries this page was generated from are kept in
-  docs/data/ (one CSV per sweep); `make reproduction` re-runs the sweeps and
-  regenerates the page.
+  lower swing optimum at 0.2 m/s (claim 1). Every gait of both searches was then put
+  through `armswing-verify` (dense re-check, cyclicity, criterion by adaptive
+  quadrature, and a 10-step hybrid simulation with computed-torque feedback, see
+  docs/verification.md), and each case below reports the lowest criterion among the
+  gaits that pass all of it but the return-map stability test (a property of the
+  tracking controller, discussed there); the summary's `search` and `rechecked`
+  columns say where each gait came from. The lower held optima at 0.9–1.2 m/s fail the
+  simulation: their swing toe grazes the ground just before the planned impact (by
+  5e-5 m, within the optimizer's dense-grid tolerance), so the simulated foot lands
+  early and the gait leaves the tube; the report keeps the direct search's optima
+  there. 32 of the 33 reported gaits pass. The one that does not, held at 0.7 m/s (the
+  same gait in both searches), meets every constraint and lands on time for five
+  simulated steps, but its tracking error grows about thirty-fold per step from 1e-9
+  rad, and at the sixth step it leaves the tube: the tracking controller does not
+  stabilize it (its return map has a spectral radius above one), which is a finding
+  about that controller rather than about the gait; it is reported, not replaced.
+  The paper prints no numbers, only curves, so the comparison is claim by claim.
+  Where the paper leaves a value out we use a documented assumption (docs/model.md,
+  A1–A6), and the sensitivity sweeps at the end (screened, 4 starts, not simulated)
+  re-run the study with the assumptions that decide a claim changed. The summaries this
+  page was generated from are kept in docs/data/ (one CSV per sweep); `make
+  reproduction` re-runs the sweeps and the verification and regenerates the page.
 
 claim1: |
   Swinging the arms is cheaper than binding them above 0.5 m/s, as the paper finds; but
@@ -41,19 +52,19 @@ claim1: |
 
 claim2: |
   Holding the arms costs more than binding them at ten of the eleven speeds, but not
-  at 0.2 m/s: there the held optimum (8.99 N²·m·s, found by the screened search) is
-  below bound's (11.56) and close to swing's (8.80); the paper's claim, read as "at
-  every speed", fails there. Above 0.2 m/s held is dearer than bound by a factor of
-  about 2 to 5, a size set almost entirely by the bound ε on the arms' velocity relative
-  to the trunk just after impact (the paper's (20), 0.04 rad/s): the impact changes the
-  arms' rates differently from the trunk's (they are separate bodies on a hinge), so
-  ending the impact with nearly equal rates constrains the whole pre-impact state, and
-  the optimizer pays for it with leg torques. The held problem also has several optima:
-  the screened search found ones 30–41 % below the direct search's at 0.2 and
-  0.9–1.2 m/s. At 0.8 m/s a lower one (627.6 N²·m·s) exists too but overshoots a
-  constraint by 0.010 between the optimized instants, ten times our dense-grid
-  tolerance, so the case keeps 1053.9 and the held curve has a bump there. The ε
-  sensitivity sweep below shows how much of the gap ε makes.
+  at 0.2 m/s: there the held optimum (8.99 N²·m·s, found by the screened search and
+  re-checked in simulation) is below bound's (11.56) and close to swing's (8.80); the
+  paper's claim, read as "at every speed", fails there. Above 0.2 m/s held is dearer
+  than bound by a factor of about 2 to 5, a size set almost entirely by the bound ε on
+  the arms' velocity relative to the trunk just after impact (the paper's (20),
+  0.04 rad/s): the impact changes the arms' rates differently from the trunk's (they are
+  separate bodies on a hinge), so ending the impact with nearly equal rates constrains
+  the whole pre-impact state, and the optimizer pays for it with leg torques. The held
+  problem also has other, cheaper optima that do not survive the checks: at 0.9–1.2 m/s
+  (30–41 % lower) they fail the simulation (see the introduction), and at 0.8 m/s one
+  at 627.6 N²·m·s overshoots a constraint by 0.010 between the optimized instants, ten
+  times our dense-grid tolerance. The ε sensitivity sweep below shows how much of the
+  gap ε makes.
 
 claim3: |
   Swing is below held at every speed, by 2 % at 0.2 m/s (where held is below bound)
@@ -96,9 +107,9 @@ epsilon: |
   grid, so those two cases are reported as without a feasible optimum, not hidden. These
   sweeps use 4 starts, and it shows: at 0.2 m/s the case without an ε bound reports
   12.19 N²·m·s, dearer than the 8.99 the paper sweep found *with* the bound, although
-  dropping a constraint can only lower the optimum; the 4-start search missed that
-  basin, as it missed the lower held optima at 0.9–1.2 m/s that the 8-start screened
-  search found (its ε = 0.04 rows repeat the direct search's values there). So claim (3)
+  dropping a constraint can only lower the optimum: the 4-start search without the
+  bound missed that basin (the ε = 0.04 row, the paper's setting, finds it and repeats
+  the report's held values at every speed to a millionth). So claim (3)
   holds for every ε, and claim (2) holds above 0.2 m/s for every ε; at 0.2 m/s the
   held optimum below bound exists for ε = 0.04, hence also for the looser bounds.
 
@@ -129,7 +140,8 @@ conclusion: |
   by an amount that the paper's own ε decides, but not at 0.2 m/s (claim 2 fails
   there). What we do not reproduce is a low-speed region where binding the arms is as
   good as swinging them; we find a local optimum with idle arms there, which most of
-  our searches land on instead of the better one. Both the swing optimum at 0.2 m/s and
-  the held optima were found by only one of our two searches: the landscape has several
-  optima, and a single search from a few starting points can miss the best one.
+  our searches land on instead of the better one. The landscape has several optima:
+  the best swing gait at 0.2 m/s and the best held gait at 0.2 m/s were each found by
+  only one of our two searches, and cheaper held gaits at higher speeds are optima of
+  the discretized problem that the simulation rejects.
 

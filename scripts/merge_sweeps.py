@@ -1,18 +1,24 @@
 """Best of several searches of one sweep: per case, the lowest feasible criterion.
 
-    python scripts/merge_sweeps.py OUT SWEEP_DIR [SWEEP_DIR ...] [--force]
+    python scripts/merge_sweeps.py OUT SWEEP_DIR [SWEEP_DIR ...] [--verified] [--force]
 
 The sweep folders must hold the same cases (the same plan searched differently,
 e.g. with and without screening). For each case the successful row with the
 lowest criterion is kept (a case no search solved keeps the first folder's row),
 its case folder is copied into ``OUT/cases/``, and the row gains a ``search``
-column naming the folder it came from. ``OUT`` is written complete or not at all;
-``scripts/make_reproduction.py --paper OUT`` reads it like any sweep folder.
+column naming the folder it came from. With ``--verified``, a gait whose
+``armswing-verify`` report (``verify.json`` in its case folder) passes every check
+but the return map (a property of the tracking controller, reported apart) is
+preferred to a cheaper one that fails some, or has no report; the row's
+``rechecked`` column says which (true, false, or empty without a report). ``OUT``
+is written complete or not at all; ``scripts/make_reproduction.py --paper OUT``
+reads it like any sweep folder.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import shutil
 import sys
@@ -36,9 +42,30 @@ def _criterion(row: dict[str, Any]) -> float:
     return float(value) if ok else math.inf
 
 
-def best_rows(summaries: Sequence[dict[str, Any]], names: Sequence[str]) -> list[dict[str, Any]]:
+#: verification checks that may fail in a re-checked gait (stability of the tracking
+#: controller's return map, reported apart by armswing-verify)
+NOT_REQUIRED = ("return_map",)
+
+
+def rechecked(folder: Path, case_id: str) -> bool | None:
+    """Whether the case's ``verify.json`` passes every required check (None: no report)."""
+    path = Path(folder) / "cases" / case_id / "verify.json"
+    try:
+        report = json.loads(path.read_text("utf-8"))
+    except (OSError, ValueError):
+        return None
+    return not [f for f in report.get("failures", []) if f not in NOT_REQUIRED]
+
+
+def best_rows(
+    summaries: Sequence[dict[str, Any]],
+    names: Sequence[str],
+    checked: Sequence[dict[str, bool | None]] | None = None,
+) -> list[dict[str, Any]]:
     """Per case (in the first summary's order), the best row of all summaries, with
-    ``search`` set to the name of the summary it came from.
+    ``search`` set to the name of the summary it came from. With ``checked`` (per
+    summary, case id -> re-checked or None), re-checked gaits come first and the
+    row gains ``rechecked``.
 
     Raises
     ------
@@ -53,19 +80,31 @@ def best_rows(summaries: Sequence[dict[str, Any]], names: Sequence[str]) -> list
     by_id = [{r["case_id"]: r for r in s["cases"]} for s in summaries]
     merged = []
     for case_id in ids[0]:
-        candidates = [(table[case_id], name) for table, name in zip(by_id, names, strict=True)]
-        row, name = min(candidates, key=lambda c: _criterion(c[0]))  # ties: the first folder
-        merged.append({**row, "search": name})
+        candidates = [
+            (table[case_id], name, None if checked is None else checked[k].get(case_id))
+            for k, (table, name) in enumerate(zip(by_id, names, strict=True))
+        ]
+        # ties: the first folder
+        row, name, ok = min(candidates, key=lambda c: (c[2] is not True, _criterion(c[0])))
+        extra = {"search": name} if checked is None else {"search": name, "rechecked": ok}
+        merged.append({**row, **extra})
     return merged
 
 
-def merge(out: Path, folders: Sequence[Path], force: bool = False) -> Path:
-    """Write the best-of folder ``out`` from the sweep ``folders``."""
+def merge(out: Path, folders: Sequence[Path], force: bool = False, verified: bool = False) -> Path:
+    """Write the best-of folder ``out`` from the sweep ``folders`` (``verified``:
+    prefer gaits that ``armswing-verify`` re-checked)."""
     summaries = [load_summary(f) for f in folders]
     names = [f.name for f in folders]
-    rows = best_rows(summaries, names)
+    checked = None
+    if verified:
+        checked = [
+            {r["case_id"]: rechecked(f, str(r["case_id"])) for r in s["cases"]}
+            for f, s in zip(folders, summaries, strict=True)
+        ]
+    rows = best_rows(summaries, names, checked)
     first = summaries[0]
-    columns = [*first["columns"], "search"]
+    columns = [*first["columns"], "search", *(["rechecked"] if verified else [])]
     source = {name: str(f) for name, f in zip(names, folders, strict=True)}
     succeeded = sum(bool(r.get("success")) for r in rows)
     pending = sum(r.get("status") == "pending" for r in rows)
@@ -102,9 +141,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("out", type=Path, help="folder to write")
     ap.add_argument("folders", type=Path, nargs="+", help="sweep folders of the same cases")
     ap.add_argument("--force", action="store_true", help="replace an existing OUT")
+    ap.add_argument(
+        "--verified",
+        action="store_true",
+        help="prefer gaits whose verify.json passes every check but the return map",
+    )
     args = ap.parse_args(argv)
     try:
-        out = merge(args.out, args.folders, args.force)
+        out = merge(args.out, args.folders, args.force, args.verified)
     except (SweepError, FileExistsError) as err:
         print(f"merge_sweeps: error: {err}", file=sys.stderr)
         return 2

@@ -67,3 +67,26 @@ def test_existing_output_needs_force(tmp_path):
     assert merge_sweeps.main([str(tmp_path / "best"), str(a)]) == 2
     assert merge_sweeps.main([str(tmp_path / "best"), str(a), "--force"]) == 0
     assert load_summary(tmp_path / "best")["cases"][0]["search"] == "a"
+
+
+def test_verified_prefers_gaits_that_pass_the_re_check(tmp_path):
+    a = sweep_folder(tmp_path, "screened", {"c1": 5.0, "c2": 5.0, "c3": 5.0})
+    b = sweep_folder(tmp_path, "direct", {"c1": 8.0, "c2": 8.0, "c3": 8.0})
+
+    def report(folder: Path, case_id: str, failures: list[str]) -> None:
+        path = folder / "cases" / case_id / "verify.json"
+        path.write_text(json.dumps({"passed": not failures, "failures": failures}))
+
+    report(a, "c1", ["simulation:tube", "simulation:contact", "return_map"])
+    report(b, "c1", ["return_map"])  # the controller's return map only: re-checked
+    report(a, "c2", [])
+    report(b, "c2", [])
+    report(b, "c3", [])  # the cheaper one has no report
+    assert merge_sweeps.main([str(tmp_path / "best"), str(a), str(b), "--verified"]) == 0
+    rows = {r["case_id"]: r for r in load_summary(tmp_path / "best")["cases"]}
+    assert (rows["c1"]["search"], rows["c1"]["rechecked"]) == ("direct", True)
+    assert (rows["c2"]["search"], rows["c2"]["rechecked"]) == ("screened", True)
+    assert (rows["c3"]["search"], rows["c3"]["rechecked"]) == ("direct", True)
+    assert merge_sweeps.rechecked(a, "c3") is None
+    plain = merge_sweeps.best_rows([load_summary(a), load_summary(b)], ["screened", "direct"])
+    assert [r["search"] for r in plain] == ["screened"] * 3 and "rechecked" not in plain[0]
