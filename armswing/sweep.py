@@ -814,8 +814,6 @@ class _Run:
     def write_summary(self) -> None:
         """``summary.csv`` and ``summary.json``, atomically."""
         rows = self.rows
-        pending = sum(r["status"] == "pending" for r in rows)
-        succeeded = sum(bool(r.get("success")) for r in rows)
         document = {
             "name": self.plan.name,
             "source": self.plan.source,
@@ -823,12 +821,7 @@ class _Run:
             "extra_axes": self.plan.extra_axes,
             "continuation": self.plan.continuation,
             "complete": self.complete(),
-            "counts": {
-                "cases": len(rows),
-                "succeeded": succeeded,
-                "failed": len(rows) - succeeded - pending,
-                "pending": pending,
-            },
+            "counts": case_counts(rows),
             "columns": self.plan.columns(),
             "cases": rows,
         }
@@ -956,6 +949,18 @@ class _Loop:
             self.executor.shutdown(wait=True)
         for task in self.suspects:
             self.run.unstart(task)
+
+
+def case_counts(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:
+    """``cases``, ``succeeded``, ``failed`` and ``pending`` of summary rows."""
+    pending = sum(r.get("status") == "pending" for r in rows)
+    succeeded = sum(bool(r.get("success")) for r in rows)
+    return {
+        "cases": len(rows),
+        "succeeded": succeeded,
+        "failed": len(rows) - succeeded - pending,
+        "pending": pending,
+    }
 
 
 def summary_csv(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> str:

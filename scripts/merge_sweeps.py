@@ -33,7 +33,7 @@ except ImportError:  # run from a checkout without installing the package
     sys.path.insert(0, str(ROOT))
 
 from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text  # noqa: E402
-from armswing.sweep import SweepError, load_summary, summary_csv  # noqa: E402
+from armswing.sweep import SweepError, case_counts, load_summary, summary_csv  # noqa: E402
 
 
 def _criterion(row: dict[str, Any]) -> float:
@@ -106,20 +106,13 @@ def merge(out: Path, folders: Sequence[Path], force: bool = False, verified: boo
     first = summaries[0]
     columns = [*first["columns"], "search", *(["rechecked"] if verified else [])]
     source = {name: str(f) for name, f in zip(names, folders, strict=True)}
-    succeeded = sum(bool(r.get("success")) for r in rows)
-    pending = sum(r.get("status") == "pending" for r in rows)
     document = {
         **{k: first[k] for k in ("axes", "extra_axes", "continuation")},
         "name": f"best of {', '.join(names)}",
         "source": "; ".join(str(s.get("source")) for s in summaries),
         "searches": source,
         "complete": all(s.get("complete") for s in summaries),
-        "counts": {
-            "cases": len(rows),
-            "succeeded": succeeded,
-            "failed": len(rows) - succeeded - pending,
-            "pending": pending,
-        },
+        "counts": case_counts(rows),
         "columns": columns,
         "cases": rows,
     }
