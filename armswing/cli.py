@@ -40,6 +40,8 @@ def opt_parser() -> argparse.ArgumentParser:
     ap.add_argument("--mode", choices=["swing", "held", "bound"], help="arm mode, overrides")
     ap.add_argument("--starts", type=positive_int, help="number of starts, overrides")
     ap.add_argument("--seed", type=nonnegative_int, help="seed of the starts, overrides")
+    ap.add_argument("--search", choices=["quick", "thorough"],
+                    help="search preset (solver.search), overrides")  # fmt: skip
     ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
                     help="draw the gait figures (default: output.plots)")  # fmt: skip
     ap.add_argument("--force", action="store_true", help="overwrite an existing result folder")
@@ -72,6 +74,8 @@ def opt_main(argv: list[str] | None = None) -> int:
         overrides["solver.starts"] = args.starts
     if args.seed is not None:
         overrides["solver.seed"] = args.seed
+    if args.search is not None:
+        overrides["solver.search"] = args.search
     try:
         config = load_config(args.config, overrides)
     except ConfigError as exc:
@@ -86,6 +90,7 @@ def opt_main(argv: list[str] | None = None) -> int:
     plots = config.output.plots if args.plots is None else args.plots
 
     from armswing.gait.problem import GaitProblem
+    from armswing.gait.search import generated_starts
     from armswing.gait.solve import solve
 
     def report(o) -> None:
@@ -97,7 +102,8 @@ def opt_main(argv: list[str] | None = None) -> int:
     try:
         problem = GaitProblem(config)
         if not args.quiet:
-            print(f"{config.name}: mode {config.mode}, {config.solver.starts} starts, "
+            print(f"{config.name}: mode {config.mode}, {config.solver.search} search, "
+                  f"{generated_starts(config.solver)} starts, "
                   f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
         result = solve(problem, progress=report, log=None if args.quiet else print)
         result.write(folder, force=True)

@@ -53,6 +53,8 @@ Check = Callable[[Any, str], Any]
 MODES: tuple[str, ...] = ("swing", "held", "bound")
 QUADRATURES: tuple[str, ...] = ("simpson", "trapezoid")
 BUILDS: tuple[str, ...] = ("sx", "map", "compiled")
+Search = Literal["quick", "thorough"]
+SEARCHES: tuple[str, ...] = ("quick", "thorough")
 
 _INIT = "<init>"  # source of errors raised while constructing dataclasses directly
 _NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
@@ -458,6 +460,15 @@ class Limits(_Section):
     """rad, κ_min: knee flexion just before impact (T-) must be >= this; in [0, π)."""
     impulse_cop: bool = True
     """Keep the centre of pressure of the impact impulse inside the foot."""
+    landing_descent: bool = True
+    """Physical validity (docs/model.md, A7): the swing heel and toe come *down*
+    onto the ground at ``T-`` (vertical velocity <= 0). Without it the optimum's
+    foot rises through the ground just before the planned impact."""
+    clearance_tol: float | None = 1.0e-5
+    """m, physical validity (A7): a gait is a success only if its swing heel and toe
+    stay above ``-clearance_tol`` everywhere strictly inside the step, judged on the
+    dense grid; > 0, or None (YAML null) to judge clearance by
+    ``solver.feasibility_tol`` like every other constraint."""
     step_length_min: float = 0.05
     """m, least step length; >= 0."""
     step_length_max: float = 1.2
@@ -473,6 +484,8 @@ class Limits(_Section):
         "hip_range": _pair,
         "knee_min_impact": _number("a number in [0, pi)", lambda x: 0 <= x < math.pi),
         "impulse_cop": _boolean,
+        "landing_descent": _boolean,
+        "clearance_tol": _number("a number > 0, or null", lambda x: x > 0, allow_none=True),
         "step_length_min": _non_negative,
         "step_length_max": _positive,
     }
@@ -521,11 +534,17 @@ class Grid(_Section):
     """Number of time samples over the step; >= 5, odd for Simpson quadrature."""
     quadrature: Quadrature = "simpson"
     """Integration rule of the cost: ``"simpson"`` or ``"trapezoid"``."""
+    clearance_factor: int | None = None
+    """The swing sole's clearance is also constrained at ``clearance_factor - 1``
+    instants inside every interval (positions only, cheap); >= 1 (1: only at the
+    constraint instants, as the paper). None (YAML null): enough for at least 150
+    clearance intervals over the step (3 at 51 instants, 8 at 21)."""
 
     _KEY: ClassVar[str] = "grid"
     _CHECKS: ClassVar[dict[str, Check]] = {
         "samples": _integer(5),
         "quadrature": _choice(QUADRATURES),
+        "clearance_factor": _optional_integer(1),
     }
 
     def _check_together(self) -> None:
@@ -568,6 +587,10 @@ class Solver(_Section):
     >= 5, odd for Simpson quadrature."""
     refine: int = 2
     """Number of the best distinct screened optima re-solved on the full grid; >= 1."""
+    search: Search = "quick"
+    """How hard to look for the best gait (docs/usage.md, "The search"): ``"quick"``
+    (``starts`` starts, ``refine`` refinements) or ``"thorough"`` (4 x ``starts``,
+    at least 4 refinements, and the other arm modes' optima as extra starts)."""
     build: Build = "compiled"
     """NLP construction: ``"sx"`` (every instant inlined into one SX graph),
     ``"map"`` (one per-instant kernel mapped over the instants, MX graph) or
@@ -588,6 +611,7 @@ class Solver(_Section):
         "feasibility_tol": _positive,
         "screen_samples": _optional_integer(5),
         "refine": _integer(1),
+        "search": _choice(SEARCHES),
         "build": _choice(BUILDS),
         "ipopt": _ipopt,
     }
@@ -611,6 +635,9 @@ class Verify(_Section):
     """Relative tolerance of the integrator; > 0."""
     atol: float = 1.0e-9
     """Absolute tolerance of the integrator; > 0."""
+    early_contact_tol: float = 0.005
+    """Fraction of the period by which a simulated step's first contact of the swing
+    heel or toe may come before the planned impact and still pass; >= 0."""
 
     _KEY: ClassVar[str] = "verify"
     _CHECKS: ClassVar[dict[str, Check]] = {
@@ -621,6 +648,7 @@ class Verify(_Section):
         "tube": _positive,
         "rtol": _positive,
         "atol": _positive,
+        "early_contact_tol": _non_negative,
     }
 
 

@@ -50,7 +50,7 @@ __all__ = [
     "trunk_arms_figure",
 ]
 
-#: Joint names of the torques Γ1 … Γ8 (MODEL.md, "Joints and torques").
+#: Joint names of the torques Γ1 … Γ8 (docs/model.md, "Joints and torques").
 JOINT_NAMES: tuple[str, ...] = (
     "stance ankle",
     "stance knee",

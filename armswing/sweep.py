@@ -15,6 +15,11 @@ that differ only by speed form a *chain*, solved in speed order: each case also
 starts from the optimum of its nearest successful slower neighbour (a start with
 origin ``"warm"``); once the chain is through, a backward pass starts each case from
 its faster neighbour's final optimum and keeps that solution when it is better.
+When the sweep has more than one arm mode, a *cross-mode pass* follows: each case
+starts again from the other modes' optima at the same speed and other values
+(mapped by :func:`armswing.gait.search.convert_params`) and keeps the better
+gait, and the summary's ``nesting`` column checks that swing is no dearer than
+held wherever held's arms stay within ``θ_max`` of the trunk.
 Chains run in parallel on any :class:`concurrent.futures.Executor`; every input of a
 task depends only on its own chain, so the results do not depend on the number of
 workers. A case folder ``<out>/cases/<case-id>/`` (``result.json``,
@@ -50,6 +55,8 @@ from dataclasses import dataclass, field, replace
 from difflib import get_close_matches
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from armswing.config import (
     Config,
@@ -102,6 +109,11 @@ SUMMARY_FIELDS: tuple[str, ...] = (
     "warm_from",
     "improved_by_continuation",
     "improved_from",
+    "improved_by_cross_mode",
+    "distinct_optima",
+    "best_share",
+    "arm_excursion",
+    "nesting",
     "status",
     "error",
 )
@@ -426,7 +438,8 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
     guesses = [w["params"] for w in warm]
     sources = [w["case_id"] for w in warm]
     if spec["action"] == "solve":
-        result = solve(problem, speed=config.speed, initial_guesses=guesses)
+        cross = False if spec.get("cross_pass") else None  # the sweep seeds across modes
+        result = solve(problem, speed=config.speed, initial_guesses=guesses, cross_mode=cross)
         improved = _warm_won(result)
         meta = {
             "case_id": spec["case_id"],
@@ -446,8 +459,22 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
         if improved:
             meta["improved_by_continuation"] = True
             meta["improved_from"] = sources[0] if sources else None
+    elif spec["action"] == "cross":
+        from armswing.gait.search import convert_params
+
+        old = load_result(folder)
+        meta = read_case_meta(folder, spec["case_id"], spec["values"])
+        seeds = [
+            (convert_params(w["params"], w["mode"], config.mode), f"seed:{w['mode']}") for w in warm
+        ]
+        new = solve(problem, speed=config.speed, starts=0, seeds=seeds, cross_mode=False)
+        result, improved = merge_refinement(old, new, sources)
+        meta["cross_from"] = sources
+        meta["improved_by_cross_mode"] = improved
     else:
-        raise ValueError(f"unknown action {spec['action']!r}; expected 'solve' or 'refine'")
+        raise ValueError(
+            f"unknown action {spec['action']!r}; expected 'solve', 'refine' or 'cross'"
+        )
     write_case(folder, result, meta)
     row = case_row(result, meta)
     row["params"] = list(result.params) if result.params else None
@@ -544,10 +571,23 @@ def case_row(result: Any, meta: Mapping[str, Any]) -> dict[str, Any]:
         warm_from=list(meta.get("warm_from", [])),
         improved_by_continuation=bool(meta.get("improved_by_continuation", False)),
         improved_from=meta.get("improved_from"),
+        improved_by_cross_mode=bool(meta.get("improved_by_cross_mode", False)),
+        distinct_optima=len(result.optima) if result.optima else None,
+        best_share=(result.search or {}).get("best_share"),
+        arm_excursion=arm_excursion(result),
         status=result.status,
         error=None if result.success else result.message,
     )
     return row
+
+
+def arm_excursion(result: Any) -> float | None:
+    """rad, the largest ``|q_arm - q_trunk|`` along a 9-link gait's optimized instants
+    (None for bound or without a trajectory)."""
+    traj = np.asarray(result.trajectory, dtype=float)
+    if result.n != 8 or traj.ndim != 2 or traj.shape[0] == 0:
+        return None
+    return float(np.max(np.abs(traj[:, 6:8] - traj[:, [2]])))
 
 
 def _finite(value: object) -> float | None:
@@ -651,12 +691,13 @@ class SweepOutcome:
 @dataclass
 class _Task:
     index: int
-    action: str  # "solve" or "refine"
+    action: str  # "solve", "refine" or "cross"
     spec: dict[str, Any]
 
 
-# case states: todo -> solving -> forward -> refining -> final; crashed when a solve raised
-_BUSY = ("solving", "refining")
+# case states: todo -> solving -> forward -> refining -> final (-> crossing -> final in the
+# cross-mode pass); crashed when a solve raised
+_BUSY = ("solving", "refining", "crossing")
 
 
 class _Run:
@@ -672,6 +713,8 @@ class _Run:
         self.refined = [False] * n
         self.resumed: list[str] = []
         self.last = {ch[-1] for ch in plan.chains}
+        self.cross_groups = _cross_groups(plan)
+        self.crossed = [not any(i in g for g in self.cross_groups) for i in range(n)]
 
     # ---------------------------------------------------------------- rows
     def _pending_row(self, case: Case) -> dict[str, Any]:
@@ -712,6 +755,7 @@ class _Run:
             self.rows[i] = self._row(case, case_row(result, meta))
             self.params[i] = list(result.params) if result.params else None
             self.refined[i] = bool(meta.get("refined", True))
+            self.crossed[i] = self.crossed[i] or "cross_from" in meta
             done = self.refined[i] or not self.plan.continuation
             self.state[i] = "final" if done else "forward"
             self.resumed.append(case.case_id)
@@ -741,6 +785,29 @@ class _Run:
                     continue
                 tasks.append(self._task(i, "refine", upper))
                 break
+        if not tasks and all(s in ("final", "crashed") for s in self.state):
+            tasks = self._cross_tasks()
+        return tasks
+
+    def _cross_tasks(self) -> list[_Task]:
+        """The cross-mode pass: once every chain is through, each case not yet
+        crossed starts from the other modes' optima of its group."""
+        tasks = []
+        for group in self.cross_groups:
+            for i in group:
+                if self.crossed[i] or self.state[i] != "final":
+                    continue
+                others = [j for j in group if j != i and self._warm([j]) is not None]
+                if not others:
+                    self.crossed[i] = True
+                    continue
+                task = self._task(i, "cross", None)
+                task.spec["warm"] = [
+                    {"case_id": self.plan.cases[j].case_id, "params": self.params[j],
+                     "mode": self.plan.cases[j].config.mode}
+                    for j in others
+                ]  # fmt: skip
+                tasks.append(task)
         return tasks
 
     def _warm(self, candidates: Iterable[int]) -> int | None:
@@ -758,6 +825,7 @@ class _Run:
             "config": case.config.to_dict(),
             "folder": str(self.folder(case)),
             "action": action,
+            "cross_pass": bool(self.cross_groups),
             "warm": []
             if warm is None
             else [{"case_id": self.plan.cases[warm].case_id, "params": self.params[warm]}],
@@ -765,12 +833,14 @@ class _Run:
         return _Task(i, action, spec)
 
     def start(self, task: _Task) -> None:
-        self.state[task.index] = "solving" if task.action == "solve" else "refining"
+        busy = {"solve": "solving", "refine": "refining", "cross": "crossing"}
+        self.state[task.index] = busy[task.action]
 
     def unstart(self, task: _Task) -> None:
         """Back to the state before ``start`` (a task cancelled or to be retried)."""
         if self.state[task.index] in _BUSY:
-            self.state[task.index] = "todo" if task.action == "solve" else "forward"
+            before = {"solve": "todo", "refine": "forward", "cross": "final"}
+            self.state[task.index] = before[task.action]
 
     def remaining(self) -> int:
         """Tasks still to run (an upper estimate: a refinement may turn out unneeded)."""
@@ -780,6 +850,7 @@ class _Run:
                 s in ("todo", "solving", "forward") and i not in self.last and not self.refined[i]
                 for i, s in enumerate(self.state)
             )
+        count += sum(not c for c in self.crossed) - sum(s == "crossing" for s in self.state)
         return count
 
     # ---------------------------------------------------------------- outcomes
@@ -789,7 +860,9 @@ class _Run:
         self.rows[i] = self._row(self.plan.cases[i], row)
         if task.action == "refine":
             self.refined[i] = True
-        done = task.action == "refine" or not self.plan.continuation
+        if task.action == "cross":
+            self.crossed[i] = True
+        done = task.action in ("refine", "cross") or not self.plan.continuation
         self.state[i] = "final" if done else "forward"
         return self.rows[i]
 
@@ -799,7 +872,10 @@ class _Run:
         reason = _one_line(f"{type(exc).__name__}: {exc}")
         text = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
         atomic_write_text(self.out / "errors" / f"{case.case_id}.{task.action}.txt", text)
-        if task.action == "refine":  # the forward result stays
+        if task.action == "cross":  # the case's result stays
+            self.state[i], self.crossed[i] = "final", True
+            self.rows[i]["error"] = f"cross-mode pass failed: {reason}"
+        elif task.action == "refine":  # the forward result stays
             self.state[i] = "final"
             self.rows[i]["error"] = f"continuation pass failed: {reason}"
         else:
@@ -809,11 +885,13 @@ class _Run:
         return self.rows[i]
 
     def complete(self) -> bool:
-        return all(s in ("final", "crashed") for s in self.state)
+        return all(s in ("final", "crashed") for s in self.state) and all(self.crossed)
 
     def write_summary(self) -> None:
         """``summary.csv`` and ``summary.json``, atomically."""
         rows = self.rows
+        for group in self.cross_groups:
+            _mark_nesting([rows[i] for i in group], self.plan.cases[group[0]].config)
         document = {
             "name": self.plan.name,
             "source": self.plan.source,
@@ -949,6 +1027,38 @@ class _Loop:
             self.executor.shutdown(wait=True)
         for task in self.suspects:
             self.run.unstart(task)
+
+
+def _cross_groups(plan: SweepPlan) -> list[tuple[int, ...]]:
+    """Cases that differ only by arm mode (empty when the sweep has one mode)."""
+    others = [k for k in plan.axes if k != "mode"]
+    groups: dict[str, list[int]] = {}
+    for case in plan.cases:
+        label = json.dumps([_jsonable(case.values.get(k)) for k in others], default=str)
+        groups.setdefault(label, []).append(case.index)
+    return [tuple(g) for g in groups.values() if len(g) > 1]
+
+
+#: relative slack of the nesting check (swing no dearer than held)
+NESTING_SLACK = 1e-6
+
+
+def _mark_nesting(rows: Sequence[dict[str, Any]], config: Config) -> None:
+    """Set the ``nesting`` column of a group's swing row: ``"holds"``, ``"fails"``
+    (swing dearer than a held gait whose arms stay within θ_max), or None where it
+    does not apply (no successful held gait within θ_max, or no swing gait)."""
+    by_mode = {r.get("mode"): r for r in rows}
+    swing, held = by_mode.get("swing"), by_mode.get("held")
+    if swing is None:
+        return
+    swing["nesting"] = None
+    if held is None or not held.get("success") or not swing.get("success"):
+        return
+    excursion = held.get("arm_excursion")
+    if excursion is None or excursion > config.arms.theta_max:
+        return
+    dearer = swing["criterion"] > held["criterion"] * (1 + NESTING_SLACK)
+    swing["nesting"] = "fails" if dearer else "holds"
 
 
 def case_counts(rows: Sequence[Mapping[str, Any]]) -> dict[str, int]:

@@ -1,4 +1,4 @@
-"""Constraint groups of the gait problem (paper's (11)-(18), MODEL.md).
+"""Constraint groups of the gait problem (paper's (11)-(18), docs/model.md).
 
 A group is a named vector expression with bounds. Path groups are evaluated at
 every constraint instant (or the interior ones only), impact groups once.
@@ -110,7 +110,8 @@ def path_groups(s: PathSample, limits, foot) -> list[Group]:
 
 def impact_groups(s: ImpactSample, limits, foot, reach_max: float) -> list[Group]:
     """The paper's impact constraints (11), (12), (14), the impulse centre of
-    pressure and the knee flexion at ``T⁻`` (MODEL.md Assumption A4).
+    pressure, the knee flexion at ``T⁻`` (docs/model.md, A4) and the landing
+    descent of the swing heel and toe (A7).
 
     Parameters
     ----------
@@ -141,4 +142,6 @@ def impact_groups(s: ImpactSample, limits, foot, reach_max: float) -> list[Group
     if limits.impulse_cop:
         cop = (Im - foot.height * Ix) / Iy
         groups.append(Group("impulse_cop", cop, -foot.heel, foot.toe, unit="m"))
+    if limits.landing_descent:
+        groups.append(Group("landing_descent", s.landing_velocity, -INF, 0.0, unit="m/s"))
     return groups

@@ -66,6 +66,10 @@ class Transcription:
     ubx: np.ndarray
 
 
+#: clearance intervals over the step when ``grid.clearance_factor`` is None
+CLEARANCE_INTERVALS = 150
+
+
 def quadrature_weights(samples: int, rule: str) -> np.ndarray:
     """Weights on ``samples`` evenly spaced instants over ``[0, 1]``.
 
@@ -123,6 +127,7 @@ class GaitProblem:
         self._boundary: ca.Function | None = None
         self._groups: list[GroupInfo] | None = None
         self._screening: GaitProblem | None = None
+        self._sole: ca.Function | None = None
         self.solvers: dict = {}  # IPOPT solvers, compiled library, transcription (gait.solve)
 
     def screening_problem(self) -> GaitProblem | None:
@@ -133,7 +138,9 @@ class GaitProblem:
         if samples is None or samples >= self.samples:
             return None
         if self._screening is None:
-            grid = dataclasses.replace(self.config.grid, samples=samples)
+            # the screening grid's optima are only starting points: clearance at its
+            # instants only (the refinement enforces the full grid's)
+            grid = dataclasses.replace(self.config.grid, samples=samples, clearance_factor=1)
             coarse = GaitProblem(dataclasses.replace(self.config, grid=grid), self.biped)
             coarse._user_path = list(self._user_path)
             coarse._user_impact = list(self._user_impact)
@@ -198,6 +205,7 @@ class GaitProblem:
         sample = ImpactSample(
             d=d, T=T, V=V, hip=parts.hip, q_minus=q_minus, dq_minus=dq_minus,
             dX_plus=dX_plus, impulse=impulse, takeoff=takeoff, q_ini=q_ini, dq_ini=dq_ini,
+            landing_velocity=fns["swing_sole_velocity"](q_minus, dq_minus),
         )  # fmt: skip
         coeffs = polynomial.coefficients(q_ini, dq_ini, parts.q_mid, q_minus, dq_minus, T)
         return sample, coeffs
@@ -290,6 +298,53 @@ class GaitProblem:
             )
         return self._boundary
 
+    def sole_function(self) -> ca.Function:
+        """``(coeffs, s) → (y_heel2, y_toe2)``: the swing sole's heel and toe heights (m)."""
+        if self._sole is None:
+            C, s = ca.SX.sym("coeffs", self.n, 5), ca.SX.sym("s")
+            q = C @ ca.vertcat(*[s**k for k in range(5)])
+            pts = dict(zip(self.biped.point_names, self.biped.functions["positions"](q),
+                           strict=True))  # fmt: skip
+            heights = ca.vertcat(pts["heel2"][1], pts["toe2"][1])
+            self._sole = ca.Function("sole", [C, s], [heights], ["coeffs", "s"], ["y"])
+        return self._sole
+
+    def clearance_instants(self) -> np.ndarray:
+        """Normalized instants between the constraint instants where the swing
+        sole's clearance is also constrained (``grid.clearance_factor - 1`` inside
+        each interval): clearance needs only positions, so a finer grid is cheap,
+        and a foot that grazes the ground mid-swing would otherwise dip below it
+        between the instants (3.5e-5 m at 21 instants, 2e-5 m with 2 more instants
+        in each interval; measured, swing 0.8 m/s)."""
+        N, f = self.samples, self.config.grid.clearance_factor
+        f = math.ceil(CLEARANCE_INTERVALS / (N - 1)) if f is None else int(f)
+        fine = np.linspace(0.0, 1.0, (N - 1) * f + 1)
+        keep = np.ones(fine.size, dtype=bool)
+        keep[::f] = False  # the constraint instants (and both ends) already have it
+        return fine[keep]
+
+    def lowest_sole(self, x: Sequence[float], V: float, count: int) -> tuple[float, float]:
+        """Lowest height of the swing heel or toe strictly inside the step, and when.
+
+        Judged on ``count`` evenly spaced instants of ``[0, T]`` (the end instants,
+        where the feet are on the ground by construction, excluded). Only positions
+        are evaluated, so a fine grid is cheap.
+
+        Returns
+        -------
+        height : float
+            m, the lowest height (negative: below the ground).
+        s : float
+            Normalized time ``t / T`` of that instant.
+        """
+        coeffs = self.boundary_function()(x=np.asarray(x, dtype=float), V=V)["coeffs"]
+        grid = np.linspace(0.0, 1.0, count)[1:-1]
+        sole = self.sole_function().map(grid.size)(coeffs, grid.reshape(1, -1))
+        heights = np.min(np.array(sole), axis=0)
+        heights = np.where(np.isnan(heights), -math.inf, heights)
+        k = int(np.argmin(heights))
+        return float(heights[k]), float(grid[k])
+
     def groups(self) -> list[GroupInfo]:
         """Every constraint family: impact ones first, then path ones."""
         self.boundary_function()
@@ -302,7 +357,8 @@ class GaitProblem:
 
         Constraint order: the impact families (once), then for every instant the
         families evaluated there (``g_all``, column by column), then the interior
-        families at the interior instants. ``solver.build`` picks the graph type:
+        families at the interior instants, then the swing sole's heel and toe
+        heights at the :meth:`clearance_instants`. ``solver.build`` picks the graph type:
         ``sx`` inlines every instant into one SX graph; ``map`` and ``compiled``
         call the per-instant function through ``Function.map`` in an MX graph
         (``compiled`` then hands the NLP's functions to the C compiler, see
@@ -329,9 +385,14 @@ class GaitProblem:
         imp_lo, imp_hi = bounds(self._impact_infos)
         all_lo, all_hi = bounds([i for i in self._path_infos if not i.interior])
         int_lo, int_hi = bounds([i for i in self._path_infos if i.interior])
-        g = ca.vertcat(b["g_impact"], ca.vec(g_all), ca.vec(g_int[:, 1 : N - 1]))
-        lbg = np.concatenate([imp_lo, np.tile(all_lo, N), np.tile(int_lo, N - 2)])
-        ubg = np.concatenate([imp_hi, np.tile(all_hi, N), np.tile(int_hi, N - 2)])
+        between = self.clearance_instants()
+        sole = ca.DM(0, 1)
+        if between.size:
+            sole = self.sole_function().map(between.size, "serial")(C, between.reshape(1, -1))
+        g = ca.vertcat(b["g_impact"], ca.vec(g_all), ca.vec(g_int[:, 1 : N - 1]), ca.vec(sole))
+        clear_lo, clear_hi = np.zeros(2 * between.size), np.full(2 * between.size, np.inf)
+        lbg = np.concatenate([imp_lo, np.tile(all_lo, N), np.tile(int_lo, N - 2), clear_lo])
+        ubg = np.concatenate([imp_hi, np.tile(all_hi, N), np.tile(int_hi, N - 2), clear_hi])
         lbx, ubx = self.variable_bounds()
         self._transcriptions[build] = Transcription(
             x=x, p=V, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx

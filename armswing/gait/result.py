@@ -23,7 +23,7 @@ class StartOutcome:
     """One start of the multi-start: where it began and how it ended."""
 
     index: int
-    origin: str  # "nominal", "random" or "warm"
+    origin: str  # "nominal", "feature", "random", "warm" or "seed:<mode>"
     status: str
     criterion: float | None
     iterations: int
@@ -37,6 +37,9 @@ class StartOutcome:
     screen: dict | None = None
     """The screening solve (``samples``, ``status``, ``criterion`` on the screening
     grid, ``iterations``, ``time_s``), or ``None`` when the start was not screened."""
+    reason: str | None = None
+    """Why a start that reached the full grid is not a success (IPOPT's status, a
+    violation above the tolerance, the swing sole below the ground); None on success."""
 
 
 @dataclass
@@ -75,6 +78,13 @@ class GaitResult:
     dX_plus: list[float]
     impulse: list[float]
     config: dict[str, Any]
+    optima: list[dict[str, Any]] = field(default_factory=list)
+    """The distinct optima the search reached on the full grid, best first
+    (:func:`armswing.gait.search.distinct_optima`); empty in older result files."""
+    search: dict[str, Any] = field(default_factory=dict)
+    """How the search was made: ``preset``, ``generated`` starts, cross-mode
+    ``seeds``, ``warm`` starts, ``distinct_optima``, ``best_share`` (share of the
+    starts whose full-grid optimum is the best one)."""
     trajectory: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 0)))
     trajectory_t: np.ndarray = field(repr=False, default_factory=lambda: np.empty(0))
 
@@ -140,6 +150,15 @@ class GaitResult:
             f"{self.solve_time_s:.2f} s (best of {len(self.starts)} starts, "
             f"{self.solve_time_total_s:.2f} s in all)",
         ]
+        if self.optima:
+            share = self.search.get("best_share")
+            reached = "" if share is None else f"; {100 * share:.0f} % of starts reached the best"
+            lines.append(f"  search          {self.search.get('preset', '?')}: "
+                         f"{len(self.optima)} distinct optima{reached}")  # fmt: skip
+            for o in self.optima[:5]:
+                verdict = "feasible" if o["success"] else f"not a gait: {o['reason']}"
+                lines.append(f"    C {o['criterion']:<12.6g} d {o['step_length']:.4f} m  "
+                             f"{len(o['starts'])} start(s)  {verdict}")  # fmt: skip
         return "\n".join(lines)
 
     def _share(self) -> float:

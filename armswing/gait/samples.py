@@ -91,6 +91,8 @@ class ImpactSample:
         ``(2,)`` vertical velocities of the old stance heel and toe after impact (m/s).
     q_ini, dq_ini : SX
         ``(n,)`` start of the next step after relabelling.
+    landing_velocity : SX
+        ``(2,)`` vertical velocities of the swing heel and toe just before impact (m/s).
     """
 
     d: ca.SX
@@ -104,3 +106,4 @@ class ImpactSample:
     takeoff: ca.SX
     q_ini: ca.SX
     dq_ini: ca.SX
+    landing_velocity: ca.SX

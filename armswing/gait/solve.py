@@ -1,10 +1,12 @@
 """IPOPT driver: one solver per problem, deterministic multi-start, warm starts.
 
-Every start is judged by the model, not by IPOPT's word alone: a start succeeds
-when IPOPT converged *and* the largest constraint violation, re-evaluated on a
-grid ten times denser than the optimized one, is within ``solver.feasibility_tol``.
-The best successful start (lowest criterion) is returned; when none succeeded,
-the start with the smallest violation, marked ``success: false``.
+Every start is judged by the model, not by IPOPT's word alone
+(:func:`armswing.gait.validity.assess`): a start succeeds when IPOPT converged,
+the largest constraint violation, re-evaluated on a grid ten times denser than
+the optimized one, is within ``solver.feasibility_tol``, and the swing foot stays
+clear of the ground inside the step. The best successful start (lowest criterion)
+is returned; when none succeeded, the start with the smallest violation, marked
+``success: false``.
 """
 
 from __future__ import annotations
@@ -16,12 +18,11 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
+from armswing.gait import search
 from armswing.gait.compiled import compiled_or_none
 from armswing.gait.guess import starting_points
 from armswing.gait.result import GaitResult, StartOutcome
-
-#: IPOPT return statuses that mean "converged" (to tol or to the acceptable level)
-CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+from armswing.gait.validity import CONVERGED, assess
 
 
 def ipopt_options(solver_cfg) -> dict:
@@ -104,6 +105,8 @@ def solve(
     initial_guesses: Sequence[Sequence[float]] = (),
     progress: Callable[[StartOutcome], None] | None = None,
     log: Callable[[str], None] | None = None,
+    seeds: Sequence[tuple[Sequence[float], str]] = (),
+    cross_mode: bool | None = None,
 ) -> GaitResult:
     """Optimize the gait of ``problem`` from several starts and keep the best.
 
@@ -123,8 +126,9 @@ def solve(
     speed : float, optional
         Walking speed (m/s); the config's by default.
     starts, seed : int, optional
-        Number of generated starts and their seed; the config's by default.
-        ``starts = 0`` uses only ``initial_guesses``.
+        Number of generated starts and their seed; by default the config's seed
+        and the number ``solver.search`` gives (:mod:`armswing.gait.search`).
+        ``starts = 0`` uses only ``initial_guesses`` and ``seeds``.
     initial_guesses : sequence of arrays
         Extra starting points (warm starts), e.g. the decision vector of an
         earlier result (``GaitResult.params``); they are tried first.
@@ -132,16 +136,27 @@ def solve(
         Called with each :class:`StartOutcome` as it is settled.
     log : callable, optional
         Called with a line of text for slow one-off work (compiling the NLP).
+    seeds : sequence of (array, str)
+        Extra starting points with their origin (e.g. ``"seed:held"``), treated
+        like warm starts.
+    cross_mode : bool, optional
+        Also start from the other arm modes' optima at this speed
+        (:func:`armswing.gait.search.cross_mode_seeds`); by default as
+        ``solver.search`` says (``thorough``: yes).
     """
     cfg = problem.config
     V = float(cfg.speed if speed is None else speed)
-    k = int(cfg.solver.starts if starts is None else starts)
+    k = int(search.generated_starts(cfg.solver) if starts is None else starts)
     rng_seed = int(cfg.solver.seed if seed is None else seed)
+    if cross_mode is None:
+        cross_mode = search.preset(cfg.solver).cross_mode and starts is None
+    if cross_mode:
+        seeds = [*seeds, *search.cross_mode_seeds(problem, V, log)]
 
     points = [(np.asarray(g, dtype=float), "warm") for g in initial_guesses]
+    points += [(np.asarray(g, dtype=float), origin) for g, origin in seeds]
     if k > 0:
-        generated = starting_points(problem, V, k, rng_seed, cfg.solver.spread)
-        points += [(x, "nominal" if i == 0 else "random") for i, x in enumerate(generated)]
+        points += starting_points(problem, V, k, rng_seed, cfg.solver.spread)
     if not points:
         raise ValueError("no starting point: starts = 0 and no initial guess given")
     for i, (x0, _) in enumerate(points):
@@ -151,9 +166,9 @@ def solve(
             )
 
     run = _Runner(problem, V, log, progress)
-    cold = [i for i, (_, origin) in enumerate(points) if origin != "warm"]
+    cold = [i for i, (_, origin) in enumerate(points) if not _is_optimum(origin)]
     for i, (x0, origin) in enumerate(points):
-        if origin == "warm":  # an optimum of a neighbouring problem: start as a refinement
+        if _is_optimum(origin):  # an optimum of a neighbouring problem: start as a refinement
             run.full(i, origin, x0, options="refine")
     screen = problem.screening_problem() if cold else None
     if screen is None:
@@ -161,7 +176,7 @@ def solve(
             run.full(i, points[i][1], points[i][0])
     else:
         screened = {i: run.screen(screen, points[i][0]) for i in cold}
-        chosen, reasons = refine_choice(screened, cfg.solver.refine)
+        chosen, reasons = refine_choice(screened, search.refinements(cfg.solver))
         for i in chosen:
             run.refine(i, points[i][1], screened[i])
         for i in cold:
@@ -172,7 +187,21 @@ def solve(
                 run.full(i, points[i][1], points[i][0], screened[i])
 
     outcomes = [run.outcomes[i] for i in range(len(points))]
-    return _best_result(problem, V, outcomes, list(run.candidates.values()))
+    result = _best_result(problem, V, outcomes, list(run.candidates.values()))
+    steps = {i: float(c[2]["d"]) for i, c in run.candidates.items()}
+    result.optima = search.distinct_optima(outcomes, steps)
+    result.search = {
+        "preset": cfg.solver.search, "generated": k, "seeds": [o for _, o in seeds],
+        "warm": len(initial_guesses), "distinct_optima": len(result.optima),
+        "best_share": search.best_share(result.optima, outcomes),
+    }  # fmt: skip
+    return result
+
+
+def _is_optimum(origin: str) -> bool:
+    """Whether a start of this origin is an optimum of a neighbouring problem (a warm
+    start or a cross-mode seed), solved on the full grid at once."""
+    return origin == "warm" or origin.startswith("seed:")
 
 
 def refine_choice(screened: dict, count: int) -> tuple[list[int], dict[int, str]]:
@@ -207,7 +236,7 @@ def refine_choice(screened: dict, count: int) -> tuple[list[int], dict[int, str]
     for i in converged:
         same = next((j for j in chosen if _same_optimum(screened[i], screened[j])), None)
         if same is not None:
-            reasons[i] = f"not refined: same screened optimum as start {same}"
+            reasons[i] = f"{search.SAME_SCREENED} {same}"
         elif len(chosen) < count:
             chosen.append(i)
         else:
@@ -264,11 +293,14 @@ class _Runner:
         solver = nlp_solver(problem, self.log, options)
         x, status, its, _, elapsed = _ipopt(solver, problem.solvers["transcription"], x0, V)
         criterion, worst, grid_eval, dense_eval = math.nan, math.inf, {}, {}
+        ok, reason = False, "non-finite values"
         if np.all(np.isfinite(x)):
             grid_eval, dense_eval = problem.evaluate(x, V), problem.evaluate(x, V, self.dense)
             worst, criterion = _worst(dense_eval), grid_eval["criterion"]
+            verdict = assess(problem, x, V, status, dense_eval)
+            ok, reason = verdict.success, verdict.reason
         finite = math.isfinite(criterion) and math.isfinite(worst)
-        ok = status in CONVERGED and finite and worst <= problem.config.solver.feasibility_tol
+        ok = ok and finite
         before_its, before_s = 0, 0.0
         if screened is not None:
             before_its, before_s = screened["iterations"], screened["time_s"]
@@ -281,6 +313,7 @@ class _Runner:
             iterations=its + before_its, time_s=elapsed + before_s,
             max_violation=worst if math.isfinite(worst) else None, success=ok,
             stage=stage, screen=None if screened is None else _public(screened),
+            reason=None if ok else reason,
         )  # fmt: skip
         self._record(outcome)
         if finite:

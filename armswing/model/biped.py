@@ -94,6 +94,8 @@ class Biped:
         F("com", [q], [com], ["q"], ["com"])
         F("com_velocity", [q, dq], [point_velocity(com, q, dq)], ["q", "dq"], ["vcom"])
         F("com_acceleration", [q, dq, ddq], [com_acc], ["q", "dq", "ddq"], ["acom"])
+        sole = ca.vertcat(*[point_velocity(sk.points[k], q, dq)[1] for k in ("heel2", "toe2")])
+        F("swing_sole_velocity", [q, dq], [sole], ["q", "dq"], ["vy_heel_toe"])
         F("mass_matrix", [q], [lag.mass_matrix], ["q"], ["M"])
         F("bias", [q, dq], [lag.bias], ["q", "dq"], ["h"])
         F("gravity", [q], [lag.gravity], ["q"], ["G"])
@@ -199,6 +201,10 @@ class Biped:
     def com_velocity(self, q: ArrayLike, dq: ArrayLike) -> np.ndarray:
         """Velocity of the whole-body centre of mass ``(2,)``."""
         return self._call("com_velocity", q, dq)[0]
+
+    def swing_sole_velocity(self, q: ArrayLike, dq: ArrayLike) -> np.ndarray:
+        """Vertical velocities ``(heel, toe)`` of the swing foot's sole (m/s)."""
+        return self._call("swing_sole_velocity", q, dq)[0]
 
     def com_acceleration(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> np.ndarray:
         """Acceleration of the whole-body centre of mass ``(2,)``."""

@@ -28,7 +28,7 @@ def impact_solve(A_e: ca.SX, J_e2: ca.SX, dX_minus: ca.SX) -> tuple[ca.SX, ca.SX
 
 
 def relabel_permutation(n: int) -> np.ndarray:
-    """Indices into ``X[0:n+1] = (q0, q1 … qn)`` giving ``q_ini`` (MODEL.md, paper's E).
+    """Indices into ``X[0:n+1] = (q0, q1 … qn)`` giving ``q_ini`` (docs/model.md, the paper's E).
 
     ``q_ini = (q5, q4, q3, q2, q1, q0, q8, q7)``; for ``n = 6`` the arm entries drop.
     """

@@ -2,7 +2,7 @@
 
 One description serves both coordinate sets. Every point is built from the hip
 ``H`` and the absolute link angles; single support obtains ``H`` from the fixed
-stance ankle, the impact model takes ``H`` as a floating base (MODEL.md).
+stance ankle, the impact model takes ``H`` as a floating base (docs/model.md).
 
 Angles are absolute, counter-clockwise; a link at angle ``θ`` has unit vector
 ``u(θ) = (-sin θ, cos θ)``, pointing towards the trunk.

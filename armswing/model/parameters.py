@@ -24,7 +24,7 @@ class Link:
         m, joint to joint.
     com : float
         m, distance of the centre of mass from the joint nearest the trunk, along
-        the link axis (MODEL.md Assumption A1).
+        the link axis (docs/model.md, Assumption A1).
     inertia : float
         kg·m², about the link's centre of mass.
     """

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from armswing.config import Config
+from armswing.gait.validity import clearance_tolerance, verification_instants
 from armswing.model.biped import Biped
 from armswing.verify.reference import Reference
 from armswing.verify.report import INF, Margin
@@ -52,8 +53,9 @@ def worst_margin(
 
 
 def dense_instants(config: Config) -> int:
-    """Instants of the dense grid: ``(grid.samples - 1) verify.dense_factor + 1``."""
-    return (config.grid.samples - 1) * config.verify.dense_factor + 1
+    """Instants of the dense grid: ``(grid.samples - 1) verify.dense_factor + 1``
+    (the grid on which the optimizer judges the swing foot's clearance too)."""
+    return verification_instants(config)
 
 
 # ----------------------------------------------------------------- path constraints
@@ -147,7 +149,7 @@ def stance_margins(
             0.0,
             INF,
             "m",
-            tol,
+            clearance_tolerance(config),
             t[inner],
             ["heel", "toe"],
         ),
@@ -231,7 +233,7 @@ def contact_impact_margins(
 
 def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]:
     """Impact constraints of the reference, the knee flexion at ``T⁻``, the landing
-    pose, the step length bounds and the held-mode rules."""
+    descent (A7), the landing pose, the step length bounds and the held-mode rules."""
     lim, tol, T = config.limits, config.solver.feasibility_tol, ref.T
     imp = impact_quantities(biped, ref.q_minus, ref.dq_minus)
     out = contact_impact_margins(imp, config, biped, T)
@@ -249,6 +251,11 @@ def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]
             ["stance", "swing"],
         )
     )
+    if lim.landing_descent:
+        descent = biped.swing_sole_velocity(ref.q_minus, ref.dq_minus)
+        out.append(
+            worst_margin("landing_descent", descent, -INF, 0.0, "m/s", tol, None, ["heel", "toe"])
+        )
     ankle2 = biped.positions(ref.q_minus)["A2"]
     landing = [ankle2[0] - ref.d, ankle2[1] - biped.params.foot.height, ref.q_minus[5]]
     out.append(

@@ -112,6 +112,8 @@ class HybridSimulator:
         )
         height = pts["A2"][1] - self.biped.params.foot.height
         self._height = ca.Function("ankle_height", [x], [height], ["x"], ["h"])
+        sole = ca.fmin(pts["heel2"][1], pts["toe2"][1])
+        self._sole = ca.Function("sole_height", [x], [sole], ["x"], ["h"])
         self._mapped: dict[int, ca.Function] = {}
 
     def _gains(self, feedback: bool) -> tuple[float, float, float]:
@@ -123,9 +125,11 @@ class HybridSimulator:
     ) -> StepOutcome:
         """Simulate one step from ``x0 = (q, q̇)`` to touchdown, impact and relabelling.
 
-        Touchdown is the swing ankle height ``y_A2 - h_p`` crossing 0 downwards after
-        :attr:`search_from` (at once if the ankle is already at or below the ground
-        then); without it by ``TOUCHDOWN_BEFORE T`` the step fails (``touchdown`` None).
+        Touchdown is the first contact of the swing heel *or* toe: the lower of their
+        heights crossing 0 downwards after :attr:`search_from` (at once if it is
+        already at or below the ground then); without it by ``TOUCHDOWN_BEFORE T`` the
+        step fails (``touchdown`` None). A first contact before the planned impact
+        fails the step's ``early_contact`` margin (``verify.early_contact_tol``).
         """
         ref, n = self.ref, self.ref.n
         T = ref.T
@@ -137,7 +141,7 @@ class HybridSimulator:
             return np.asarray(self._rhs(t, x, *gains)).ravel()
 
         def touchdown(t: float, x: np.ndarray) -> float:
-            return float(self._height(x))
+            return float(self._sole(x))
 
         touchdown.terminal = True  # type: ignore[attr-defined]
         touchdown.direction = -1  # type: ignore[attr-defined]
@@ -209,6 +213,10 @@ class HybridSimulator:
             out.contact.append(Margin("touchdown", -INF, "s", 0.0, None, "no touchdown"))
             return
         td = out.touchdown
+        early = (td - ref.T) / ref.T
+        out.contact.append(
+            Margin("early_contact", early, "T", cfg.verify.early_contact_tol, td, "first contact")
+        )
         out.contact.extend(contact_impact_margins(imp, cfg, self.biped, td))
         flat = np.array([heel.ravel()[-1], toe.ravel()[-1]])
         tol = cfg.solver.feasibility_tol
