@@ -464,6 +464,11 @@ class Limits(_Section):
     """Physical validity (docs/model.md, A7): the swing heel and toe come *down*
     onto the ground at ``T-`` (vertical velocity <= 0). Without it the optimum's
     foot rises through the ground just before the planned impact."""
+    landing_speed_min: float = 0.01
+    """m/s, with ``landing_descent``: the swing heel and toe come down at least this
+    fast at ``T-``; >= 0. At 0 the optimum lands one of them tangentially, and the
+    touchdown time of a perturbed step then moves like the square root of the
+    perturbation (the return map of such a gait is not differentiable)."""
     clearance_tol: float | None = 1.0e-5
     """m, physical validity (A7): a gait is a success only if its swing heel and toe
     stay above ``-clearance_tol`` everywhere strictly inside the step, judged on the
@@ -485,6 +490,7 @@ class Limits(_Section):
         "knee_min_impact": _number("a number in [0, pi)", lambda x: 0 <= x < math.pi),
         "impulse_cop": _boolean,
         "landing_descent": _boolean,
+        "landing_speed_min": _non_negative,
         "clearance_tol": _number("a number > 0, or null", lambda x: x > 0, allow_none=True),
         "step_length_min": _non_negative,
         "step_length_max": _positive,
@@ -537,8 +543,8 @@ class Grid(_Section):
     clearance_factor: int | None = None
     """The swing sole's clearance is also constrained at ``clearance_factor - 1``
     instants inside every interval (positions only, cheap); >= 1 (1: only at the
-    constraint instants, as the paper). None (YAML null): enough for at least 150
-    clearance intervals over the step (3 at 51 instants, 8 at 21)."""
+    constraint instants, as the paper). None (YAML null): 1 on grids of 41 instants
+    or more, else enough for 160 clearance intervals over the step (8 at 21)."""
 
     _KEY: ClassVar[str] = "grid"
     _CHECKS: ClassVar[dict[str, Check]] = {

@@ -118,7 +118,7 @@ SUMMARY_FIELDS: tuple[str, ...] = (
     "error",
 )
 
-_SWEEP_KEYS = ("axes", "continuation")
+_SWEEP_KEYS = ("axes", "continuation", "cross_mode")
 _FORBIDDEN_AXES = ("name", "sweep")
 _ID_CHARS = re.compile(r"[^A-Za-z0-9.,+_-]")
 _RELATIVE_GAIN = 1e-6  # a warm start must beat the incumbent by this fraction to count
@@ -158,6 +158,9 @@ class SweepPlan:
     cases: tuple[Case, ...]
     chains: tuple[tuple[int, ...], ...]
     """Case indices of each chain (same values on every axis but speed), slowest first."""
+    cross_mode: bool = True
+    """Run the cross-mode pass (``sweep.cross_mode``; only where the sweep has
+    several arm modes)."""
 
     @property
     def extra_axes(self) -> list[str]:
@@ -175,6 +178,7 @@ class SweepPlan:
             "source": self.source,
             "axes": {k: list(v) for k, v in self.axes.items()},
             "continuation": self.continuation,
+            "cross_mode": self.cross_mode,
             "base": _jsonable(self.base),
             "cases": [{"case_id": c.case_id, "values": c.values} for c in self.cases],
         }
@@ -221,6 +225,9 @@ def sweep_from_dict(
     base = {k: v for k, v in data.items() if k != "sweep"}
     base.setdefault("name", default_name)
     axes, continuation = _sweep_section(data.get("sweep"), source)
+    cross_mode = data["sweep"].get("cross_mode", True)
+    if not isinstance(cross_mode, bool):
+        raise ConfigError(source, "sweep.cross_mode", "true or false", _kind(cross_mode))
     name = base["name"]
     keys = list(axes)
     for key in keys:
@@ -245,6 +252,7 @@ def sweep_from_dict(
         continuation=continuation,
         cases=tuple(cases),
         chains=_chains(cases, keys),
+        cross_mode=cross_mode,
     )
 
 
@@ -259,7 +267,8 @@ def _sweep_section(section: object, source: str) -> tuple[dict[str, tuple[Any, .
             close = get_close_matches(str(key), _SWEEP_KEYS, n=1)
             if close:
                 got += f" (did you mean {close[0]!r}?)"
-            raise ConfigError(source, f"sweep.{key}", "one of the keys axes, continuation", got)
+            expected = f"one of the keys {', '.join(_SWEEP_KEYS)}"
+            raise ConfigError(source, f"sweep.{key}", expected, got)
     continuation = section.get("continuation", True)
     if not isinstance(continuation, bool):
         raise ConfigError(source, "sweep.continuation", "true or false", _kind(continuation))
@@ -1030,7 +1039,10 @@ class _Loop:
 
 
 def _cross_groups(plan: SweepPlan) -> list[tuple[int, ...]]:
-    """Cases that differ only by arm mode (empty when the sweep has one mode)."""
+    """Cases that differ only by arm mode (empty when the sweep has one mode or
+    ``sweep.cross_mode`` is false)."""
+    if not plan.cross_mode:
+        return []
     others = [k for k in plan.axes if k != "mode"]
     groups: dict[str, list[int]] = {}
     for case in plan.cases:

@@ -47,6 +47,9 @@ limits:
   hip_range: [-0.8, 1.6]     # rad, hip flexion (femur - trunk)
   knee_min_impact: 0.01      # rad, κ_min: knee flexion just before impact >= this, in [0, π)
   impulse_cop: true          # keep the impact impulse's centre of pressure inside the foot
+  landing_descent: true      # A7: swing heel and toe come down onto the ground at T-
+  landing_speed_min: 0.01    # m/s, ... at least this fast (0: a tangential landing is allowed)
+  clearance_tol: 1.0e-5      # m, A7: swing sole may not go lower inside the step (null: feasibility_tol)
   step_length_min: 0.05      # m, >= 0
   step_length_max: 1.2       # m, > step_length_min
 
@@ -57,6 +60,7 @@ arms:
 grid:
   samples: 51                # time samples over the step, >= 5, odd for simpson
   quadrature: simpson        # simpson | trapezoid
+  clearance_factor: null     # extra clearance instants per interval (null: only on grids < 41 instants)
 
 solver:
   starts: 8                  # multi-start initial guesses, >= 1
@@ -68,6 +72,7 @@ solver:
   feasibility_tol: 1.0e-3    # largest violation (constraint's own unit) on the 10x denser grid
   screen_samples: 11         # instants of the coarse screening grid every start is solved on first; null = off
   refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
+  search: quick              # quick | thorough (4x starts, >= 4 refinements, other modes' optima as starts)
   build: compiled           # sx | map | compiled (C, compiled once, cached)
   ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}
 
@@ -79,6 +84,7 @@ verify:                      # closed-loop simulation check of the optimized gai
   tube: 0.05                 # allowed state error (rad, rad/s scaled), > 0
   rtol: 1.0e-9               # integrator relative tolerance
   atol: 1.0e-9               # integrator absolute tolerance
+  early_contact_tol: 0.005   # fraction of T a simulated first heel/toe contact may come early
 
 output:
   folder: results            # relative folder; the run goes to results/<name>

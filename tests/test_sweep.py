@@ -35,7 +35,11 @@ SMALL = {
     "grid": {"samples": 21},
     "solver": {"starts": 1, "feasibility_tol": 1.0e-2, "build": "sx"},  # sx: no C compiler
     "output": {"plots": False},
-    "sweep": {"axes": {"mode": ["swing", "held", "bound"], "speed": [0.6, 0.8]}},
+    # the continuation tests count starts: the cross-mode pass is tested on its own
+    "sweep": {
+        "axes": {"mode": ["swing", "held", "bound"], "speed": [0.6, 0.8]},
+        "cross_mode": False,
+    },
 }
 IDS = ["swing_v0.60", "swing_v0.80", "held_v0.60", "held_v0.80", "bound_v0.60", "bound_v0.80"]
 
@@ -363,3 +367,31 @@ def test_make_reproduction_dry_run(pool_sweep, tmp_path, capsys, monkeypatch):
     assert text.count("**holds**") + text.count("**does not hold**") >= 5
     assert "_Not run yet_" in text
     assert not (tmp_path / "figures").exists()
+
+
+def test_cross_mode_pass_seeds_every_case_from_the_other_modes(tmp_path):
+    """With the cross-mode pass each case is started again from the other modes'
+    optima (origin ``seed:<mode>``, appended to its starts), keeps the better gait,
+    and the swing row states whether swing is no dearer than held."""
+    data = {**SMALL, "sweep": {"axes": {"mode": ["swing", "held", "bound"], "speed": [0.8]}}}
+    plan = sweep_from_dict(data, "<test>")
+    out = run_sweep(plan, tmp_path / "cross", workers=1)
+    assert out.all_succeeded
+    rows = {r["case_id"]: r for r in out.rows}
+    for mode in ("swing", "held", "bound"):
+        result = json.loads((tmp_path / "cross" / "cases" / f"{mode}_v0.80" / "result.json")
+                            .read_text())  # fmt: skip
+        seeds = sorted(s["origin"] for s in result["starts"] if s["origin"].startswith("seed:"))
+        others = sorted(f"seed:{m}" for m in ("swing", "held", "bound") if m != mode)
+        assert seeds == others, mode
+        meta = json.loads((tmp_path / "cross" / "cases" / f"{mode}_v0.80" / "case.json")
+                          .read_text())  # fmt: skip
+        assert sorted(meta["cross_from"]) == sorted(
+            f"{m}_v0.80" for m in ("swing", "held", "bound") if m != mode
+        )
+    swing, held = rows["swing_v0.80"], rows["held_v0.80"]
+    if held["arm_excursion"] <= plan.cases[0].config.arms.theta_max:
+        assert swing["nesting"] == "holds"
+        assert swing["criterion"] <= held["criterion"] * (1 + 1e-6)
+    resumed = run_sweep(plan, tmp_path / "cross", resume=True, workers=1)
+    assert resumed.complete and len(resumed.resumed) == 3  # nothing left to redo

@@ -143,5 +143,6 @@ def impact_groups(s: ImpactSample, limits, foot, reach_max: float) -> list[Group
         cop = (Im - foot.height * Ix) / Iy
         groups.append(Group("impulse_cop", cop, -foot.heel, foot.toe, unit="m"))
     if limits.landing_descent:
-        groups.append(Group("landing_descent", s.landing_velocity, -INF, 0.0, unit="m/s"))
+        top = -limits.landing_speed_min
+        groups.append(Group("landing_descent", s.landing_velocity, -INF, top, unit="m/s"))
     return groups

@@ -254,7 +254,16 @@ def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]
     if lim.landing_descent:
         descent = biped.swing_sole_velocity(ref.q_minus, ref.dq_minus)
         out.append(
-            worst_margin("landing_descent", descent, -INF, 0.0, "m/s", tol, None, ["heel", "toe"])
+            worst_margin(
+                "landing_descent",
+                descent,
+                -INF,
+                -lim.landing_speed_min,
+                "m/s",
+                tol,
+                None,
+                ["heel", "toe"],
+            )
         )
     ankle2 = biped.positions(ref.q_minus)["A2"]
     landing = [ankle2[0] - ref.d, ankle2[1] - biped.params.foot.height, ref.q_minus[5]]
