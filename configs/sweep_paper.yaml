@@ -69,6 +69,7 @@ solver:
   feasibility_tol: 1.0e-3    # largest violation (constraint's own unit) on the 10x denser grid
   screen_samples: 11         # instants of the coarse screening grid every start is solved on first; null = off
   refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
+  search: thorough           # 4 x 8 starts, >= 4 refinements; the sweep seeds across modes itself
   build: compiled            # sx | map | compiled (the C libraries are cached)
   ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}
 
@@ -90,3 +91,4 @@ sweep:
     mode: [swing, held, bound]
     speed: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2]   # m/s
   continuation: true         # warm starts from the neighbouring speeds, both ways
+  cross_mode: true           # then every case starts from the other modes' optima at its speed
