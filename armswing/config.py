@@ -543,7 +543,7 @@ class Grid(_Section):
     clearance_factor: int | None = None
     """The swing sole's clearance is also constrained at ``clearance_factor - 1``
     instants inside every interval (positions only, cheap); >= 1 (1: only at the
-    constraint instants, as the paper). None (YAML null): 1 on grids of 41 instants
+    constraint instants, as the paper). None (YAML null): 2 on grids of 41 instants
     or more, else enough for 160 clearance intervals over the step (8 at 21)."""
 
     _KEY: ClassVar[str] = "grid"

@@ -66,13 +66,14 @@ class Transcription:
     ubx: np.ndarray
 
 
-#: with ``grid.clearance_factor`` None: grids of at least FINE_ENOUGH intervals get no
-#: extra clearance instants (at 50 intervals the sole dipped at most 1.3e-6 m between
-#: instants in every measured optimum, within the 1e-5 m rule; extra instants there
-#: shut the slow gaits' basins where the foot skims the ground: bound 0.2 m/s went
-#: from 8.61 to 11.56), coarser ones get CLEARANCE_INTERVALS (at 20 intervals the
-#: swing 0.8 m/s sole dipped 3.5e-5 m, 2e-5 m with 60 intervals; none with 160)
+#: with ``grid.clearance_factor`` None: grids of at least FINE_ENOUGH intervals get
+#: FINE_FACTOR - 1 extra clearance instants per interval, coarser ones enough for
+#: CLEARANCE_INTERVALS. Measured: at 50 intervals and none extra, held 1.0 m/s dipped
+#: 2.1e-5 m (over the 1e-5 m rule); with 2 per interval the skimming optimum of bound
+#: at 0.2 m/s (8.61) stays, with 3 IPOPT left it for 11.56 from the same start; at 20
+#: intervals swing 0.8 m/s dipped 3.5e-5 m, 2e-5 m with 60 intervals, none with 160
 FINE_ENOUGH = 40
+FINE_FACTOR = 2
 CLEARANCE_INTERVALS = 160
 
 
@@ -323,8 +324,8 @@ class GaitProblem:
         between the instants (3.5e-5 m at 21 instants, 2e-5 m with 2 more instants
         in each interval; measured, swing 0.8 m/s)."""
         N, f = self.samples, self.config.grid.clearance_factor
-        if f is None:  # a coarse grid only: see CLEARANCE_INTERVALS
-            f = 1 if N - 1 >= FINE_ENOUGH else math.ceil(CLEARANCE_INTERVALS / (N - 1))
+        if f is None:  # see FINE_ENOUGH
+            f = FINE_FACTOR if N - 1 >= FINE_ENOUGH else math.ceil(CLEARANCE_INTERVALS / (N - 1))
         f = int(f)
         fine = np.linspace(0.0, 1.0, (N - 1) * f + 1)
         keep = np.ones(fine.size, dtype=bool)
