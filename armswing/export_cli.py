@@ -1,0 +1,107 @@
+"""``armswing-export RESULT_DIR --format urdf|mjcf|csv [--out FILE] [--steps K]``.
+
+Writes the biped of a result's configuration as a URDF (the single-support chain
+from the stance foot) or an MJCF (the robot under a planar root, for MuJoCo), or
+the gait as a CSV of joint targets and feed-forward torques over ``K`` steps in the
+MJCF's joints. Default output: ``RESULT_DIR/robot.urdf``, ``RESULT_DIR/robot.xml``,
+``RESULT_DIR/gait.csv``. Exit codes: 0 written (the path is printed), 2 bad input
+(one line on stderr).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from armswing.cli_common import EXIT_OK, OneLineParser, fail, positive_int
+
+PROG = "armswing-export"
+DEFAULT_NAME = {"urdf": "robot.urdf", "mjcf": "robot.xml", "csv": "gait.csv"}
+
+
+def parser() -> argparse.ArgumentParser:
+    """Arguments of ``armswing-export``."""
+    ap = OneLineParser(
+        prog=PROG,
+        description="Export the biped of a result (URDF, MJCF) or its gait (CSV of joint "
+        "targets and feed-forward torques).",
+    )
+    ap.add_argument("result_dir", metavar="RESULT_DIR", help="folder holding result.json")
+    ap.add_argument("--format", required=True, choices=tuple(DEFAULT_NAME),
+                    help="urdf, mjcf or csv (the gait)")  # fmt: skip
+    ap.add_argument("--out", metavar="FILE", help="output file (default: RESULT_DIR/"
+                    "robot.urdf, robot.xml or gait.csv)")  # fmt: skip
+    ap.add_argument("--steps", type=positive_int, metavar="K",
+                    help="steps of the gait CSV (default: the result's verify.steps)")  # fmt: skip
+    return ap
+
+
+def export_text(result, fmt: str, steps: int | None = None) -> str:
+    """The exported document of a loaded result (``fmt`` urdf, mjcf or csv).
+
+    Raises
+    ------
+    armswing.verify.VerifyInputError
+        When the result's configuration or vectors are invalid.
+    """
+    from armswing.export import mjcf_text, stance_tree, trunk_tree, urdf_text
+    from armswing.verify.reference import result_config
+
+    config = result_config(result)
+    if fmt == "urdf":
+        return urdf_text(stance_tree(config))
+    if fmt == "mjcf":
+        return mjcf_text(trunk_tree(config))
+    from armswing.export.gait import gait_table, step_samples
+    from armswing.model.biped import Biped
+    from armswing.verify.dense import dense_instants
+    from armswing.verify.reference import reference_from_result
+
+    biped = Biped(config.n, config.model)
+    ref = reference_from_result(result, biped)
+    samples = step_samples(ref, biped, dense_instants(config))
+    return gait_table(samples, biped, steps or config.verify.steps).csv_text()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``armswing-export``."""
+    args = parser().parse_args(argv)
+    folder = Path(args.result_dir)
+    if not folder.is_dir():
+        return fail(PROG, f"{folder}: no such result folder")
+    if not (folder / "result.json").is_file():
+        return fail(PROG, f"{folder}: no result.json in the folder")
+    if args.steps is not None and args.format != "csv":
+        return fail(PROG, "--steps applies to --format csv only")
+    from armswing.gait.result import load_result
+    from armswing.io import atomic_write_text
+    from armswing.verify.reference import VerifyInputError
+
+    try:
+        result = load_result(folder)
+    except json.JSONDecodeError as exc:
+        return fail(
+            PROG, f"{folder / 'result.json'}: corrupt JSON ({exc.msg} at line {exc.lineno})"
+        )
+    except (OSError, ValueError, TypeError, KeyError, AttributeError) as exc:
+        return fail(PROG, f"{folder}: unreadable result ({type(exc).__name__}: {exc})")
+    try:
+        text = export_text(result, args.format, args.steps)
+    except VerifyInputError as exc:
+        return fail(PROG, f"{folder}: {exc}")
+    target = Path(args.out) if args.out else folder / DEFAULT_NAME[args.format]
+    if target.is_dir():
+        return fail(PROG, f"--out {target}: is a folder, expected a file")
+    try:
+        atomic_write_text(target, text)
+    except OSError as exc:
+        return fail(PROG, f"cannot write {target}: {exc.strerror or exc}")
+    print(target)
+    return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
