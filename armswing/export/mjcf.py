@@ -18,9 +18,11 @@ from xml.sax.saxutils import quoteattr
 from armswing.export.tree import AXIS, Geom, Joint, Tree, children
 
 #: s, integration step of the exported model
-TIMESTEP = 0.0005
+TIMESTEP = 0.0001
 #: s, time constant of the soft foot-ground contact (MuJoCo's solref)
-CONTACT_TIMECONST = 0.005
+CONTACT_TIMECONST = 0.001
+#: MuJoCo's integrator
+INTEGRATOR = "implicitfast"
 #: collision bits: the floor meets feet (1) and every other shape (2)
 FOOT_BITS, LINK_BITS = 1, 2
 
@@ -82,7 +84,12 @@ def _body(tree: Tree, name: str, joint: Joint | None, depth: int, opts: dict) ->
     return lines
 
 
-def mjcf_text(tree: Tree, timestep: float = TIMESTEP, timeconst: float = CONTACT_TIMECONST) -> str:
+def mjcf_text(
+    tree: Tree,
+    timestep: float = TIMESTEP,
+    timeconst: float = CONTACT_TIMECONST,
+    integrator: str = INTEGRATOR,
+) -> str:
     """The MJCF document of a trunk-rooted ``tree``.
 
     Parameters
@@ -93,6 +100,8 @@ def mjcf_text(tree: Tree, timestep: float = TIMESTEP, timeconst: float = CONTACT
         s, MuJoCo's integration step.
     timeconst : float
         s, time constant of the soft foot-ground contact (at least twice ``timestep``).
+    integrator : str
+        MuJoCo's integrator (``RK4``, ``implicitfast``, ``Euler`` …).
     """
     if tree.root != "trunk":
         raise ValueError(f"the MJCF needs a tree rooted at the trunk, not at {tree.root!r}")
@@ -105,7 +114,7 @@ def mjcf_text(tree: Tree, timestep: float = TIMESTEP, timeconst: float = CONTACT
         "hinge angles counter-clockwise seen from -y (axis 0 -1 0). -->",
         '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
         f'  <option timestep="{timestep!r}" gravity="0 0 {-tree.gravity!r}" '
-        'cone="elliptic" integrator="implicitfast"/>',
+        f'cone="elliptic" integrator="{integrator}"/>',
         '  <visual><global offwidth="960" offheight="720"/></visual>',
         "  <worldbody>",
         '    <light pos="0 -2 4" dir="0 0.4 -1" directional="true"/>',
