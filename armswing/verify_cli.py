@@ -3,8 +3,9 @@
 Prints a readable report and writes ``verify.json`` beside ``result.json`` (or to
 ``--json PATH``). Exit codes: 0 every check passed; 1 a check failed (named on
 stderr); 2 bad input (missing folder or ``result.json``, corrupt JSON, a result
-that cannot be verified); 130 interrupted. Feed-forward stability is reported,
-never pass/fail.
+that cannot be verified, ``--engine mujoco`` without mujoco installed); 130
+interrupted. Feed-forward stability is reported, never pass/fail. ``--engine mujoco``
+adds the replay in MuJoCo (:mod:`armswing.verify.engine`) to the report and the verdict.
 """
 
 from __future__ import annotations
@@ -45,6 +46,16 @@ def parser() -> argparse.ArgumentParser:
         "--no-simulation",
         action="store_true",
         help="dense re-check, cyclicity and criterion only (fast)",
+    )
+    ap.add_argument(
+        "--engine",
+        choices=("mujoco",),
+        help="also replay the gait in this physics engine (needs the [engine] extra)",
+    )
+    ap.add_argument(
+        "--gif",
+        metavar="PATH",
+        help="with --engine: write an animated GIF of the engine's replay",
     )
     ap.add_argument(
         "--json",
@@ -247,6 +258,16 @@ def main(argv: list[str] | None = None) -> int:
     if not (folder / "result.json").is_file():
         return fail(PROG, f"{folder}: no result.json in the folder")
 
+    if args.gif and not args.engine:
+        return fail(PROG, "--gif needs --engine mujoco")
+    if args.engine:
+        from armswing.verify.engine import EngineUnavailableError, require_mujoco
+
+        try:
+            require_mujoco()
+        except EngineUnavailableError as exc:
+            return fail(PROG, str(exc))
+
     from armswing.gait.result import load_result
     from armswing.io import atomic_write_json
     from armswing.verify import VerifyInputError, verify
@@ -273,15 +294,30 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         return fail(PROG, "interrupted; nothing was written", EXIT_INTERRUPTED)
     target = Path(args.json) if args.json else folder / "verify.json"
+    doc = report.to_dict()
+    failures = list(report.failures)
+    engine_text = ""
+    if args.engine:
+        from armswing.verify.engine import engine_check
+
+        try:
+            engine, engine_text = engine_check(report, args.steps, args.gif, progress)
+        except KeyboardInterrupt:
+            return fail(PROG, "interrupted; nothing was written", EXIT_INTERRUPTED)
+        doc["engine"] = engine.to_dict()
+        failures += engine.failures
+        doc["passed"], doc["failures"] = not failures, failures
     print(f"{PROG} {folder}")
     print(render(report))
+    if engine_text:
+        print(engine_text)
     try:
-        atomic_write_json(target, report.to_dict())
+        atomic_write_json(target, doc)
     except OSError as exc:
         return fail(PROG, f"cannot write {target}: {exc.strerror or exc}")
     print(f"report written to {target}")
-    if not report.passed:
-        print(f"{PROG}: FAIL: {', '.join(report.failures)}", file=sys.stderr)
+    if failures:
+        print(f"{PROG}: FAIL: {', '.join(failures)}", file=sys.stderr)
         return EXIT_FAILED_CHECK
     return EXIT_OK
 

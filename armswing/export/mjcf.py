@@ -66,7 +66,7 @@ def _body(tree: Tree, name: str, joint: Joint | None, depth: int, opts: dict) ->
             f'{pad}  <joint name="root_x" type="slide" axis="1 0 0"/>',
             f'{pad}  <joint name="root_z" type="slide" axis="0 0 1"/>',
             f'{pad}  <joint name="root_pitch" type="hinge" axis="{_v(AXIS)}"/>',
-            f'{pad}  <camera name="side" mode="trackcom" pos="0 -2.6 0.1" xyaxes="1 0 0 0 0 1"/>',
+            f'{pad}  <camera name="side" mode="trackcom" pos="0 -3.2 -0.05" xyaxes="1 0 0 0 0 1"/>',
         ]
     else:
         lines.append(

@@ -23,6 +23,7 @@ imported only when a replay runs (:func:`require_mujoco`).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -63,7 +64,13 @@ class EngineUnavailableError(RuntimeError):
 
 
 def require_mujoco():
-    """The ``mujoco`` module, or :class:`EngineUnavailableError` naming the extra."""
+    """The ``mujoco`` module, or :class:`EngineUnavailableError` naming the extra.
+
+    Without a display, offscreen rendering goes through EGL unless ``MUJOCO_GL`` says
+    otherwise (it must be chosen before mujoco is imported).
+    """
+    if not os.environ.get("DISPLAY"):
+        os.environ.setdefault("MUJOCO_GL", "egl")
     try:
         import mujoco
     except ImportError:
@@ -127,6 +134,8 @@ class EngineReplay:
     kp: float
     kd: float
     frames: list[np.ndarray] = field(default_factory=list, repr=False)
+    model: Any = field(default=None, repr=False)
+    gif: str | None = None
 
     @property
     def touchdown_tol(self) -> float:
@@ -192,6 +201,7 @@ class EngineReplay:
                     for k in ("slip", "rotation", "friction_ratio", "tracking", "peak_torque")
                 }
                 | {"cop_margin": min((s.cop_margin for s in self.steps), default=math.nan)},
+                "gif": self.gif,
                 "steps": [s.to_dict(self.period) for s in self.steps],
             }
         )
@@ -496,13 +506,48 @@ def replay(
     rep = EngineReplay(
         steps, T, out, fall, config.limits.friction, v.tube, timestep, timeconst, kp, kd
     )
-    rep.frames = frames
+    rep.frames, rep.model = frames, m
     return rep
 
 
 def replay_reference(ref: Reference, config: Config, biped: Biped, **kwargs: Any) -> EngineReplay:
     """:func:`replay` of the reference step sampled on the dense grid."""
     return replay(step_samples(ref, biped, dense_instants(config)), config, biped, **kwargs)
+
+
+def engine_check(
+    report, steps: int | None = None, gif: str | None = None, progress=None
+) -> tuple[EngineReplay, str]:
+    """The MuJoCo replay of a verified gait and its terminal section.
+
+    Parameters
+    ----------
+    report : VerifyReport
+        From :func:`armswing.verify.verify` (its reference and configuration).
+    steps : int, optional
+        Steps to replay; ``verify.steps`` by default.
+    gif : str, optional
+        Where to write a GIF of the replay; where no OpenGL context can be made the
+        section says so in one line and the replay stands without it.
+    """
+    say = progress or (lambda _msg: None)
+    config = report.config
+    biped = Biped(config.n, config.model)
+    say(f"MuJoCo replay, {steps or config.verify.steps} steps")
+    rep = replay_reference(report.reference, config, biped, steps=steps, record=bool(gif))
+    text = render(rep)
+    if gif:
+        from armswing.verify.engine_video import NoRenderingError, write_gif
+
+        say("rendering the replay")
+        try:
+            rep.gif = str(write_gif(rep.model, rep.frames, gif))
+            text += f"\n   replay written to {rep.gif}"
+        except NoRenderingError as exc:
+            text += f"\n   no GIF: {exc}"
+        except OSError as exc:
+            text += f"\n   no GIF: cannot write {gif}: {exc.strerror or exc}"
+    return rep, text
 
 
 def render(rep: EngineReplay) -> str:
