@@ -21,6 +21,8 @@ from armswing.export.tree import AXIS, Geom, Joint, Tree, children
 TIMESTEP = 0.0001
 #: s, time constant of the soft foot-ground contact (MuJoCo's solref)
 CONTACT_TIMECONST = 0.001
+#: damping ratio of the soft contact (1: critical)
+DAMPRATIO = 4.0
 #: MuJoCo's integrator
 INTEGRATOR = "implicitfast"
 #: collision bits: the floor meets feet (1) and every other shape (2)
@@ -48,7 +50,7 @@ def _geom(g: Geom, body: str, friction: float, timeconst: float) -> str:
         return (
             f'<geom name="{body}_sole" type="box" pos="{_v(g.pos)}" size="{_v(half)}" '
             f'rgba="{rgba}" contype="{FOOT_BITS}" conaffinity="0" condim="3" '
-            f'friction="{friction!r} 0.005 0.0001" solref="{timeconst!r} 1"/>'
+            f'friction="{friction!r} 0.005 0.0001" solref="{timeconst!r} {DAMPRATIO!r}"/>'
         )
     return (
         f'<geom type="capsule" fromto="{_v(g.pos)} {_v(g.end)}" size="{g.size[0]!r}" '
@@ -120,7 +122,7 @@ def mjcf_text(
         '    <light pos="0 -2 4" dir="0 0.4 -1" directional="true"/>',
         f'    <geom name="floor" type="plane" size="100 1 0.1" rgba="0.8 0.8 0.75 1" '
         f'contype="0" conaffinity="{FOOT_BITS | LINK_BITS}" condim="3" '
-        f'friction="{tree.friction!r} 0.005 0.0001" solref="{timeconst!r} 1"/>',
+        f'friction="{tree.friction!r} 0.005 0.0001" solref="{timeconst!r} {DAMPRATIO!r}"/>',
         *_body(tree, "trunk", None, 2, opts),
         "  </worldbody>",
         "  <actuator>",

@@ -55,6 +55,9 @@ SLIP_TOL = 0.005
 ROTATION_TOL = 0.02
 #: contact forces below this fraction of the weight are left out of |Fx|/Fz and the CoP
 LOADED = 0.1
+#: the soft impact lasts this many contact time constants after a touchdown; the
+#: friction ratio and the CoP are measured in single support, after it
+IMPACT_TIMECONSTS = 5.0
 #: frames per second recorded for a video
 FPS = 30.0
 
@@ -411,6 +414,7 @@ def replay(
         cop_margin, cop_plan = math.inf, 0.0
         touchdown = None
         m.geom_contype[eng.sole[stance]] = FOOT_BITS
+        impact_end = IMPACT_TIMECONSTS * timeconst
         lifted, touched, graze = False, False, math.inf
         double, ratio_at, cop_at = math.nan, math.nan, math.nan
         flat = True
@@ -454,7 +458,7 @@ def replay(
             if not lifted and not forces[swing]:
                 double = s  # the trailing foot has left the ground
             touched = touched or (lifted and bool(forces[swing]))
-            single = (lifted or not forces[swing]) and not touched
+            single = (lifted or not forces[swing]) and not touched and s >= impact_end
             if F[2] > LOADED * weight and single:
                 if abs(F[0]) / F[2] > ratio:
                     ratio, ratio_at = abs(F[0]) / F[2], s
