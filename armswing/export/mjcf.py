@@ -118,9 +118,11 @@ def mjcf_text(
         f'  <option timestep="{timestep!r}" gravity="0 0 {-tree.gravity!r}" '
         f'cone="elliptic" integrator="{integrator}"/>',
         '  <visual><global offwidth="960" offheight="720"/></visual>',
+        '  <asset><texture type="skybox" builtin="gradient" rgb1="0.93 0.94 0.97" '
+        'rgb2="0.65 0.72 0.8" width="64" height="64"/></asset>',
         "  <worldbody>",
         '    <light pos="0 -2 4" dir="0 0.4 -1" directional="true"/>',
-        f'    <geom name="floor" type="plane" size="100 1 0.1" rgba="0.8 0.8 0.75 1" '
+        f'    <geom name="floor" type="plane" size="100 10 0.1" rgba="0.8 0.8 0.75 1" '
         f'contype="0" conaffinity="{FOOT_BITS | LINK_BITS}" condim="3" '
         f'friction="{tree.friction!r} 0.005 0.0001" solref="{timeconst!r} {DAMPRATIO!r}"/>',
         *_body(tree, "trunk", None, 2, opts),

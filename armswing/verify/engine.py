@@ -203,7 +203,10 @@ class EngineReplay:
                     k: self._worst(k)
                     for k in ("slip", "rotation", "friction_ratio", "tracking", "peak_torque")
                 }
-                | {"cop_margin": min((s.cop_margin for s in self.steps), default=math.nan)},
+                | {
+                    "cop_margin": min((s.cop_margin for s in self.steps), default=math.nan),
+                    "swing_sole_lowest": min((s.graze for s in self.steps), default=math.nan),
+                },
                 "gif": self.gif,
                 "steps": [s.to_dict(self.period) for s in self.steps],
             }
@@ -589,6 +592,8 @@ def render(rep: EngineReplay) -> str:
         f"   stance-foot slip {_mm(w['slip'])} mm (<= {SLIP_TOL * 1e3:g}) "
         f"{mark('engine:slip')}; rotation {_mm(w['rotation'])} mrad "
         f"(<= {ROTATION_TOL * 1e3:g}) {mark('engine:rotation')}",
+        f"   swing sole's lowest point in mid-swing (its ground contact off) "
+        f"{_mm(min((s.graze for s in rep.steps), default=math.nan))} mm",
         f"   tracking error {_num(w['tracking'])} rad (<= tube {rep.tube:g}) "
         f"{mark('engine:tracking')}",
         f"   reported (single support, stance foot loaded > {LOADED:g} of the weight): "
