@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -31,6 +32,8 @@ from armswing.export.gait import (
 from armswing.export_cli import main as export_main
 from armswing.model.biped import Biped
 
+if not os.environ.get("DISPLAY"):  # offscreen rendering, chosen before mujoco is imported
+    os.environ.setdefault("MUJOCO_GL", "egl")
 pin = pytest.importorskip("pinocchio", reason="pin (Pinocchio) not installed: pip install pin")
 mujoco = pytest.importorskip("mujoco", reason="mujoco not installed: pip install mujoco")
 
@@ -229,9 +232,10 @@ def test_mujoco_replay_walks_and_reports(swing_gait, tmp_path):
 
     target = tmp_path / "verify.json"
     buf = io.StringIO()
+    gif = tmp_path / "replay.gif"
     argv = [str(swing_gait), "--no-simulation", "--engine", "mujoco", "--steps", "3"]
     with contextlib.redirect_stdout(buf):
-        code = main([*argv, "--json", str(target)])
+        code = main([*argv, "--json", str(target), "--gif", str(gif)])
     doc = json.loads(target.read_text("utf-8"))
     engine = doc["engine"]
     assert code == 0, buf.getvalue()
@@ -245,6 +249,13 @@ def test_mujoco_replay_walks_and_reports(swing_gait, tmp_path):
         assert step["friction_ratio"] <= engine["friction"] + 1e-6  # MuJoCo's cone
     assert [s["stance_leg"] for s in engine["steps"]] == [1, 2, 1]
     assert "5. MuJoCo replay" in buf.getvalue()
+    if engine["gif"] is None:  # no OpenGL on this machine: one line says so
+        assert "no GIF: no OpenGL for offscreen rendering" in buf.getvalue()
+    else:
+        from PIL import Image
+
+        with Image.open(gif) as im:
+            assert im.n_frames >= 30  # 3 steps of 0.46 s at 30 frames per second
 
 
 def test_corrupted_torques_fail(swing_samples):
@@ -279,3 +290,16 @@ def test_gif_needs_the_engine(swing_gait, capsys):
     assert main([str(swing_gait), "--gif", "x.gif"]) == 2
     assert "--gif needs --engine mujoco" in capsys.readouterr().err
     assert not Path("x.gif").exists()
+
+
+def test_gif_without_opengl_is_one_clear_message(monkeypatch, tmp_path):
+    from armswing.verify import engine_video
+
+    def no_gl(*args, **kwargs):
+        raise RuntimeError("cannot create an OpenGL context")
+
+    m = mujoco.MjModel.from_xml_string(mjcf_text(trunk_tree(_config(6))))
+    monkeypatch.setattr(mujoco, "Renderer", no_gl)
+    with pytest.raises(engine_video.NoRenderingError, match="no OpenGL for offscreen rendering"):
+        engine_video.write_gif(m, [np.zeros(m.nq)], tmp_path / "x.gif")
+    assert not (tmp_path / "x.gif").exists()

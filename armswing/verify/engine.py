@@ -9,12 +9,14 @@ torques of :mod:`armswing.export.gait`) and the engine's own state.
 
 The controller, on the actuated joints ``θ`` (MJCF coordinates), is
 
-    τ = S Γ_ref(t) + M_c(θ) (kp (θ_ref(t) - θ) + kd (θ̇_ref(t) - θ̇))
+    τ = S Γ_ref(t) + M_c(θ) (kp (θ_ref(t) - θ) + kd (θ̇_ref(t) - θ̇)) + G_c(θ) - G_c(θ_ref)
 
-with ``kp``, ``kd`` of ``verify`` (1/s², 1/s) and ``M_c`` the engine's inertia of
-the joints with the stance foot held fixed: the gains mean what they mean in the
-project's own simulation. ``t`` is the time since the step's touchdown, clamped at
-``T``; torques saturate at ``limits.torque_max``.
+with ``kp``, ``kd`` of ``verify`` (1/s², 1/s), ``M_c`` and ``G_c`` the engine's
+inertia and gravity torques of the joints with the stance foot held (``M_c`` the
+joints' own block while that foot is not flat): the gains mean what they mean in
+the project's own simulation. ``t`` is the time since the step's touchdown, clamped
+at ``T``; torques saturate at ``limits.torque_max`` and the stance ankle's keeps the
+ZMP within :data:`ANKLE_SOLE` of the sole.
 
 The replay, its measurements and checks are in :class:`EngineReplay`; mujoco is
 imported only when a replay runs (:func:`require_mujoco`).
@@ -24,7 +26,6 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -41,20 +42,13 @@ from armswing.export.mjcf import (
 from armswing.export.tree import trunk_tree
 from armswing.model.biped import Biped
 from armswing.verify.dense import dense_instants
+from armswing.verify.engine_report import LOADED, EngineReplay, EngineStep, render
 from armswing.verify.reference import Reference
 from armswing.verify.simulation import TOUCHDOWN_AFTER, TOUCHDOWN_BEFORE
 
 EXTRA = "pip install 'armswing[engine]'"
-#: touchdown may differ from the plan by this many contact time constants
-TOUCHDOWN_TIMECONSTS = 4.0
 #: share of the sole the stance ankle's torque may move the ZMP over
 ANKLE_SOLE = 0.9
-#: m, largest stance-foot slip over a step
-SLIP_TOL = 0.005
-#: rad, largest stance-foot rotation over a step
-ROTATION_TOL = 0.02
-#: contact forces below this fraction of the weight are left out of |Fx|/Fz and the CoP
-LOADED = 0.1
 #: the soft impact lasts this many contact time constants after a touchdown; the
 #: friction ratio and the CoP are measured in single support, after it
 IMPACT_TIMECONSTS = 5.0
@@ -79,138 +73,6 @@ def require_mujoco():
     except ImportError:
         raise EngineUnavailableError(f"--engine mujoco needs the mujoco package: {EXTRA}") from None
     return mujoco
-
-
-@dataclass
-class EngineStep:
-    """One replayed step (times since its start, s; lengths m; angles rad)."""
-
-    index: int
-    stance_leg: int
-    touchdown: float | None
-    slip: float
-    rotation: float
-    friction_ratio: float
-    cop_margin: float
-    cop_vs_plan: float
-    tracking: float
-    peak_torque: float
-    graze: float
-    double_support: float
-    friction_time: float
-    cop_time: float
-
-    def to_dict(self, period: float) -> dict[str, Any]:
-        """JSON-ready."""
-        td = self.touchdown
-        return {
-            "step": self.index,
-            "stance_leg": self.stance_leg,
-            "touchdown": td,
-            "touchdown_minus_T": None if td is None else td - period,
-            "slip": self.slip,
-            "rotation": self.rotation,
-            "friction_ratio": self.friction_ratio,
-            "cop_margin": self.cop_margin,
-            "cop_minus_planned_zmp": self.cop_vs_plan,
-            "tracking_error": self.tracking,
-            "peak_torque": self.peak_torque,
-            "swing_sole_lowest": self.graze,
-            "double_support": self.double_support,
-            "friction_ratio_time": self.friction_time,
-            "cop_margin_time": self.cop_time,
-        }
-
-
-@dataclass
-class EngineReplay:
-    """What the MuJoCo replay found, with its checks."""
-
-    requested: int
-    period: float
-    steps: list[EngineStep]
-    fall: str | None
-    friction: float
-    tube: float
-    timestep: float
-    timeconst: float
-    kp: float
-    kd: float
-    frames: list[np.ndarray] = field(default_factory=list, repr=False)
-    model: Any = field(default=None, repr=False)
-    gif: str | None = None
-
-    @property
-    def touchdown_tol(self) -> float:
-        """s, allowed ``|touchdown - T|``."""
-        return TOUCHDOWN_TIMECONSTS * self.timeconst
-
-    @property
-    def completed(self) -> int:
-        """Steps that touched down without a fall."""
-        return sum(1 for s in self.steps if s.touchdown is not None)
-
-    def _worst(self, name: str) -> float:
-        vals = [getattr(s, name) for s in self.steps]
-        return max(vals, default=math.nan)
-
-    def checks(self) -> list[tuple[str, bool]]:
-        """Pass/fail checks by name (the friction ratio and the CoP are reported)."""
-        tds = [s.touchdown for s in self.steps if s.touchdown is not None]
-        return [
-            ("engine:steps", self.fall is None and self.completed == self.requested),
-            ("engine:touchdown", all(abs(t - self.period) <= self.touchdown_tol for t in tds)),
-            ("engine:slip", bool(self._worst("slip") <= SLIP_TOL)),
-            ("engine:rotation", bool(self._worst("rotation") <= ROTATION_TOL)),
-            ("engine:tracking", bool(self._worst("tracking") <= self.tube)),
-        ]
-
-    @property
-    def failures(self) -> list[str]:
-        """Names of the failing checks."""
-        return [name for name, ok in self.checks() if not ok]
-
-    @property
-    def passed(self) -> bool:
-        """Every check passed."""
-        return not self.failures
-
-    def to_dict(self) -> dict[str, Any]:
-        """The ``engine`` section of ``verify.json``."""
-        from armswing.verify.report import _plain
-
-        return _plain(
-            {
-                "engine": "mujoco",
-                "passed": self.passed,
-                "failures": self.failures,
-                "requested_steps": self.requested,
-                "completed_steps": self.completed,
-                "fall": self.fall,
-                "period": self.period,
-                "friction": self.friction,
-                "timestep": self.timestep,
-                "contact_timeconst": self.timeconst,
-                "kp": self.kp,
-                "kd": self.kd,
-                "tolerances": {
-                    "touchdown": self.touchdown_tol,
-                    "slip": SLIP_TOL,
-                    "rotation": ROTATION_TOL,
-                    "tracking": self.tube,
-                },
-                "worst": {
-                    k: self._worst(k)
-                    for k in ("slip", "rotation", "friction_ratio", "tracking", "peak_torque")
-                }
-                | {
-                    "cop_margin": min((s.cop_margin for s in self.steps), default=math.nan),
-                    "swing_sole_lowest": min((s.graze for s in self.steps), default=math.nan),
-                },
-                "gif": self.gif,
-                "steps": [s.to_dict(self.period) for s in self.steps],
-            }
-        )
 
 
 class _Engine:
@@ -344,6 +206,102 @@ def _interp(samples: StepSamples, s: float) -> tuple[np.ndarray, np.ndarray, np.
     return tuple((1 - w) * a[i] + w * a[i + 1] for a in (samples.q, samples.dq, samples.tau))
 
 
+class _Controller:
+    """Feed-forward torques plus the joint PD, saturated, the stance ankle kept from
+    tipping the foot (module docstring)."""
+
+    def __init__(self, eng: _Engine, samples: StepSamples, config: Config, feedback: bool):
+        v, foot = config.verify, config.model.foot
+        self.eng, self.samples = eng, samples
+        self.kp, self.kd = (v.kp, v.kd) if feedback else (0.0, 0.0)
+        self.tmax = config.limits.torque_max
+        self.foot, self.gravity = foot, config.model.gravity
+
+    def ankle_window(self, R: np.ndarray) -> tuple[float, float]:
+        """Stance-ankle torques ``Γ1`` that keep the ZMP (docs/model.md) within
+        :data:`ANKLE_SOLE` of the sole under the ground force ``R`` (world x, y, z)."""
+        f = self.foot
+        base = -f.com_x * f.mass * self.gravity + f.height * R[0]
+        z = max(R[2], 0.0) * ANKLE_SOLE
+        return base - f.heel * z, base + f.toe * z
+
+    def torque(self, s: float, stance: int, maps: tuple, flat: bool, R: np.ndarray) -> np.ndarray:
+        """MJCF joint torques at ``s`` s into a step on leg ``stance``."""
+        eng, (P, S) = self.eng, maps
+        d = eng.data
+        q_r, dq_r, tau_r = _interp(self.samples, s)
+        X_r = np.concatenate([[0.0], q_r, [0.0, 0.0]])
+        dX_r = np.concatenate([[0.0], dq_r, [0.0, 0.0]])
+        tau = S @ tau_r
+        if not (self.kp or self.kd):
+            return np.clip(tau, -self.tmax, self.tmax)
+        e = (P @ X_r)[3:] - d.qpos[3:]
+        de = (P @ dX_r)[3:] - d.qvel[3:]
+        tau = tau + eng.gain_inertia(stance, flat) @ (self.kp * e + self.kd * de)
+        if flat:  # gravity at the actual configuration, less at the planned one
+            tau = tau + eng.gravity(d.qpos, stance) - eng.gravity(P @ X_r, stance)
+        tau = np.clip(tau, -self.tmax, self.tmax)
+        lo, hi = self.ankle_window(R)
+        j = 3 * (stance - 1) + 2  # the stance leg's MJCF ankle, whose torque is -Γ1
+        tau[j] = -min(max(-tau[j], lo), hi)
+        return tau
+
+
+class _StepMeter:
+    """The measurements of one replayed step, updated after every engine step."""
+
+    def __init__(self, eng: _Engine, k: int, stance: int, ctx: dict) -> None:
+        self.eng, self.k, self.stance, self.swing = eng, k, stance, 3 - stance
+        self.ctx = ctx
+        self.x_start = eng.foot_pose(stance)[0]
+        self.slip = self.rot = self.ratio = self.track = self.peak = 0.0
+        self.cop_margin, self.cop_plan, self.graze = math.inf, 0.0, math.inf
+        self.double = self.ratio_at = self.cop_at = math.nan
+        self.lifted = self.touched = False
+
+    def update(self, s: float, q_err: np.ndarray, forces: dict, tau: np.ndarray) -> None:
+        """Slip, rotation, tracking, and in single support the friction ratio and CoP."""
+        eng, c = self.eng, self.ctx
+        x, _, ang = eng.foot_pose(self.stance)
+        self.slip, self.rot = max(self.slip, abs(x - self.x_start)), max(self.rot, abs(ang))
+        self.track = max(self.track, float(np.max(np.abs(q_err))))
+        self.peak = max(self.peak, float(np.max(np.abs(tau))))
+        swing_down = bool(forces[self.swing])
+        if not self.lifted and not swing_down:
+            self.double = s  # the trailing foot has left the ground
+        self.touched = self.touched or (self.lifted and swing_down)
+        loaded = forces[self.stance]
+        F = sum((f for f, _ in loaded), np.zeros(3))
+        single = (self.lifted or not swing_down) and not self.touched and s >= c["impact_end"]
+        if F[2] > LOADED * c["weight"] and single:
+            if abs(F[0]) / F[2] > self.ratio:
+                self.ratio, self.ratio_at = abs(F[0]) / F[2], s
+            cop = sum(f[2] * p[0] for f, p in loaded) / F[2] - x
+            margin = min(cop + c["heel"], c["toe"] - cop)
+            if margin < self.cop_margin:
+                self.cop_margin, self.cop_at = margin, s
+            if s <= c["T"]:
+                zmp = c["zmp"]
+                i = min(round(s / c["T"] * (zmp.size - 1)), zmp.size - 1)
+                self.cop_plan = max(self.cop_plan, abs(cop - zmp[i]))
+
+    def in_swing(self, s: float, forces: dict, search_from: float) -> bool:
+        """Whether the swing foot is in mid-swing (left the ground, not yet descending)."""
+        if s < search_from and (self.lifted or not forces[self.swing]):
+            self.lifted = True
+            self.graze = min(self.graze, self.eng.sole_height(self.swing))
+            return True
+        return False
+
+    def result(self, touchdown: float | None) -> EngineStep:
+        """The step's record."""
+        return EngineStep(
+            self.k, self.stance, touchdown, self.slip, self.rot, self.ratio,
+            self.cop_margin, self.cop_plan, self.track, self.peak, self.graze,
+            self.double, self.ratio_at, self.cop_at,
+        )  # fmt: skip
+
+
 def replay(
     samples: StepSamples,
     config: Config,
@@ -371,6 +329,8 @@ def replay(
         False: feed-forward torques alone (``kp = kd = 0``).
     record : bool
         Keep ``qpos`` at :data:`FPS` frames per second (:attr:`EngineReplay.frames`).
+    timestep, timeconst, integrator
+        MuJoCo's step (s), the contact's time constant (s) and the integrator.
 
     Raises
     ------
@@ -381,138 +341,70 @@ def replay(
     mj, m, d, n = eng.mj, eng.model, eng.data, eng.n
     v = config.verify
     steps = v.steps if steps is None else int(steps)
-    kp, kd = (v.kp, v.kd) if feedback else (0.0, 0.0)
     T = samples.period
+    ctrl = _Controller(eng, samples, config, feedback)
     search_from = _search_from(samples, biped)
+    count = samples.t.size
+    zmp = biped.functions["zmp"].map(count)(samples.q.T, samples.dq.T, samples.ddq.T)
     weight = eng.tree.total_mass * config.model.gravity
-    heel, toe = config.model.foot.heel, config.model.foot.toe
-    zmp_plan = np.array(
-        biped.functions["zmp"].map(samples.t.size)(samples.q.T, samples.dq.T, samples.ddq.T)
-    ).ravel()
+    ctx = {
+        "weight": weight,
+        "heel": config.model.foot.heel,
+        "toe": config.model.foot.toe,
+        "T": T,
+        "zmp": np.array(zmp).ravel(),
+        "impact_end": IMPACT_TIMECONSTS * timeconst,
+    }
+    low_hip = 0.5 * (config.model.tibia.length + config.model.femur.length)
     maps = {k: coordinate_map(n, k) for k in (1, 2)}
-    foot = config.model.foot
-
-    def ankle_window(R: np.ndarray) -> tuple[float, float]:
-        """Stance-ankle torques Γ1 that keep the ZMP within ANKLE_SOLE of the sole."""
-        base = -foot.com_x * foot.mass * config.model.gravity + foot.height * R[0]
-        z = max(R[2], 0.0) * ANKLE_SOLE
-        return base - foot.heel * z, base + foot.toe * z
-
-    R_stance = np.array([0.0, 0.0, weight])
-
     qpos, qvel = mjcf_state(biped, samples.q[:1], samples.dq[:1], 1)
     d.qpos[:], d.qvel[:] = qpos[0], qvel[0]
     mj.mj_forward(m, d)
     out: list[EngineStep] = []
     frames: list[np.ndarray] = []
-    next_frame = 0.0
-    fall = None
+    next_frame, fall = 0.0, None
     stance, t0 = 1, 0.0
+    flat, R = True, np.array([0.0, 0.0, weight])  # the stance foot: flat, its ground force
     for k in range(1, steps + 1):
-        P, S = maps[stance]
-        Pinv = np.linalg.inv(P)
-        swing = 3 - stance
-        x_start, _, _ = eng.foot_pose(stance)
-        slip = rot = ratio = track = peak = 0.0
-        cop_margin, cop_plan = math.inf, 0.0
-        touchdown = None
+        P_inv = np.linalg.inv(maps[stance][0])
+        meter = _StepMeter(eng, k, stance, ctx)
         m.geom_contype[eng.sole[stance]] = FOOT_BITS
-        impact_end = IMPACT_TIMECONSTS * timeconst
-        lifted, touched, graze = False, False, math.inf
-        double, ratio_at, cop_at = math.nan, math.nan, math.nan
-        flat = True
+        touchdown = None
         while True:
-            s = d.time - t0
-            q_r, dq_r, tau_r = _interp(samples, s)
-            X_r = np.concatenate([[0.0], q_r, [0.0, 0.0]])
-            dX_r = np.concatenate([[0.0], dq_r, [0.0, 0.0]])
-            th_r, dth_r = (P @ X_r)[3:], (P @ dX_r)[3:]
-            tau = S @ tau_r
-            if kp or kd:
-                e = th_r - d.qpos[3:]
-                de = dth_r - d.qvel[3:]
-                pd = eng.gain_inertia(stance, flat) @ (kp * e + kd * de)
-                if flat:  # gravity at the actual configuration, less at the planned one
-                    pd = pd + eng.gravity(d.qpos, stance) - eng.gravity(P @ X_r, stance)
-                tau = tau + pd
-            tau = np.clip(tau, -config.limits.torque_max, config.limits.torque_max)
-            if kp or kd:  # the stance ankle may not tip the foot (docs/model.md's ZMP)
-                lo, hi = ankle_window(R_stance)
-                j = 3 * (stance - 1) + 2  # MJCF ankle of the stance leg: -Γ1
-                tau[j] = -min(max(-tau[j], lo), hi)
+            tau = ctrl.torque(d.time - t0, stance, maps[stance], flat, R)
             d.ctrl[:] = tau
-            peak = max(peak, float(np.max(np.abs(tau))))
             if record and d.time >= next_frame:
                 frames.append(d.qpos.copy())
                 next_frame += 1.0 / FPS
             mj.mj_step(m, d)
             s = d.time - t0
-            # measurements after the step
-            x, _, ang = eng.foot_pose(stance)
-            slip, rot = max(slip, abs(x - x_start)), max(rot, abs(ang))
-            q = (Pinv @ d.qpos)[1 : n + 1]
-            err = q - _interp(samples, s)[0]
-            track = max(track, float(np.max(np.abs(err))))
             forces, other = eng.contacts()
             flat = eng.flat(forces[stance], stance)
-            loaded = forces[stance]
-            F = sum((f for f, _ in loaded), np.zeros(3))
-            R_stance = F
-            if not lifted and not forces[swing]:
-                double = s  # the trailing foot has left the ground
-            touched = touched or (lifted and bool(forces[swing]))
-            single = (lifted or not forces[swing]) and not touched and s >= impact_end
-            if F[2] > LOADED * weight and single:
-                if abs(F[0]) / F[2] > ratio:
-                    ratio, ratio_at = abs(F[0]) / F[2], s
-                cop = sum(f[2] * p[0] for f, p in loaded) / F[2] - x
-                if min(cop + heel, toe - cop) < cop_margin:
-                    cop_margin, cop_at = min(cop + heel, toe - cop), s
-                i = min(round(s / T * (samples.t.size - 1)), samples.t.size - 1)
-                if s <= T:
-                    cop_plan = max(cop_plan, abs(cop - zmp_plan[i]), key=abs)
-            hip_z = d.qpos[1]
-            if other or hip_z < 0.5 * (config.model.tibia.length + config.model.femur.length):
+            R = sum((f for f, _ in forces[stance]), np.zeros(3))
+            q_err = (P_inv @ d.qpos)[1 : n + 1] - _interp(samples, s)[0]
+            meter.update(s, q_err, forces, tau)
+            if other or d.qpos[1] < low_hip:
                 fall = f"step {k}: " + ("a link touched the ground" if other else "hip too low")
                 break
-            if s < search_from and (lifted or not forces[swing]):
-                # mid-swing: the foot has left the ground and meets it again only in
-                # its final descent (a graze in between is measured, not felt)
-                lifted = True
-                m.geom_contype[eng.sole[swing]] = 0
-                graze = min(graze, eng.sole_height(swing))
-            else:
-                m.geom_contype[eng.sole[swing]] = FOOT_BITS
-            if s >= search_from and eng.flat(forces[swing], swing):
+            # mid-swing the foot meets the ground again only in its final descent: a
+            # graze in between is measured (its lowest point), not felt
+            mid = meter.in_swing(s, forces, search_from)
+            m.geom_contype[eng.sole[3 - stance]] = 0 if mid else FOOT_BITS
+            if s >= search_from and eng.flat(forces[3 - stance], 3 - stance):
                 touchdown = s
+                R = sum((f for f, _ in forces[3 - stance]), np.zeros(3))
                 break
             if s > TOUCHDOWN_BEFORE * T:
                 fall = f"step {k}: no touchdown by {TOUCHDOWN_BEFORE:g} T"
                 break
-        out.append(
-            EngineStep(
-                k,
-                stance,
-                touchdown,
-                slip,
-                rot,
-                ratio,
-                cop_margin,
-                cop_plan,
-                track,
-                peak,
-                graze,
-                double,
-                ratio_at,
-                cop_at,
-            )
-        )
+        out.append(meter.result(touchdown))
         if touchdown is None:
             break
-        stance, t0 = swing, d.time
+        stance, t0 = 3 - stance, d.time
     rep = EngineReplay(
-        steps, T, out, fall, config.limits.friction, v.tube, timestep, timeconst, kp, kd
-    )
+        steps, T, out, fall, config.limits.friction, v.tube, timestep, timeconst, ctrl.kp, ctrl.kd,
+        config.solver.feasibility_tol,
+    )  # fmt: skip
     rep.frames, rep.model = frames, m
     return rep
 
@@ -555,69 +447,3 @@ def engine_check(
         except OSError as exc:
             text += f"\n   no GIF: cannot write {gif}: {exc.strerror or exc}"
     return rep, text
-
-
-def render(rep: EngineReplay) -> str:
-    """The terminal section of the replay."""
-    T = rep.period
-    lines = [
-        "",
-        f"5. MuJoCo replay, {rep.requested} steps: the exported MJCF on a floor, soft "
-        f"contacts (time constant {rep.timeconst * 1e3:g} ms, step {rep.timestep * 1e3:g} ms),",
-        f"   friction μ = {rep.friction:g}; feed-forward + joint PD "
-        f"(kp = {rep.kp:g} 1/s², kd = {rep.kd:g} 1/s, scaled by the stance inertia)",
-        f"   {'step':>4} {'leg':>3}  {'touchdown':>9}  {'minus T':>8}  {'2-supp ms':>9}  "
-        f"{'slip mm':>7}  {'rot mrad':>8}  {'|Fx|/Fz':>7}  {'CoP mm':>6}  {'vs ZMP mm':>9}  "
-        f"{'track rad':>9}",
-    ]
-    for s in rep.steps:
-        td = "none" if s.touchdown is None else f"{s.touchdown:.4f}"
-        dt = "-" if s.touchdown is None else f"{s.touchdown - T:+.4f}"
-        lines.append(
-            f"   {s.index:>4} {s.stance_leg:>3}  {td:>9}  {dt:>8}  {_mm(s.double_support):>9}  "
-            f"{s.slip * 1e3:>7.2f}  {s.rotation * 1e3:>8.2f}  {s.friction_ratio:>7.3f}  "
-            f"{s.cop_margin * 1e3:>6.1f}  {s.cop_vs_plan * 1e3:>+9.1f}  {s.tracking:>9.2e}"
-        )
-    checks = dict(rep.checks())
-
-    def mark(name: str) -> str:
-        return "ok" if checks[name] else "FAIL"
-
-    w = rep.to_dict()["worst"]
-    fall = f" (fall: {rep.fall})" if rep.fall else ""
-    lines += [
-        f"   steps without a fall: {rep.completed} of {rep.requested}{fall} {mark('engine:steps')}",
-        f"   touchdown within ±{rep.touchdown_tol * 1e3:g} ms of T = {T:.4f} s "
-        f"{mark('engine:touchdown')}",
-        f"   stance-foot slip {_mm(w['slip'])} mm (<= {SLIP_TOL * 1e3:g}) "
-        f"{mark('engine:slip')}; rotation {_mm(w['rotation'])} mrad "
-        f"(<= {ROTATION_TOL * 1e3:g}) {mark('engine:rotation')}",
-        f"   swing sole's lowest point in mid-swing (its ground contact off) "
-        f"{_mm(min((s.graze for s in rep.steps), default=math.nan))} mm",
-        f"   tracking error {_num(w['tracking'])} rad (<= tube {rep.tube:g}) "
-        f"{mark('engine:tracking')}",
-        f"   reported (single support, stance foot loaded > {LOADED:g} of the weight): "
-        f"peak |Fx|/Fz {_num(w['friction_ratio'])}{_at(rep, 'friction_ratio', max)} "
-        f"against μ = {rep.friction:g};",
-        f"   CoP at least {_mm(w['cop_margin'])} mm inside the sole{_at(rep, 'cop_margin', min)}",
-        "   engine verdict: " + ("PASS" if rep.passed else "FAIL: " + ", ".join(rep.failures)),
-    ]
-    return "\n".join(lines)
-
-
-def _at(rep: EngineReplay, name: str, pick) -> str:
-    """Where the extreme of a per-step measurement is: `` (step k, t = … s)``."""
-    steps = [s for s in rep.steps if math.isfinite(getattr(s, name))]
-    if not steps:
-        return ""
-    s = pick(steps, key=lambda o: getattr(o, name))
-    t = s.friction_time if name == "friction_ratio" else s.cop_time
-    return f" (step {s.index}, t = {t:.4f} s)"
-
-
-def _num(x: float | None) -> str:
-    return "-" if x is None or not math.isfinite(x) else f"{x:.3g}"
-
-
-def _mm(x: float | None) -> str:
-    return "-" if x is None or not math.isfinite(x) else f"{x * 1e3:.3g}"
