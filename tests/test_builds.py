@@ -60,19 +60,21 @@ def test_compiled_build_reaches_the_same_optimum(reference):
 def test_compiled_library_is_reused(monkeypatch):
     problem = GaitProblem(load_config("configs/bound_0.8.yaml", SMALL))
     tr = problem.transcription("compiled")
-    nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-    library = compiled.compile_nlp(nlp, compiled.c_compiler())
+    fn = compiled.nlp_function({"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g})
+    key = compiled.library_key(fn)
+    library = compiled.build_library(fn, key, compiled.c_compiler())
     stamp = library.stat().st_mtime_ns
 
     def no_compiler(*args, **kwargs):
         raise AssertionError("the compiler ran again")
 
-    monkeypatch.setattr(compiled.subprocess, "run", no_compiler)
-    assert compiled.compile_nlp(nlp, "cc") == library
+    monkeypatch.setattr(compiled.subprocess, "Popen", no_compiler)
+    assert compiled.build_library(fn, key, "cc") == library
     assert library.stat().st_mtime_ns == stamp
 
 
-def test_no_compiler_falls_back_to_sx_with_a_warning(monkeypatch, reference):
+def test_no_compiler_falls_back_to_sx_with_a_warning(monkeypatch, tmp_path, reference):
+    monkeypatch.setenv("ARMSWING_CACHE_DIR", str(tmp_path))  # nothing cached: a compiler needed
     monkeypatch.setattr(compiled, "c_compiler", lambda: None)
     with pytest.warns(RuntimeWarning, match="no C compiler"):
         _, _, _, solver, sol = solve_from_nominal("compiled")

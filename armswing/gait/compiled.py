@@ -8,20 +8,39 @@ a shared library, which IPOPT then calls directly.
 
 The library is cached under a hash of the serialized NLP, the CasADi version and
 the compiler flags, in ``$ARMSWING_CACHE_DIR`` (default ``~/.cache/armswing``):
-a second run of the same problem pays no compiler. A file lock makes parallel
-workers compile a given problem once.
+
+- the folder is private: created ``0700``, and refused when another user owns it
+  or group or others can write to it (a library in it is code that runs as you);
+- every library has a small JSON record beside it (``nlp_<key>.json``: the key it
+  was built for and the SHA-256 digest of the file), written when it was built and
+  checked before the library is loaded; a library that does not match its record
+  (truncated, replaced, built for another problem) is deleted and rebuilt;
+- a file lock per key makes parallel processes compile a given problem once, and
+  a second lock lets one compiler run at a time per cache.
+
+A problem whose library is not cached yet is, by default, solved without it (the
+``sx`` build) while a detached process (``python -m armswing.gait.compiled``)
+compiles the library for the next run; ``ARMSWING_BACKGROUND_COMPILE=0`` compiles
+in the foreground instead, and waits (the test suite does so, so that no compiler
+outlives it).
 """
 
 from __future__ import annotations
 
+import errno
 import fcntl
 import hashlib
+import json
 import os
 import shutil
+import stat
 import subprocess
+import sys
 import tempfile
+import time
 import warnings
-from contextlib import contextmanager
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
 import casadi as ca
@@ -29,11 +48,62 @@ import casadi as ca
 #: C compiler flags; -O1 halves the Hessian's time against -O0 for 3x the compile time
 CFLAGS = ("-O1", "-fPIC", "-shared")
 
+#: version of the cache entries' layout (part of the key)
+FORMAT = "armswing-nlp-2"
+
+#: environment variable: ``0`` compiles in the foreground (and waits)
+BACKGROUND_ENV = "ARMSWING_BACKGROUND_COMPILE"
+
+#: seconds between the "still compiling" lines of a foreground compile
+HEARTBEAT_S = 15.0
+
+Log = Callable[[str], None]
+
+
+class CacheError(RuntimeError):
+    """The library cache cannot be used safely (its folder is not private)."""
+
+
+class BuildError(RuntimeError):
+    """A library could not be built (compiler failure, full disk, …)."""
+
 
 def cache_dir() -> Path:
     """Folder of the compiled NLP libraries (``$ARMSWING_CACHE_DIR`` or ``~/.cache/armswing``)."""
     root = os.environ.get("ARMSWING_CACHE_DIR") or Path.home() / ".cache" / "armswing"
     return Path(root)
+
+
+def private_cache_dir() -> Path:
+    """The cache folder, created ``0700`` when missing, checked to be private.
+
+    Raises
+    ------
+    CacheError
+        When the folder is not a folder, is owned by another user or is writable
+        by group or others.
+    """
+    folder = cache_dir()
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        folder.mkdir(mode=0o700, exist_ok=True)
+        st = folder.stat()
+    except OSError as exc:
+        raise CacheError(f"the library cache {folder} cannot be created ({exc.strerror})") from exc
+    if not stat.S_ISDIR(st.st_mode):
+        raise CacheError(f"the library cache {folder} is not a folder")
+    if st.st_uid != os.getuid():
+        raise CacheError(
+            f"the library cache {folder} is owned by another user (uid {st.st_uid}); "
+            f"set ARMSWING_CACHE_DIR to a folder of your own"
+        )
+    if st.st_mode & 0o022:
+        raise CacheError(
+            f"the library cache {folder} is writable by group or others "
+            f"(mode {stat.S_IMODE(st.st_mode):o}); make it private (chmod 700) "
+            f"or set ARMSWING_CACHE_DIR"
+        )
+    return folder
 
 
 def c_compiler() -> str | None:
@@ -44,75 +114,313 @@ def c_compiler() -> str | None:
     return None
 
 
-def library_key(nlp: dict) -> str:
+def background_enabled() -> bool:
+    """Whether a missing library is compiled in a detached process (the default)."""
+    return os.environ.get(BACKGROUND_ENV, "1").strip().lower() not in ("0", "no", "false", "off")
+
+
+def nlp_function(nlp: dict) -> ca.Function:
+    """The NLP ``{x, p, f, g}`` as one CasADi function ``(x, p) → (f, g)``."""
+    return ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
+
+
+def library_key(nlp: dict | ca.Function) -> str:
     """Hash of everything that decides the compiled code."""
-    fn = ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]])
+    fn = nlp if isinstance(nlp, ca.Function) else nlp_function(nlp)
     digest = hashlib.sha256()
     digest.update(fn.serialize().encode())
     digest.update(ca.__version__.encode())
     digest.update(" ".join(CFLAGS).encode())
+    digest.update(FORMAT.encode())
     return digest.hexdigest()[:20]
 
 
-@contextmanager
-def _locked(path: Path):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
+def file_digest(path: Path) -> str:
+    """SHA-256 of a file's bytes (hex)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
-def compile_nlp(nlp: dict, compiler: str, log=None) -> Path:
-    """The shared library of ``nlp`` (from the cache, or compiled into it now)."""
-    key = library_key(nlp)
-    folder = cache_dir()
-    library = folder / f"nlp_{key}.so"
-    if library.exists():
-        return library
-    with _locked(folder / f"nlp_{key}.lock"):
-        if library.exists():  # compiled by another worker meanwhile
-            return library
-        if log is not None:
-            log(f"compiling the NLP to C once (cached in {folder}); this takes a minute or two")
-        with tempfile.TemporaryDirectory(prefix="armswing-cg-") as tmp:
-            solver = ca.nlpsol("gen", "ipopt", nlp, {"print_time": False})
-            source = Path(tmp) / f"nlp_{key}.c"
-            here = os.getcwd()
-            try:
-                os.chdir(tmp)  # CasADi writes the C file into the working folder
-                solver.generate_dependencies(source.name)
-            finally:
-                os.chdir(here)
-            built = Path(tmp) / library.name
-            subprocess.run(
-                [compiler, *CFLAGS, str(source), "-o", str(built)],
-                check=True,
-                capture_output=True,
-            )
-            tmp_target = folder / f".{library.name}.{os.getpid()}.tmp"
-            shutil.copyfile(built, tmp_target)
-            os.replace(tmp_target, library)
-    return library
+def entry_paths(folder: Path, key: str) -> dict[str, Path]:
+    """The files of one cache entry: library, record, lock, failure note."""
+    stem = folder / f"nlp_{key}"
+    return {
+        "library": stem.with_suffix(".so"),
+        "record": stem.with_suffix(".json"),
+        "lock": stem.with_suffix(".lock"),
+        "failed": stem.with_suffix(".failed"),
+    }
 
 
-def compiled_or_none(nlp: dict, log=None) -> Path | None:
-    """The compiled library, or None (with a warning) when no C compiler is found
-    or the compiler fails."""
-    compiler = c_compiler()
-    if compiler is None:
-        reason = "no C compiler was found (set CC or install gcc)"
-    else:
-        try:
-            return compile_nlp(nlp, compiler, log)
-        except (subprocess.CalledProcessError, OSError) as exc:
-            stderr = getattr(exc, "stderr", b"") or b""
-            reason = f"the C compiler failed ({exc}; {stderr.decode(errors='replace')[:200]})"
-    warnings.warn(
-        f"solver.build is 'compiled' but {reason}; falling back to the 'sx' build",
-        RuntimeWarning,
-        stacklevel=3,
+def verified_library(folder: Path, key: str, locked: bool = False) -> Path | None:
+    """The cached library of ``key`` when it matches its record, else None.
+
+    A library that exists but does not match (no record, another key, another
+    digest, not a regular file of ours) is never loaded: it is removed, with a
+    warning, so that it is rebuilt. ``locked``: the caller holds the key's lock.
+    """
+    paths = entry_paths(folder, key)
+    library = paths["library"]
+    if not _exists(library) or _entry_ok(paths, key):
+        return library if _exists(library) else None
+    if locked:
+        return _remove_bad(paths)
+    with _locked(paths["lock"]):  # not while a builder is installing a fresh one
+        if not _exists(library) or _entry_ok(paths, key):
+            return library if _exists(library) else None
+        return _remove_bad(paths)
+
+
+def _exists(path: Path) -> bool:
+    return os.path.lexists(path)
+
+
+def _remove_bad(paths: dict[str, Path]) -> None:
+    library = paths["library"]
+    _warn(
+        f"the cached library {library} does not match the record written when it was "
+        f"built (damaged, replaced or built for another problem); it is removed and rebuilt"
     )
+    for p in (library, paths["record"]):
+        p.unlink(missing_ok=True)
+
+
+def _entry_ok(paths: dict[str, Path], key: str) -> bool:
+    try:
+        st = paths["library"].lstat()
+        if not stat.S_ISREG(st.st_mode) or st.st_uid != os.getuid() or st.st_size == 0:
+            return False
+        record = json.loads(paths["record"].read_text(encoding="utf-8"))
+        return (
+            isinstance(record, dict)
+            and record.get("key") == key
+            and record.get("size") == st.st_size
+            and record.get("sha256") == file_digest(paths["library"])
+        )
+    except (OSError, ValueError, UnicodeDecodeError):
+        return False
+
+
+@contextmanager
+def _locked(path: Path, blocking: bool = True) -> Iterator[bool]:
+    """Hold an exclusive lock on ``path``; yields False when ``blocking`` is off and
+    another process holds it."""
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | (0 if blocking else fcntl.LOCK_NB))
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
+        finally:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+    finally:
+        os.close(fd)
+
+
+def build_library(fn: ca.Function, key: str, compiler: str, log: Log | None = None) -> Path:
+    """Compile ``fn`` (an NLP function, :func:`nlp_function`) into the cache under
+    ``key`` and return the library (at once when it is cached already).
+
+    Raises
+    ------
+    CacheError
+        When the cache folder is not private.
+    BuildError
+        When code generation, the compiler or writing the cache fails; no
+        temporary file is left behind.
+    """
+    folder = private_cache_dir()
+    paths = entry_paths(folder, key)
+    library = verified_library(folder, key)
+    if library is not None:
+        return library
+    with _locked(paths["lock"]):
+        library = verified_library(folder, key, locked=True)
+        if library is not None:  # built by another process meanwhile
+            return library
+        with _locked(folder / "compiler.lock"):  # one compiler at a time per cache
+            _build(fn, key, compiler, paths, log)
+        paths["failed"].unlink(missing_ok=True)
+    return paths["library"]
+
+
+def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log) -> None:
+    folder = paths["library"].parent
+    temps: list[Path] = []
+    try:
+        with tempfile.TemporaryDirectory(prefix="armswing-cg-") as tmp:
+            source = Path(tmp) / f"nlp_{key}.c"
+            try:
+                solver = ca.nlpsol("gen", "ipopt", fn, {"print_time": False})
+                here = os.getcwd()
+                try:
+                    os.chdir(tmp)  # CasADi writes the C file into the working folder
+                    solver.generate_dependencies(source.name)
+                finally:
+                    os.chdir(here)
+            except (RuntimeError, OSError) as exc:
+                raise BuildError(f"CasADi could not write the C code ({_short(exc)})") from exc
+            built = Path(tmp) / paths["library"].name
+            _compile(compiler, source, built, log)
+            tmp_lib = folder / f".{paths['library'].name}.{os.getpid()}.tmp"
+            tmp_rec = folder / f".{paths['record'].name}.{os.getpid()}.tmp"
+            temps += [tmp_lib, tmp_rec]
+            shutil.copyfile(built, tmp_lib)
+            os.chmod(tmp_lib, 0o700)
+            record = {
+                "key": key,
+                "sha256": file_digest(tmp_lib),
+                "size": tmp_lib.stat().st_size,
+                "casadi": ca.__version__,
+                "cflags": list(CFLAGS),
+                "built": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+            }
+            tmp_rec.write_text(json.dumps(record, indent=1), encoding="utf-8")
+            os.replace(tmp_rec, paths["record"])  # record first: a library never
+            os.replace(tmp_lib, paths["library"])  # appears without its record
+    except OSError as exc:
+        what = "no space left on the device" if exc.errno == errno.ENOSPC else _short(exc)
+        raise BuildError(f"the library could not be written into {folder} ({what})") from exc
+    finally:
+        for p in temps:
+            p.unlink(missing_ok=True)
+
+
+def _compile(compiler: str, source: Path, built: Path, log) -> None:
+    """Run the compiler, with a line every :data:`HEARTBEAT_S` seconds to ``log``."""
+    tic = time.perf_counter()
+    cmd = [compiler, *CFLAGS, str(source), "-o", str(built)]
+    with tempfile.TemporaryFile() as err:
+        try:
+            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=err, stderr=err)
+        except OSError as exc:
+            raise BuildError(f"the C compiler {compiler} could not run ({_short(exc)})") from exc
+        try:
+            while True:
+                try:
+                    code = proc.wait(timeout=HEARTBEAT_S)
+                    break
+                except subprocess.TimeoutExpired:
+                    if log is not None:
+                        log(f"  still compiling ({time.perf_counter() - tic:.0f} s)")
+        finally:
+            if proc.poll() is None:  # interrupted: do not leave the compiler running
+                proc.kill()
+                proc.wait()
+        if code != 0:
+            err.seek(0)
+            text = err.read(400).decode(errors="replace").strip().replace("\n", " ")
+            raise BuildError(f"the C compiler failed (exit {code}: {text[:200]})")
+
+
+def _short(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return (text[0] if text else type(exc).__name__)[:200]
+
+
+# --------------------------------------------------------------------------- background
+
+
+def start_background(fn: ca.Function, key: str, compiler: str) -> subprocess.Popen | None:
+    """Start a detached process that compiles ``fn`` into the cache under ``key``.
+
+    Returns None (nothing started) when another process is compiling ``key``
+    already. The process survives its parent (own session, no terminal), takes the
+    same locks as :func:`build_library` and notes a failure in ``nlp_<key>.failed``.
+    """
+    folder = private_cache_dir()
+    paths = entry_paths(folder, key)
+    with _locked(paths["lock"], blocking=False) as free:
+        if not free:
+            return None
+    fd, job = tempfile.mkstemp(prefix=f".nlp_{key}.", suffix=".casadi", dir=folder)
+    os.close(fd)
+    try:
+        fn.save(job)
+        cmd = [sys.executable, "-m", "armswing.gait.compiled", job, key, compiler]
+        env = {**os.environ, "OMP_NUM_THREADS": "1"}
+        return subprocess.Popen(
+            cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL, start_new_session=True, close_fds=True, env=env,
+        )  # fmt: skip
+    except (OSError, RuntimeError) as exc:
+        Path(job).unlink(missing_ok=True)
+        raise BuildError(f"the background compiler could not start ({_short(exc)})") from exc
+
+
+def _background_main(argv: list[str]) -> int:
+    """``python -m armswing.gait.compiled JOB KEY COMPILER``: build, then remove JOB."""
+    job, key, compiler = argv
+    with suppress(OSError):
+        os.nice(5)
+    try:
+        fn = ca.Function.load(job)
+        build_library(fn, key, compiler)
+        return 0
+    except (CacheError, BuildError, RuntimeError, OSError) as exc:
+        with suppress(OSError):
+            failed = entry_paths(cache_dir(), key)["failed"]
+            failed.write_text(_short(exc) + "\n", encoding="utf-8")
+        return 1
+    finally:
+        Path(job).unlink(missing_ok=True)
+
+
+# --------------------------------------------------------------------------- entry point
+
+
+def compiled_or_none(nlp: dict, log: Log | None = None, what: str = "the NLP") -> Path | None:
+    """The compiled library of ``nlp``, or None when the caller should use the ``sx``
+    build now.
+
+    From the cache when a verified library is there. Otherwise, with background
+    compiling on (:func:`background_enabled`), a detached process compiles it for
+    the next run, ``log`` says so, and None is returned; with it off the library is
+    compiled now (``log`` gets a line every :data:`HEARTBEAT_S` s). None, with a
+    warning naming the cause, when the cache is not private, no C compiler is
+    found, or the build fails.
+    """
+    compiler = c_compiler()
+    try:
+        folder = private_cache_dir()
+        fn = nlp_function(nlp)
+        key = library_key(fn)
+        library = verified_library(folder, key)
+        if library is not None:
+            return library
+        if compiler is None:
+            reason = "no C compiler was found (set CC or install gcc)"
+        elif background_enabled():
+            failed = entry_paths(folder, key)["failed"]
+            if failed.exists():
+                note = failed.read_text(encoding="utf-8", errors="replace").strip()[:300]
+                _warn(f"the last background compile of {what} failed ({note}); trying again")
+            started = start_background(fn, key, compiler)
+            if log is not None:
+                how = "compiling" if started is not None else "another process is compiling"
+                log(f"{how} the C library of {what} in the background for the next run "
+                    f"(cache {folder}); solving with the sx build now")  # fmt: skip
+            return None
+        else:
+            if log is not None:
+                log(f"compiling the C library of {what} once (cache {folder}); "
+                    f"this takes a few minutes")  # fmt: skip
+            return build_library(fn, key, compiler, log)
+    except (CacheError, BuildError) as exc:
+        reason = str(exc)
+    _warn(f"solver.build is 'compiled' but {reason}; falling back to the 'sx' build")
     return None
+
+
+def _warn(message: str) -> None:
+    warnings.warn(message, RuntimeWarning, stacklevel=4)
+
+
+if __name__ == "__main__":  # pragma: no cover - the background compiler
+    sys.exit(_background_main(sys.argv[1:]))

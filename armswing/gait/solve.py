@@ -55,8 +55,11 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     """The IPOPT solver of ``problem`` (created once and cached on the problem).
 
     ``solver.build``: ``sx`` and ``map`` hand CasADi's graph to IPOPT; ``compiled``
-    hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`),
-    or falls back to ``sx`` with a warning when no C compiler is found. ``stage``
+    hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`)
+    when it is cached, and otherwise uses ``sx`` while the library compiles in the
+    background for the next run (or in the foreground, with
+    ``ARMSWING_BACKGROUND_COMPILE=0``); ``sx`` with a warning when no C compiler is
+    found or the cache cannot be used. ``stage``
     picks the options: ``"cold"`` (a generated start, and the screening solves: a
     looser tolerance there saved under 2 % of their iterations) or ``"refine"`` (a
     start at an optimum, :data:`REFINE_OPTIONS` under the user's raw IPOPT options);
@@ -71,7 +74,8 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
             build, library = problem.config.solver.build, None
             if build == "compiled":
                 tr = problem.transcription("compiled")
-                library = compiled_or_none({"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}, log)
+                nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
+                library = compiled_or_none(nlp, log, f"the {problem.samples}-instant NLP")
                 build = "compiled" if library is not None else "sx"
             cache["library"] = library
             cache["transcription"] = problem.transcription(build)

@@ -1,0 +1,170 @@
+"""The compiled-library cache: private, checked before loading, never trusted blindly.
+
+Tiny NLPs (two variables) keep every compile under a second or two.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import stat
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from armswing.gait import compiled
+
+pytestmark = pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")
+
+
+def tiny_nlp(scale: float = 1.0) -> dict:
+    """min (x0 - scale p)² + (x1 - 1)² subject to x0 + x1 = 0."""
+    x, p = ca.MX.sym("x", 2), ca.MX.sym("p")
+    return {"x": x, "p": p, "f": (x[0] - scale * p) ** 2 + (x[1] - 1) ** 2, "g": x[0] + x[1]}
+
+
+def solve_with(library) -> np.ndarray:
+    """The optimum at p = 2 through the library: (0.5, -0.5) for scale 1."""
+    opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"}
+    solver = ca.nlpsol("t", "ipopt", str(library), opts)
+    return np.array(solver(x0=[0, 0], p=2.0, lbg=0, ubg=0)["x"]).ravel()
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("ARMSWING_CACHE_DIR", str(folder))
+    monkeypatch.setenv(compiled.BACKGROUND_ENV, "0")
+    return folder
+
+
+def build(nlp: dict):
+    fn = compiled.nlp_function(nlp)
+    key = compiled.library_key(fn)
+    return compiled.build_library(fn, key, compiled.c_compiler()), key
+
+
+def leftovers(folder) -> list[str]:
+    """Files of the cache other than libraries, records and lock files."""
+    return sorted(p.name for p in folder.iterdir() if p.suffix not in (".so", ".json", ".lock"))
+
+
+def test_the_cache_folder_is_created_private(cache):
+    library, key = build(tiny_nlp())
+    assert stat.S_IMODE(cache.stat().st_mode) == 0o700
+    record = json.loads((cache / f"nlp_{key}.json").read_text())
+    assert record["key"] == key
+    assert record["sha256"] == compiled.file_digest(library)
+    np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
+    assert leftovers(cache) == []
+
+
+def test_a_folder_others_can_write_is_refused_and_sx_is_used(cache):
+    cache.mkdir(mode=0o700)
+    os.chmod(cache, 0o777)
+    with pytest.warns(RuntimeWarning, match="writable by group or others.*falling back"):
+        assert compiled.compiled_or_none(tiny_nlp()) is None
+    assert list(cache.iterdir()) == []  # nothing written, nothing compiled
+
+
+def test_a_folder_of_another_user_is_refused(cache, monkeypatch):
+    cache.mkdir(mode=0o700)
+    monkeypatch.setattr(compiled.os, "getuid", lambda: os.stat(cache).st_uid + 1)
+    with pytest.warns(RuntimeWarning, match="owned by another user"):
+        assert compiled.compiled_or_none(tiny_nlp()) is None
+
+
+@pytest.mark.parametrize("damage", ["truncated", "random", "empty", "no record", "bad record"])
+def test_a_damaged_library_is_rebuilt_not_loaded(cache, damage):
+    library, key = build(tiny_nlp())
+    good = compiled.file_digest(library)
+    data = library.read_bytes()
+    record = cache / f"nlp_{key}.json"
+    if damage == "truncated":
+        library.write_bytes(data[: len(data) // 2])
+    elif damage == "random":
+        library.write_bytes(np.random.default_rng(0).bytes(len(data)))
+    elif damage == "empty":
+        library.write_bytes(b"")
+    elif damage == "no record":
+        library.write_bytes(data[:-1] + b"\0")  # a changed library and no record to match
+        record.unlink()
+    else:
+        record.write_text("{not json")
+    with pytest.warns(RuntimeWarning, match="does not match the record"):
+        assert compiled.verified_library(cache, key) is None
+    assert not library.exists()
+    rebuilt = compiled.compiled_or_none(tiny_nlp())
+    assert rebuilt == library and compiled.file_digest(rebuilt) == good
+    np.testing.assert_allclose(solve_with(rebuilt), [0.5, -0.5], atol=1e-7)
+
+
+@pytest.mark.parametrize("with_record", [False, True])
+def test_a_library_of_another_problem_is_not_loaded(cache, with_record):
+    library, key = build(tiny_nlp())
+    other, other_key = build(tiny_nlp(scale=3.0))
+    np.testing.assert_allclose(solve_with(other), [2.5, -2.5], atol=1e-7)  # really another
+    library.write_bytes(other.read_bytes())  # placed under the first problem's name
+    if with_record:
+        (cache / f"nlp_{key}.json").write_bytes((cache / f"nlp_{other_key}.json").read_bytes())
+    with pytest.warns(RuntimeWarning, match="does not match"):
+        rebuilt = compiled.compiled_or_none(tiny_nlp())
+    np.testing.assert_allclose(solve_with(rebuilt), [0.5, -0.5], atol=1e-7)
+
+
+def test_a_full_disk_leaves_no_temporary_file_and_says_so(cache, monkeypatch):
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(compiled.shutil, "copyfile", full)
+    with pytest.warns(RuntimeWarning, match="no space left") as caught:
+        assert compiled.compiled_or_none(tiny_nlp()) is None
+    assert "compiler" not in str(caught[0].message).split("but", 1)[1]  # not blamed
+    assert leftovers(cache) == [] and not list(cache.glob("*.so"))
+
+
+def test_a_failing_compiler_is_named(cache, monkeypatch):
+    monkeypatch.setenv("CC", "false")
+    with pytest.warns(RuntimeWarning, match="the C compiler failed"):
+        assert compiled.compiled_or_none(tiny_nlp()) is None
+    assert leftovers(cache) == []
+
+
+def test_background_compile_solves_now_and_fills_the_cache(cache, monkeypatch):
+    monkeypatch.setenv(compiled.BACKGROUND_ENV, "1")
+    started, lines = [], []
+    real = compiled.start_background
+
+    def recorded(*args):
+        proc = real(*args)
+        started.append(proc)
+        return proc
+
+    monkeypatch.setattr(compiled, "start_background", recorded)
+    assert compiled.compiled_or_none(tiny_nlp(), lines.append) is None  # sx for now
+    assert len(started) == 1 and "in the background" in lines[0]
+    try:
+        assert started[0].wait(timeout=120) == 0
+    finally:
+        if started[0].poll() is None:
+            started[0].kill()
+    library = compiled.compiled_or_none(tiny_nlp(), lines.append)  # the next run
+    assert library is not None and len(started) == 1
+    np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
+    assert leftovers(cache) == []  # the serialized job is gone
+
+
+def test_a_failed_background_compile_is_reported_next_time(cache, monkeypatch):
+    monkeypatch.setenv("CC", "false")
+    fn = compiled.nlp_function(tiny_nlp())
+    key = compiled.library_key(fn)
+    proc = compiled.start_background(fn, key, compiled.c_compiler())
+    assert proc.wait(timeout=120) == 1
+    note = (cache / f"nlp_{key}.failed").read_text()
+    assert "the C compiler failed" in note
+    monkeypatch.setenv(compiled.BACKGROUND_ENV, "0")
+    monkeypatch.delenv("CC")
+    library = compiled.compiled_or_none(tiny_nlp())  # a working compiler: built, note gone
+    assert library is not None and not (cache / f"nlp_{key}.failed").exists()
