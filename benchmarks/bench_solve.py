@@ -54,7 +54,7 @@ def one_run(mode: str, build: str, speed: float) -> dict:
     tr = problem.transcription(build)
     x0 = nominal_guess(problem, speed)
     tic = time.perf_counter()
-    sol = solver(x0=x0, p=speed, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    sol = solver(x0=x0, p=tr.parameters(speed), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
     solve_s = time.perf_counter() - tic
     st = solver.stats()
     split = {k: st[f"t_wall_{k}"] for k in FUNCTIONS}
@@ -114,7 +114,7 @@ def ipopt_floor(mode: str, speed: float, samples: list[int], iterations: int = 4
         solver = ca.nlpsol("floor", "ipopt", nlp, opts)
         x0 = nominal_guess(problem, speed)
         tic = time.perf_counter()
-        solver(x0=x0, p=speed, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+        solver(x0=x0, p=tr.parameters(speed), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
         wall = time.perf_counter() - tic
         st = solver.stats()
         own = wall - sum(st[f"t_wall_{k}"] for k in FUNCTIONS)
@@ -200,10 +200,10 @@ def slsqp_baseline(mode: str, speed: float, target: float, match: float) -> dict
 
     def f(x):
         evaluations["n"] += 1
-        return float(fg(x, speed)[0])
+        return float(fg(x, tr.parameters(speed))[0])
 
     def g_all(x):
-        return np.array(fg(x, speed)[1]).ravel()
+        return np.array(fg(x, tr.parameters(speed))[1]).ravel()
 
     cons = [{"type": "ineq", "fun": lambda x: np.concatenate([g_all(x)[lo] - lbg[lo],
                                                             ubg[hi] - g_all(x)[hi]])}]  # fmt: skip
@@ -254,10 +254,10 @@ def trust_constr_baseline(
     fg = ca.Function("fg", [tr.x, tr.p], [tr.f, tr.g])
 
     def f(x):
-        return float(fg(x, speed)[0])
+        return float(fg(x, tr.parameters(speed))[0])
 
     def g(x):
-        return np.array(fg(x, speed)[1]).ravel()
+        return np.array(fg(x, tr.parameters(speed))[1]).ravel()
 
     x0 = nominal_guess(problem, speed)
     state = {"time": None, "iterations": 0}

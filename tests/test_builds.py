@@ -22,7 +22,7 @@ def solve_from_nominal(build: str):
     tr = problem.transcription(build)
     x0 = nominal_guess(problem, 0.8)
     solver = nlp_solver(problem)
-    sol = solver(x0=x0, p=0.8, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    sol = solver(x0=x0, p=tr.parameters(0.8), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
     return problem, tr, x0, solver, sol
 
 
@@ -40,7 +40,7 @@ def test_sx_and_map_graphs_are_the_same_function(reference):
     f_map = ca.Function("b", [tr_map.x, tr_map.p], [tr_map.f, tr_map.g])
     rng = np.random.default_rng(3)
     for x in (x0, x0 + 0.01 * rng.standard_normal(x0.size)):
-        a, b = f_sx(x, 0.8), f_map(x, 0.8)
+        a, b = f_sx(x, tr_sx.parameters(0.8)), f_map(x, tr_map.parameters(0.8))
         np.testing.assert_allclose(np.array(a[0]), np.array(b[0]), rtol=1e-12)
         np.testing.assert_allclose(np.array(a[1]), np.array(b[1]), rtol=1e-12, atol=1e-9)
     np.testing.assert_array_equal(tr_sx.lbg, tr_map.lbg)
@@ -79,3 +79,55 @@ def test_no_compiler_falls_back_to_sx_with_a_warning(monkeypatch, tmp_path, refe
     with pytest.warns(RuntimeWarning, match="no C compiler"):
         _, _, _, solver, sol = solve_from_nominal("compiled")
     assert float(sol["f"]) == pytest.approx(float(reference[4]["f"]), rel=1e-10)
+
+
+def nlp_key(mode: str, overrides: dict, biped=None):
+    cfg = load_config(f"configs/{mode}_0.8.yaml", {**SMALL, **overrides})
+    problem = GaitProblem(cfg, biped)
+    tr = problem.transcription("compiled")
+    return compiled.library_key({"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}), problem
+
+
+@pytest.mark.parametrize(
+    ("mode", "changes"),
+    [
+        ("bound", {"limits.torque_max": 90.0, "limits.velocity_max": 7.0,
+                   "limits.knee_range": [0.05, 2.0], "limits.friction": 0.3,
+                   "limits.knee_min_impact": 0.2, "limits.step_length_max": 0.9}),
+        ("swing", {"arms.theta_max": 0.5, "limits.friction": 1.1}),
+        ("held", {"arms.held_epsilon": 0.2, "limits.hip_range": [-0.5, 1.2]}),
+    ],
+)  # fmt: skip
+def test_limits_do_not_change_the_library(mode, changes):
+    """Limits enter the bounds or the NLP's parameters, never the compiled code: a
+    sweep over any of them reuses one library per mode and grid."""
+    base, problem = nlp_key(mode, {})
+    assert nlp_key(mode, changes, problem.biped)[0] == base
+    # while a change of the problem's structure is a new library
+    assert nlp_key(mode, {"grid.samples": 13}, problem.biped)[0] != base
+
+
+def test_friction_and_knee_limit_are_parameters_of_one_graph():
+    """The NLP of one configuration, given another's parameters, is the other's NLP."""
+    import casadi as ca
+
+    a = GaitProblem(load_config("configs/bound_0.8.yaml", SMALL))
+    other = {"limits.friction": 0.25, "limits.knee_min_impact": 0.6}
+    b = GaitProblem(load_config("configs/bound_0.8.yaml", {**SMALL, **other}), a.biped)
+    tr_a, tr_b = a.transcription("sx"), b.transcription("sx")
+    assert not np.allclose(tr_a.p_fixed, tr_b.p_fixed)
+    fa = ca.Function("a", [tr_a.x, tr_a.p], [tr_a.f, tr_a.g])
+    fb = ca.Function("b", [tr_b.x, tr_b.p], [tr_b.f, tr_b.g])
+    x = nominal_guess(a, 0.8)
+    x[0] = 0.62  # a long step: the inverse geometry saturates at a's reach, not at b's
+    q_a, q_b = (np.array(p.boundary_function()(x=x, V=0.8)["q_minus"]) for p in (a, b))
+    assert np.max(np.abs(q_a - q_b)) > 1e-2  # so the reach limit takes part below
+    p_b = tr_b.parameters(0.8)
+    ga, gb = np.array(fa(x, p_b)[1]).ravel(), np.array(fb(x, p_b)[1]).ravel()
+    np.testing.assert_allclose(ga, gb, rtol=1e-12, atol=1e-12)
+    g_own = np.array(fa(x, tr_a.parameters(0.8))[1]).ravel()
+    assert np.max(np.abs(g_own - gb)) > 1e-3  # the parameters do change the constraints
+    # and the numeric evaluation uses each problem's own values
+    fric_a = a.evaluate(x, 0.8)["violations"]["friction"]["violation"]
+    fric_b = b.evaluate(x, 0.8)["violations"]["friction"]["violation"]
+    assert fric_b > fric_a

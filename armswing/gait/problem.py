@@ -3,7 +3,10 @@
 A :class:`GaitProblem` turns a :class:`~armswing.config.Config` into an NLP:
 
 - decision vector: :mod:`armswing.gait.layout` (``3 n - 2`` entries);
-- the speed ``V`` is an NLP parameter, so one built problem serves every speed;
+- the speed ``V`` and the limits that enter constraint *expressions* (the friction
+  coefficient, the reach at which the inverse geometry saturates, from κ_min) are
+  NLP parameters, so one built (and compiled) problem serves every value of them;
+  the other limits enter only the bounds;
 - ``q⁻`` by inverse geometry, ``Ẋ⁺, I2`` by the impact map, ``q_ini, q̇_ini`` by
   relabelling, all symbolic inside the NLP;
 - 4th-order paths through ``q_ini, q̇_ini, q_mid, q⁻, q̇⁻``;
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -52,9 +56,17 @@ class GroupInfo:
     size: int = 1
 
 
+#: the NLP parameters after the speed, in the order of the parameter vector
+PARAMETERS = ("friction", "reach_limit")
+
+
 @dataclass
 class Transcription:
-    """The NLP: symbols, expressions, bounds and the index of constraint families."""
+    """The NLP: symbols, expressions, bounds and the index of constraint families.
+
+    ``p`` is the parameter vector ``(V, *PARAMETERS)``; ``p_fixed`` holds the values
+    of :data:`PARAMETERS` from the problem's configuration.
+    """
 
     x: ca.SX
     p: ca.SX
@@ -64,6 +76,11 @@ class Transcription:
     ubg: np.ndarray
     lbx: np.ndarray
     ubx: np.ndarray
+    p_fixed: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
+
+    def parameters(self, V: float) -> np.ndarray:
+        """The NLP's parameter vector at speed ``V``."""
+        return np.concatenate([[float(V)], self.p_fixed])
 
 
 def quadrature_weights(samples: int, rule: str) -> np.ndarray:
@@ -109,18 +126,24 @@ class GaitProblem:
         self.weights = quadrature_weights(self.samples, config.grid.quadrature)
         self._user_path: list[UserConstraint] = []
         self._user_impact: list[UserConstraint] = []
-        p = self.biped.params
-        # exact wherever the knee-flexion constraint at T⁻ holds, finite beyond it
-        kappa = max(0.5 * config.limits.knee_min_impact, 1e-3)
-        self._inverse_geometry = self.biped.inverse_geometry_function(
-            max_reach(p.tibia.length, p.femur.length, kappa)
-        )
+        self._inverse_geometry = self.biped.reach_limited_geometry_function()
         self._reset()
+
+    def parameter_values(self) -> np.ndarray:
+        """Values of :data:`PARAMETERS` from the configuration: the friction
+        coefficient, and the reach above which the inverse geometry saturates (exact
+        wherever the knee-flexion constraint at T⁻ holds, finite beyond it)."""
+        p, limits = self.biped.params, self.config.limits
+        kappa = max(0.5 * limits.knee_min_impact, 1e-3)
+        reach = max_reach(p.tibia.length, p.femur.length, kappa)
+        return np.array([float(limits.friction), reach])
 
     def _reset(self) -> None:
         self._transcriptions: dict[str, Transcription] = {}
         self._instant: ca.Function | None = None
         self._boundary: ca.Function | None = None
+        self._instant_p: ca.Function | None = None
+        self._boundary_p: ca.Function | None = None
         self._groups: list[GroupInfo] | None = None
         self._screening: GaitProblem | None = None
         self.solvers: dict = {}  # IPOPT solvers, compiled library, transcription (gait.solve)
@@ -183,13 +206,15 @@ class GaitProblem:
         return UserConstraint(name or f"user_{kind}_{index}", fn, lower, upper, interior)
 
     # -------------------------------------------------------- symbolic pieces
-    def impact_sample(self, x, V) -> tuple[ImpactSample, ca.SX]:
-        """Impact quantities and the path coefficients ``(n, 5)`` from ``x`` and ``V``."""
+    def impact_sample(self, x, V, P=None) -> tuple[ImpactSample, ca.SX]:
+        """Impact quantities and the path coefficients ``(n, 5)`` from ``x``, ``V``
+        and the parameters ``P`` (:data:`PARAMETERS`; the configuration's by default)."""
         fns = self.biped.functions
+        P = self.parameter_values() if P is None else P
         parts = self.layout.unpack(x)
         d = parts.d
         T = d / V
-        q_minus = self._inverse_geometry(d, parts.hip, parts.trunk, parts.arms)
+        q_minus = self._inverse_geometry(d, parts.hip, parts.trunk, parts.arms, P[1])
         dq_minus = parts.dq_minus
         dX_plus, impulse = fns["impact"](q_minus, dq_minus)
         q_ini, dq_ini = fns["relabel"](q_minus, dX_plus)
@@ -222,59 +247,90 @@ class GaitProblem:
             com=fns["com"](q),
         )  # fmt: skip
 
-    def _path_groups(self, s: PathSample) -> list[Group]:
+    def _limits(self, P) -> types.SimpleNamespace:
+        """``limits`` with the friction coefficient taken from the parameters ``P``
+        (it enters the constraint expressions; every other limit only bounds them)."""
+        limits = self.config.limits
+        values = {f.name: getattr(limits, f.name) for f in dataclasses.fields(limits)}
+        return types.SimpleNamespace(**{**values, "friction": P[0]})
+
+    def _path_groups(self, s: PathSample, P) -> list[Group]:
         cfg = self.config
-        groups = path_groups(s, cfg.limits, self.biped.params.foot)
+        groups = path_groups(s, self._limits(P), self.biped.params.foot)
         groups += mode_path_groups(self.mode, s, cfg.arms)
         for uc in self._user_path:
             expr = ca.vec(ca.SX(uc.fn(s)))
             groups.append(Group(uc.name, expr, uc.lower, uc.upper, interior=uc.interior))
         return groups
 
-    def _impact_groups(self, s: ImpactSample) -> list[Group]:
+    def _impact_groups(self, s: ImpactSample, P) -> list[Group]:
         cfg = self.config
         p = self.biped.params
         reach = max_reach(p.tibia.length, p.femur.length, cfg.limits.knee_min_impact)
-        groups = impact_groups(s, cfg.limits, p.foot, reach)
+        groups = impact_groups(s, self._limits(P), p.foot, reach)
         groups += mode_impact_groups(self.mode, s, cfg.arms)
         for uc in self._user_impact:
             groups.append(Group(uc.name, ca.vec(ca.SX(uc.fn(s))), uc.lower, uc.upper))
         return groups
 
     def instant_function(self) -> ca.Function:
-        """``(coeffs, T, s, d, V) → (g_all, g_interior, cost, cost_arms, row)`` at one instant.
+        """``(coeffs, T, s, d, V) → (g_all, g_interior, cost, cost_arms, row)`` at one instant,
+        with the configuration's parameters.
 
         ``row`` is the trajectory row ``q, dq, ddq, tau, R1, zmp``; ``cost`` is
         ``ΓᵀΓ`` and ``cost_arms`` the shoulders' part of it.
         """
         if self._instant is None:
+            inner = self._instant_parametric()
+            args = [ca.SX.sym(inner.name_in(i), inner.sparsity_in(i)) for i in range(5)]
+            outs = inner(*args, ca.DM(self.parameter_values()))
+            self._instant = ca.Function(
+                "instant", args, outs, inner.name_in()[:5], inner.name_out()
+            )
+        return self._instant
+
+    def _instant_parametric(self) -> ca.Function:
+        """``(coeffs, T, s, d, V, P) → (g_all, g_interior, cost, cost_arms, row)``."""
+        if self._instant_p is None:
             n = self.n
             C, T, s = ca.SX.sym("coeffs", n, 5), ca.SX.sym("T"), ca.SX.sym("s")
             d, V = ca.SX.sym("d"), ca.SX.sym("V")
+            P = ca.SX.sym("P", len(PARAMETERS))
             smp = self.path_sample(C, T, s, d, V)
-            groups = self._path_groups(smp)
+            groups = self._path_groups(smp, P)
             g_all = ca.vertcat(*[g.expr for g in groups if not g.interior])
             g_int = ca.vertcat(*[g.expr for g in groups if g.interior])
             cost = ca.sumsqr(smp.tau)
             cost_arms = ca.sumsqr(smp.tau[6:]) if n == 8 else ca.SX(0)
             row = ca.vertcat(smp.q, smp.dq, smp.ddq, smp.tau, smp.grf, smp.zmp)
-            self._instant = ca.Function(
-                "instant", [C, T, s, d, V], [g_all, g_int, cost, cost_arms, row],
-                ["coeffs", "T", "s", "d", "V"], ["g_all", "g_interior", "cost", "cost_arms", "row"],
+            self._instant_p = ca.Function(
+                "instant", [C, T, s, d, V, P], [g_all, g_int, cost, cost_arms, row],
+                ["coeffs", "T", "s", "d", "V", "P"],
+                ["g_all", "g_interior", "cost", "cost_arms", "row"],
             )  # fmt: skip
             self._path_infos = [
                 GroupInfo(g.name, g.lower, g.upper, g.unit, "path", g.interior, g.size)
                 for g in groups
             ]
-        return self._instant
+        return self._instant_p
 
     def boundary_function(self) -> ca.Function:
         """``(x, V) → (coeffs, T, d, g_impact, q_minus, dq_minus, dX_plus, impulse, q_ini,
-        dq_ini, takeoff)``."""
+        dq_ini, takeoff)``, with the configuration's parameters."""
         if self._boundary is None:
+            inner = self._boundary_parametric()
             x, V = ca.SX.sym("x", self.layout.size), ca.SX.sym("V")
-            smp, C = self.impact_sample(x, V)
-            groups = self._impact_groups(smp)
+            outs = inner(x, V, ca.DM(self.parameter_values()))
+            self._boundary = ca.Function("boundary", [x, V], outs, ["x", "V"], inner.name_out())
+        return self._boundary
+
+    def _boundary_parametric(self) -> ca.Function:
+        """``(x, V, P) → (coeffs, T, d, g_impact, …)`` (:meth:`boundary_function`)."""
+        if self._boundary_p is None:
+            x, V = ca.SX.sym("x", self.layout.size), ca.SX.sym("V")
+            P = ca.SX.sym("P", len(PARAMETERS))
+            smp, C = self.impact_sample(x, V, P)
+            groups = self._impact_groups(smp, P)
             self._impact_infos = [
                 GroupInfo(g.name, g.lower, g.upper, g.unit, "impact", False, g.size) for g in groups
             ]
@@ -285,15 +341,15 @@ class GaitProblem:
                 "impulse": smp.impulse, "q_ini": smp.q_ini, "dq_ini": smp.dq_ini,
                 "takeoff": smp.takeoff,
             }  # fmt: skip
-            self._boundary = ca.Function(
-                "boundary", [x, V], list(outs.values()), ["x", "V"], list(outs)
+            self._boundary_p = ca.Function(
+                "boundary", [x, V, P], list(outs.values()), ["x", "V", "P"], list(outs)
             )
-        return self._boundary
+        return self._boundary_p
 
     def groups(self) -> list[GroupInfo]:
         """Every constraint family: impact ones first, then path ones."""
-        self.boundary_function()
-        self.instant_function()
+        self._boundary_parametric()
+        self._instant_parametric()
         return self._impact_infos + self._path_infos
 
     # -------------------------------------------------------- the NLP
@@ -306,19 +362,22 @@ class GaitProblem:
         ``sx`` inlines every instant into one SX graph; ``map`` and ``compiled``
         call the per-instant function through ``Function.map`` in an MX graph
         (``compiled`` then hands the NLP's functions to the C compiler, see
-        :mod:`armswing.gait.compiled`).
+        :mod:`armswing.gait.compiled`). The parameter vector is ``(V, *PARAMETERS)``
+        (:meth:`Transcription.parameters`): the graph, and so the compiled library,
+        does not depend on their values.
         """
         build = build or self.config.solver.build
         if build in self._transcriptions:
             return self._transcriptions[build]
-        boundary, instant = self.boundary_function(), self.instant_function()
+        boundary, instant = self._boundary_parametric(), self._instant_parametric()
         sym = ca.SX if build == "sx" else ca.MX
-        x, V = sym.sym("x", self.layout.size), sym.sym("V")
-        b = boundary(x=x, V=V)
+        x, p = sym.sym("x", self.layout.size), sym.sym("p", 1 + len(PARAMETERS))
+        V, P = p[0], p[1:]
+        b = boundary(x=x, V=V, P=P)
         C, T, d = b["coeffs"], b["T"], b["d"]
         N = self.samples
         s_row = np.linspace(0.0, 1.0, N).reshape(1, -1)
-        g_all, g_int, cost, _, _ = instant.map(N, "serial")(C, T, s_row, d, V)
+        g_all, g_int, cost, _, _ = instant.map(N, "serial")(C, T, s_row, d, V, P)
         f = ca.mtimes(cost, ca.DM(self.weights)) * T / d
 
         def bounds(infos: list[GroupInfo]) -> tuple[np.ndarray, np.ndarray]:
@@ -334,8 +393,9 @@ class GaitProblem:
         ubg = np.concatenate([imp_hi, np.tile(all_hi, N), np.tile(int_hi, N - 2)])
         lbx, ubx = self.variable_bounds()
         self._transcriptions[build] = Transcription(
-            x=x, p=V, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx
-        )
+            x=x, p=p, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx,
+            p_fixed=self.parameter_values(),
+        )  # fmt: skip
         return self._transcriptions[build]
 
     def variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:

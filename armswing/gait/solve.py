@@ -92,7 +92,7 @@ def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, 
     """One IPOPT run: ``(x, status, iterations, objective, seconds)``."""
     tic = time.perf_counter()
     x0 = np.clip(x0, tr.lbx, tr.ubx)
-    sol = solver(x0=x0, p=V, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    sol = solver(x0=x0, p=tr.parameters(V), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
     elapsed = time.perf_counter() - tic
     stats = solver.stats()
     x = np.array(sol["x"], dtype=float).ravel()

@@ -59,7 +59,7 @@ class Biped:
         self.n = n
         self.params = params or BipedParameters()
         self.functions: dict[str, ca.Function] = {}
-        self._saturated_geometry: dict[float | None, ca.Function] = {}
+        self._saturated_geometry: dict[float | str | None, ca.Function] = {}
         self._build()
 
     # ------------------------------------------------------------------ build
@@ -157,17 +157,29 @@ class Biped:
             self._saturated_geometry[reach_limit] = self.functions.pop("inverse_geometry_saturated")
         return self._saturated_geometry[reach_limit]
 
+    def reach_limited_geometry_function(self) -> ca.Function:
+        """``(d, hip, trunk, arms, reach) → q⁻``, saturated above the input ``reach``
+        (so that the limit can be an NLP parameter); built once."""
+        if "reach" not in self._saturated_geometry:
+            self._build_geometry("inverse_geometry_reach", "input")
+            self._saturated_geometry["reach"] = self.functions.pop("inverse_geometry_reach")
+        return self._saturated_geometry["reach"]
+
     def _build_geometry(self, name: str = "inverse_geometry", reach_limit=None) -> None:
         n, p = self.n, self.params
         d, hip_rel, trunk = ca.SX.sym("d"), ca.SX.sym("hip", 2), ca.SX.sym("trunk")
         arms = ca.SX.sym("arms", n - 6)
+        inputs, names = [d, hip_rel, trunk, arms], ["d", "hip", "trunk", "arms"]
+        if isinstance(reach_limit, str):  # "input": the limit is the last input
+            reach_limit = ca.SX.sym("reach")
+            inputs, names = [*inputs, reach_limit], [*names, "reach"]
         ankle1 = ca.vertcat(0, p.foot.height)
         ankle2 = ca.vertcat(d, p.foot.height)
         hip = ankle1 + hip_rel
         q1, q2 = leg_angles(ankle1, hip, p.tibia.length, p.femur.length, reach_limit)
         q5, q4 = leg_angles(ankle2, hip, p.tibia.length, p.femur.length, reach_limit)
         q = ca.vertcat(q1, q2, trunk, q4, q5, 0, arms)
-        self._add(name, [d, hip_rel, trunk, arms], [q], ["d", "hip", "trunk", "arms"], ["q"])
+        self._add(name, inputs, [q], names, ["q"])
 
     def _add(
         self,
