@@ -99,7 +99,11 @@ def opt_main(argv: list[str] | None = None) -> int:
         if not args.quiet:
             print(f"{config.name}: mode {config.mode}, {config.solver.starts} starts, "
                   f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
-        result = solve(problem, progress=report, log=None if args.quiet else print)
+
+        def log(line: str) -> None:
+            print(line, flush=True)
+
+        result = solve(problem, progress=report, log=None if args.quiet else log)
         result.write(folder, force=True)
         if plots and len(result.trajectory_t):
             from armswing.plots import gait_figures

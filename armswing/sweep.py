@@ -35,6 +35,7 @@ import os
 import re
 import shutil
 import signal
+import sys
 import traceback
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -421,12 +422,13 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
 
     config = config_from_dict(spec["config"], f"<case {spec['case_id']}>")
     problem = cached_problem(config)
+    notice = _compile_notice(spec["case_id"])
     folder = Path(spec["folder"])
     warm = list(spec.get("warm") or [])
     guesses = [w["params"] for w in warm]
     sources = [w["case_id"] for w in warm]
     if spec["action"] == "solve":
-        result = solve(problem, speed=config.speed, initial_guesses=guesses)
+        result = solve(problem, speed=config.speed, initial_guesses=guesses, log=notice)
         improved = _warm_won(result)
         meta = {
             "case_id": spec["case_id"],
@@ -439,7 +441,7 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
     elif spec["action"] == "refine":
         old = load_result(folder)
         meta = read_case_meta(folder, spec["case_id"], spec["values"])
-        new = solve(problem, speed=config.speed, starts=0, initial_guesses=guesses)
+        new = solve(problem, speed=config.speed, starts=0, initial_guesses=guesses, log=notice)
         result, improved = merge_refinement(old, new, sources)
         meta["warm_from"] = [*meta.get("warm_from", []), *sources]
         meta["refined"] = True
@@ -452,6 +454,17 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
     row = case_row(result, meta)
     row["params"] = list(result.params) if result.params else None
     return row
+
+
+def _compile_notice(case_id: str) -> Callable[[str], None]:
+    """A ``log`` for :func:`solve` that prints only the compiled build's notices (a
+    library compiling), on stderr, naming the case."""
+
+    def log(line: str) -> None:
+        if line.startswith(("compiling", "another process is compiling")):
+            print(f"{case_id}: {line}", file=sys.stderr, flush=True)
+
+    return log
 
 
 def _warm_won(result: Any) -> bool:

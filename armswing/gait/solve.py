@@ -135,7 +135,8 @@ def solve(
     progress : callable, optional
         Called with each :class:`StartOutcome` as it is settled.
     log : callable, optional
-        Called with a line of text for slow one-off work (compiling the NLP).
+        Called with a line of text for slow one-off work (compiling the NLP) and as
+        each start's screening ends.
     """
     cfg = problem.config
     V = float(cfg.speed if speed is None else speed)
@@ -233,12 +234,19 @@ class _Runner:
         self.outcomes: dict[int, StartOutcome] = {}
         self.candidates: dict[int, tuple[np.ndarray, StartOutcome, dict, dict]] = {}
         self.dense = 10 * (problem.samples - 1) + 1
+        self.screened = 0
 
     def screen(self, screen, x0: np.ndarray) -> dict:
-        """Solve on the screening grid from ``x0``."""
+        """Solve on the screening grid from ``x0`` (and say so to ``log``)."""
         solver = nlp_solver(screen, self.log)
         x, status, its, f, elapsed = _ipopt(solver, screen.solvers["transcription"], x0, self.V)
         criterion = f if np.all(np.isfinite(x)) and math.isfinite(f) else math.nan
+        if self.log is not None:
+            # the generated starts are screened in order, after the warm ones are settled
+            index, self.screened = len(self.outcomes) + self.screened, self.screened + 1
+            crit = "-" if math.isnan(criterion) else f"{criterion:.6g}"
+            self.log(f"  screened start {index} ({screen.samples} instants): {status}, "
+                     f"criterion {crit}, {its} it, {elapsed:.2f} s")  # fmt: skip
         return {
             "x": x, "samples": screen.samples, "status": status,
             "criterion": criterion, "iterations": its, "time_s": elapsed,

@@ -1,0 +1,27 @@
+"""What a run says while it works: a line per screened start, as each one ends."""
+
+from __future__ import annotations
+
+import re
+
+from armswing import GaitProblem, load_config
+
+FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
+
+
+def test_every_screened_start_is_reported_in_order_with_its_own_numbers():
+    problem = GaitProblem(load_config("configs/bound_0.8.yaml", FAST))
+    lines: list[str] = []
+    settled: list[int] = []
+    result = problem.solve(log=lines.append, progress=lambda o: settled.append(len(lines)))
+    screened = [line for line in lines if "screened start" in line]
+    assert len(screened) == 3
+    pattern = r"screened start (\d+) \(11 instants\): (\S+), criterion (\S+), (\d+) it"
+    for i, (line, start) in enumerate(zip(screened, result.starts, strict=True)):
+        m = re.search(pattern, line)
+        assert m is not None, line
+        assert int(m.group(1)) == i == start.index
+        assert m.group(2) == start.screen["status"]
+        assert int(m.group(4)) == start.screen["iterations"]
+        assert float(m.group(3)) == float(f"{start.screen['criterion']:.6g}")
+    assert min(settled) == len(lines)  # every start settled after all its screening lines
