@@ -24,6 +24,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
 import os
@@ -33,6 +34,7 @@ import sys
 import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")  # the compiled rows need the library
 
 import casadi as ca
 import numpy as np
@@ -40,6 +42,8 @@ import numpy as np
 from armswing import GaitProblem, load_config
 from armswing.gait.guess import nominal_guess
 from armswing.gait.solve import nlp_solver
+
+SOLVE = importlib.import_module("armswing.gait.solve")  # the package also names a function so
 
 FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
@@ -70,9 +74,20 @@ def one_run(mode: str, build: str, speed: float) -> dict:
     }
 
 
-def one_run_screened(mode: str, speed: float) -> dict:
+def one_run_screened(mode: str, speed: float, screen_options: dict | None = None) -> dict:
     """The default path of ``armswing-opt`` for one start: compiled build, the start
-    screened on the coarse grid, then refined on the full grid."""
+    screened on the coarse grid, then refined on the full grid (``screen_options``:
+    IPOPT options of the screening solve in place of ``SCREEN_OPTIONS``)."""
+    saved = SOLVE.SCREEN_OPTIONS
+    if screen_options is not None:
+        SOLVE.SCREEN_OPTIONS = screen_options
+    try:
+        return _one_run_screened(mode, speed)
+    finally:
+        SOLVE.SCREEN_OPTIONS = saved
+
+
+def _one_run_screened(mode: str, speed: float) -> dict:
     cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": "compiled"})
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
@@ -145,9 +160,11 @@ def bench_builds(modes, builds, runs: int, speed: float) -> dict:
             def run(mode=mode, build=build):
                 if build == "screened":
                     return one_run_screened(mode, speed)
+                if build == "screened-adaptive":
+                    return one_run_screened(mode, speed, {"ipopt.mu_strategy": "adaptive"})
                 return one_run(mode, build, speed)
 
-            if build in ("compiled", "screened"):  # the first call may pay the compiler
+            if build in ("compiled", "screened", "screened-adaptive"):  # may pay the compiler
                 tic = time.perf_counter()
                 run()
                 first = time.perf_counter() - tic
@@ -165,11 +182,11 @@ def bench_builds(modes, builds, runs: int, speed: float) -> dict:
                 "x": samples[0]["x"],
             }
             row["ipopt_own_per_iter_ms"] = 1e3 * row["ipopt_own_s"] / max(row["iterations"], 1)
-            if build == "screened":
+            if build.startswith("screened"):
                 for key in ("wall_s", "screen_s"):
                     row[key] = median_spread([s[key] for s in samples])
                 row["screen_iterations"] = samples[0]["screen_iterations"]
-            if build in ("compiled", "screened"):
+            if build in ("compiled", "screened", "screened-adaptive"):
                 row["first_call_s"] = first
             table[f"{mode}/{build}"] = row
             print(

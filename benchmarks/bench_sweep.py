@@ -20,10 +20,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+# the timed sweeps measure the compiled build: a missing library is compiled in the
+# foreground at first use (benchmarks/bench_cold.py measures the first run)
+os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")
 
 from armswing.sweep import load_summary, load_sweep, run_sweep
 

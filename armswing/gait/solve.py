@@ -45,6 +45,12 @@ def ipopt_options(solver_cfg) -> dict:
 #: 1e-3, 1e-4 and 1e-6 with warm-started multipliers; docs/performance.md)
 REFINE_OPTIONS = {"ipopt.mu_init": 1e-4}
 
+#: IPOPT options of a screening solve (a generated start on the coarse grid), under
+#: the user's raw IPOPT options; none by default. {"ipopt.mu_strategy": "adaptive"}
+#: cut the screened iterations by 19-39 % at 0.8 m/s (docs/performance.md), not yet
+#: checked over a whole sweep
+SCREEN_OPTIONS: dict = {}
+
 #: two screened optima are the same when their decision vectors agree to this
 #: (largest entry difference, in m, rad or rad/s) and their criteria to SAME_CRITERION
 SAME_POINT = 1e-2
@@ -60,15 +66,16 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     background for the next run (or in the foreground, with
     ``ARMSWING_BACKGROUND_COMPILE=0``); ``sx`` with a warning when no C compiler is
     found or the cache cannot be used. ``stage``
-    picks the options: ``"cold"`` (a generated start, and the screening solves: a
+    picks the options: ``"cold"`` (a generated start solved on the full grid),
+    ``"screen"`` (a generated start on the screening grid, :data:`SCREEN_OPTIONS`; a
     looser tolerance there saved under 2 % of their iterations) or ``"refine"`` (a
-    start at an optimum, :data:`REFINE_OPTIONS` under the user's raw IPOPT options);
-    both share the compiled library.
+    start at an optimum, :data:`REFINE_OPTIONS`), each under the user's raw IPOPT
+    options; all share the compiled library.
     """
     cache = problem.solvers
     kind = f"ipopt_{stage}"
     if kind not in cache:
-        extra = {"cold": {}, "refine": REFINE_OPTIONS}[stage]
+        extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS}[stage]
         opts = {**extra, **ipopt_options(problem.config.solver)}
         if "library" not in cache:
             build, library = problem.config.solver.build, None
@@ -238,7 +245,7 @@ class _Runner:
 
     def screen(self, screen, x0: np.ndarray) -> dict:
         """Solve on the screening grid from ``x0`` (and say so to ``log``)."""
-        solver = nlp_solver(screen, self.log)
+        solver = nlp_solver(screen, self.log, "screen")
         x, status, its, f, elapsed = _ipopt(solver, screen.solvers["transcription"], x0, self.V)
         criterion = f if np.all(np.isfinite(x)) and math.isfinite(f) else math.nan
         if self.log is not None:
