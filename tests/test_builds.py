@@ -131,3 +131,32 @@ def test_friction_and_knee_limit_are_parameters_of_one_graph():
     fric_a = a.evaluate(x, 0.8)["violations"]["friction"]["violation"]
     fric_b = b.evaluate(x, 0.8)["violations"]["friction"]["violation"]
     assert fric_b > fric_a
+
+
+def test_a_library_compiled_in_the_background_is_picked_up(monkeypatch, tmp_path):
+    """A process that began with sx (library compiling) moves to the library once it
+    is in the cache, e.g. a sweep worker; until then it keeps sx and looks again."""
+    import importlib
+
+    solve_module = importlib.import_module("armswing.gait.solve")
+    monkeypatch.setenv("ARMSWING_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv(compiled.BACKGROUND_ENV, "1")
+    monkeypatch.setattr(compiled, "start_background", lambda *args: None)  # compiling elsewhere
+    monkeypatch.setattr(solve_module, "RECHECK_S", 0.0)
+    problem = GaitProblem(load_config("configs/bound_0.8.yaml", SMALL))
+    lines: list[str] = []
+    nlp_solver(problem, lines.append)
+    cache = problem.solvers
+    assert cache["library"] is None and cache["pending"] is not None
+    assert cache["transcription"] is problem.transcription("sx")
+    assert "another process is compiling" in lines[0]
+    ready = {"now": None}
+    monkeypatch.setattr(solve_module, "ready_library", lambda key: ready["now"])
+    solve_module._switch_when_ready(problem, lines.append)
+    assert cache["library"] is None and "ipopt_cold" in cache  # not ready yet: sx kept
+    ready["now"] = tmp_path / "nlp_done.so"
+    solve_module._switch_when_ready(problem, lines.append)
+    assert cache["library"] == ready["now"] and cache["pending"] is None
+    assert cache["transcription"] is problem.transcription("compiled")
+    assert not any(k.startswith("ipopt_") for k in cache)  # rebuilt from the library
+    assert "is ready" in lines[-1]

@@ -377,7 +377,24 @@ def _background_main(argv: list[str]) -> int:
 
 def compiled_or_none(nlp: dict, log: Log | None = None, what: str = "the NLP") -> Path | None:
     """The compiled library of ``nlp``, or None when the caller should use the ``sx``
-    build now.
+    build now (see :func:`lookup`)."""
+    return lookup(nlp, log, what)[0]
+
+
+def ready_library(key: str) -> Path | None:
+    """The verified library of ``key`` when it is in the cache now, else None."""
+    try:
+        return verified_library(private_cache_dir(), key)
+    except CacheError:
+        return None
+
+
+def lookup(
+    nlp: dict, log: Log | None = None, what: str = "the NLP"
+) -> tuple[Path | None, str | None]:
+    """``(library, pending)``: the compiled library of ``nlp``, or None when the
+    caller should use the ``sx`` build now; ``pending`` is the key of a library being
+    compiled in the background (for :func:`ready_library`), else None.
 
     From the cache when a verified library is there. Otherwise, with background
     compiling on (:func:`background_enabled`), a detached process compiles it for
@@ -393,7 +410,7 @@ def compiled_or_none(nlp: dict, log: Log | None = None, what: str = "the NLP") -
         key = library_key(fn)
         library = verified_library(folder, key)
         if library is not None:
-            return library
+            return library, None
         if compiler is None:
             reason = "no C compiler was found (set CC or install gcc)"
         elif background_enabled():
@@ -406,16 +423,16 @@ def compiled_or_none(nlp: dict, log: Log | None = None, what: str = "the NLP") -
                 how = "compiling" if started is not None else "another process is compiling"
                 log(f"{how} the C library of {what} in the background for the next run "
                     f"(cache {folder}); solving with the sx build now")  # fmt: skip
-            return None
+            return None, key
         else:
             if log is not None:
                 log(f"compiling the C library of {what} once (cache {folder}); "
                     f"this takes a few minutes")  # fmt: skip
-            return build_library(fn, key, compiler, log)
+            return build_library(fn, key, compiler, log), None
     except (CacheError, BuildError) as exc:
         reason = str(exc)
     _warn(f"solver.build is 'compiled' but {reason}; falling back to the 'sx' build")
-    return None
+    return None, None
 
 
 def _warn(message: str) -> None:

@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
-from armswing.gait.compiled import compiled_or_none
+from armswing.gait.compiled import lookup, ready_library
 from armswing.gait.guess import starting_points
 from armswing.gait.result import GaitResult, StartOutcome
 
@@ -51,6 +51,9 @@ REFINE_OPTIONS = {"ipopt.mu_init": 1e-4}
 #: checked over a whole sweep
 SCREEN_OPTIONS: dict = {}
 
+#: seconds between two looks for a library compiling in the background
+RECHECK_S = 5.0
+
 #: two screened optima are the same when their decision vectors agree to this
 #: (largest entry difference, in m, rad or rad/s) and their criteria to SAME_CRITERION
 SAME_POINT = 1e-2
@@ -70,10 +73,13 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     ``"screen"`` (a generated start on the screening grid, :data:`SCREEN_OPTIONS`; a
     looser tolerance there saved under 2 % of their iterations) or ``"refine"`` (a
     start at an optimum, :data:`REFINE_OPTIONS`), each under the user's raw IPOPT
-    options; all share the compiled library.
+    options; all share the compiled library. A process that started with ``sx``
+    while the library compiled switches to the library once it is ready (checked at
+    most every :data:`RECHECK_S` s), e.g. a sweep's worker.
     """
     cache = problem.solvers
     kind = f"ipopt_{stage}"
+    _switch_when_ready(problem, log)
     if kind not in cache:
         extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS}[stage]
         opts = {**extra, **ipopt_options(problem.config.solver)}
@@ -82,8 +88,10 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
             if build == "compiled":
                 tr = problem.transcription("compiled")
                 nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-                library = compiled_or_none(nlp, log, f"the {problem.samples}-instant NLP")
+                library, pending = lookup(nlp, log, f"the {problem.samples}-instant NLP")
                 build = "compiled" if library is not None else "sx"
+                if pending is not None:
+                    cache["pending"] = (pending, time.monotonic() + RECHECK_S)
             cache["library"] = library
             cache["transcription"] = problem.transcription(build)
         library, tr = cache["library"], cache["transcription"]
@@ -93,6 +101,23 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
             cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
     return cache[kind]
+
+
+def _switch_when_ready(problem, log) -> None:
+    """Use the compiled library of ``problem`` once its background compile is done."""
+    cache = problem.solvers
+    pending = cache.get("pending")
+    if pending is None or time.monotonic() < pending[1]:
+        return
+    library = ready_library(pending[0])
+    if library is None:
+        cache["pending"] = (pending[0], time.monotonic() + RECHECK_S)
+        return
+    for kind in [k for k in cache if k.startswith("ipopt_")]:
+        del cache[kind]
+    cache.update(library=library, transcription=problem.transcription("compiled"), pending=None)
+    if log is not None:
+        log(f"the C library of the {problem.samples}-instant NLP is ready; using it from now on")
 
 
 def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, float, float]:
