@@ -168,3 +168,17 @@ def test_a_failed_background_compile_is_reported_next_time(cache, monkeypatch):
     monkeypatch.delenv("CC")
     library = compiled.compiled_or_none(tiny_nlp())  # a working compiler: built, note gone
     assert library is not None and not (cache / f"nlp_{key}.failed").exists()
+
+
+def test_leftovers_of_a_killed_build_are_removed_a_day_later(cache, monkeypatch):
+    cache.mkdir(mode=0o700)
+    old, new = cache / ".nlp_abc.x1.casadi", cache / ".nlp_abc.so.123.tmp"
+    for p in (old, new):
+        p.write_bytes(b"partial")
+    os.utime(old, (0, 0))  # long ago
+    monkeypatch.setattr(compiled.subprocess, "Popen", lambda *a, **k: "started")
+    fn = compiled.nlp_function(tiny_nlp())
+    assert compiled.start_background(fn, compiled.library_key(fn), "cc") == "started"
+    assert not old.exists() and new.exists()  # a recent one may be a running build's
+    for p in cache.glob(".nlp_*.casadi"):  # the job this test did not run
+        p.unlink()

@@ -339,6 +339,7 @@ def start_background(fn: ca.Function, key: str, compiler: str) -> subprocess.Pop
     with _locked(paths["lock"], blocking=False) as free:
         if not free:
             return None
+    _remove_stale(folder)
     fd, job = tempfile.mkstemp(prefix=f".nlp_{key}.", suffix=".casadi", dir=folder)
     os.close(fd)
     try:
@@ -352,6 +353,19 @@ def start_background(fn: ca.Function, key: str, compiler: str) -> subprocess.Pop
     except (OSError, RuntimeError) as exc:
         Path(job).unlink(missing_ok=True)
         raise BuildError(f"the background compiler could not start ({_short(exc)})") from exc
+
+
+#: seconds after which a temporary file of the cache is left over from a killed build
+STALE_S = 24 * 3600.0
+
+
+def _remove_stale(folder: Path) -> None:
+    """Remove the temporary files (``.nlp_*``) of builds killed more than a day ago."""
+    limit = time.time() - STALE_S
+    for p in folder.glob(".nlp_*"):
+        with suppress(OSError):
+            if p.lstat().st_mtime < limit:
+                p.unlink()
 
 
 def _background_main(argv: list[str]) -> int:
