@@ -54,6 +54,9 @@ SCREEN_OPTIONS: dict = {}
 #: seconds between two looks for a library compiling in the background
 RECHECK_S = 5.0
 
+#: a solver build (graph and derivatives, no library) longer than this is logged
+BUILD_NOTICE_S = 1.0
+
 #: two screened optima are the same when their decision vectors agree to this
 #: (largest entry difference, in m, rad or rad/s) and their criteria to SAME_CRITERION
 SAME_POINT = 1e-2
@@ -81,6 +84,7 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     kind = f"ipopt_{stage}"
     _switch_when_ready(problem, log)
     if kind not in cache:
+        tic = time.perf_counter()
         extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS}[stage]
         opts = {**extra, **ipopt_options(problem.config.solver)}
         if "library" not in cache:
@@ -100,6 +104,10 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
         else:
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
             cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
+            elapsed = time.perf_counter() - tic
+            if log is not None and elapsed > BUILD_NOTICE_S:
+                log(f"  built the {problem.samples}-instant NLP's graph and its derivatives "
+                    f"({elapsed:.1f} s)")  # fmt: skip
     return cache[kind]
 
 
