@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 
 from armswing.gait import search
-from armswing.gait.compiled import compiled_or_none
+from armswing.gait.compiled import lookup, ready_library
 from armswing.gait.guess import starting_points
 from armswing.gait.result import GaitResult, StartOutcome
 from armswing.gait.validity import CONVERGED, assess
@@ -46,6 +46,18 @@ def ipopt_options(solver_cfg) -> dict:
 #: 1e-3, 1e-4 and 1e-6 with warm-started multipliers; docs/performance.md)
 REFINE_OPTIONS = {"ipopt.mu_init": 1e-4}
 
+#: IPOPT options of a screening solve (a generated start on the coarse grid), under
+#: the user's raw IPOPT options; none by default. {"ipopt.mu_strategy": "adaptive"}
+#: cut the screened iterations by 19-39 % at 0.8 m/s (docs/performance.md), not yet
+#: checked over a whole sweep
+SCREEN_OPTIONS: dict = {}
+
+#: seconds between two looks for a library compiling in the background
+RECHECK_S = 5.0
+
+#: a solver build (graph and derivatives, no library) longer than this is logged
+BUILD_NOTICE_S = 1.0
+
 #: two screened optima are the same when their decision vectors agree to this
 #: (largest entry difference, in m, rad or rad/s) and their criteria to SAME_CRITERION
 SAME_POINT = 1e-2
@@ -56,24 +68,35 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     """The IPOPT solver of ``problem`` (created once and cached on the problem).
 
     ``solver.build``: ``sx`` and ``map`` hand CasADi's graph to IPOPT; ``compiled``
-    hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`),
-    or falls back to ``sx`` with a warning when no C compiler is found. ``stage``
-    picks the options: ``"cold"`` (a generated start, and the screening solves: a
+    hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`)
+    when it is cached, and otherwise uses ``sx`` while the library compiles in the
+    background for the next run (or in the foreground, with
+    ``ARMSWING_BACKGROUND_COMPILE=0``); ``sx`` with a warning when no C compiler is
+    found or the cache cannot be used. ``stage``
+    picks the options: ``"cold"`` (a generated start solved on the full grid),
+    ``"screen"`` (a generated start on the screening grid, :data:`SCREEN_OPTIONS`; a
     looser tolerance there saved under 2 % of their iterations) or ``"refine"`` (a
-    start at an optimum, :data:`REFINE_OPTIONS` under the user's raw IPOPT options);
-    both share the compiled library.
+    start at an optimum, :data:`REFINE_OPTIONS`), each under the user's raw IPOPT
+    options; all share the compiled library. A process that started with ``sx``
+    while the library compiled switches to the library once it is ready (checked at
+    most every :data:`RECHECK_S` s), e.g. a sweep's worker.
     """
     cache = problem.solvers
     kind = f"ipopt_{stage}"
+    _switch_when_ready(problem, log)
     if kind not in cache:
-        extra = {"cold": {}, "refine": REFINE_OPTIONS}[stage]
+        tic = time.perf_counter()
+        extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS}[stage]
         opts = {**extra, **ipopt_options(problem.config.solver)}
         if "library" not in cache:
             build, library = problem.config.solver.build, None
             if build == "compiled":
                 tr = problem.transcription("compiled")
-                library = compiled_or_none({"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}, log)
+                nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
+                library, pending = lookup(nlp, log, f"the {problem.samples}-instant NLP")
                 build = "compiled" if library is not None else "sx"
+                if pending is not None:
+                    cache["pending"] = (pending, time.monotonic() + RECHECK_S)
             cache["library"] = library
             cache["transcription"] = problem.transcription(build)
         library, tr = cache["library"], cache["transcription"]
@@ -82,14 +105,35 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
         else:
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
             cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
+            elapsed = time.perf_counter() - tic
+            if log is not None and elapsed > BUILD_NOTICE_S:
+                log(f"  built the {problem.samples}-instant NLP's graph and its derivatives "
+                    f"({elapsed:.1f} s)")  # fmt: skip
     return cache[kind]
+
+
+def _switch_when_ready(problem, log) -> None:
+    """Use the compiled library of ``problem`` once its background compile is done."""
+    cache = problem.solvers
+    pending = cache.get("pending")
+    if pending is None or time.monotonic() < pending[1]:
+        return
+    library = ready_library(pending[0])
+    if library is None:
+        cache["pending"] = (pending[0], time.monotonic() + RECHECK_S)
+        return
+    for kind in [k for k in cache if k.startswith("ipopt_")]:
+        del cache[kind]
+    cache.update(library=library, transcription=problem.transcription("compiled"), pending=None)
+    if log is not None:
+        log(f"the C library of the {problem.samples}-instant NLP is ready; using it from now on")
 
 
 def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, float, float]:
     """One IPOPT run: ``(x, status, iterations, objective, seconds)``."""
     tic = time.perf_counter()
     x0 = np.clip(x0, tr.lbx, tr.ubx)
-    sol = solver(x0=x0, p=V, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    sol = solver(x0=x0, p=tr.parameters(V), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
     elapsed = time.perf_counter() - tic
     stats = solver.stats()
     x = np.array(sol["x"], dtype=float).ravel()
@@ -135,7 +179,8 @@ def solve(
     progress : callable, optional
         Called with each :class:`StartOutcome` as it is settled.
     log : callable, optional
-        Called with a line of text for slow one-off work (compiling the NLP).
+        Called with a line of text for slow one-off work (compiling the NLP) and as
+        each start's screening ends.
     seeds : sequence of (array, str)
         Extra starting points with their origin (e.g. ``"seed:held"``), treated
         like warm starts.
@@ -258,12 +303,19 @@ class _Runner:
         self.outcomes: dict[int, StartOutcome] = {}
         self.candidates: dict[int, tuple[np.ndarray, StartOutcome, dict, dict]] = {}
         self.dense = 10 * (problem.samples - 1) + 1
+        self.screened = 0
 
     def screen(self, screen, x0: np.ndarray) -> dict:
-        """Solve on the screening grid from ``x0``."""
-        solver = nlp_solver(screen, self.log)
+        """Solve on the screening grid from ``x0`` (and say so to ``log``)."""
+        solver = nlp_solver(screen, self.log, "screen")
         x, status, its, f, elapsed = _ipopt(solver, screen.solvers["transcription"], x0, self.V)
         criterion = f if np.all(np.isfinite(x)) and math.isfinite(f) else math.nan
+        if self.log is not None:
+            # the generated starts are screened in order, after the warm ones are settled
+            index, self.screened = len(self.outcomes) + self.screened, self.screened + 1
+            crit = "-" if math.isnan(criterion) else f"{criterion:.6g}"
+            self.log(f"  screened start {index} ({screen.samples} instants): {status}, "
+                     f"criterion {crit}, {its} it, {elapsed:.2f} s")  # fmt: skip
         return {
             "x": x, "samples": screen.samples, "status": status,
             "criterion": criterion, "iterations": its, "time_s": elapsed,
