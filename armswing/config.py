@@ -54,6 +54,10 @@ MODES: tuple[str, ...] = ("swing", "held", "bound")
 QUADRATURES: tuple[str, ...] = ("simpson", "trapezoid")
 BUILDS: tuple[str, ...] = ("sx", "map", "compiled")
 
+#: largest grid (instants per step) and count (starts, refinements, simulated steps):
+#: far beyond any use, small enough that nothing is built before the check
+MAX_SAMPLES, MAX_COUNT = 2001, 10_000
+
 _INIT = "<init>"  # source of errors raised while constructing dataclasses directly
 _NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 _NAME_MAX = 128
@@ -179,22 +183,22 @@ def _finite_text(text: str) -> bool:
         return False
 
 
-def _integer(minimum: int) -> Check:
-    expected = f"an integer >= {minimum}"
+def _integer(minimum: int, maximum: int) -> Check:
+    expected = f"an integer >= {minimum} and <= {maximum}"
 
     def check(value: object, key: str) -> int:
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             _fail(key, expected, value)
         number = int(value)
-        if number < minimum:
+        if not minimum <= number <= maximum:
             _fail(key, expected, value)
         return number
 
     return check
 
 
-def _optional_integer(minimum: int) -> Check:
-    expected = f"an integer >= {minimum}, or null"
+def _optional_integer(minimum: int, maximum: int) -> Check:
+    expected = f"an integer >= {minimum} and <= {maximum}, or null"
 
     def check(value: object, key: str) -> int | None:
         if value is None:
@@ -202,7 +206,7 @@ def _optional_integer(minimum: int) -> Check:
         if (
             isinstance(value, bool)
             or not isinstance(value, numbers.Integral)
-            or int(value) < minimum
+            or not minimum <= int(value) <= maximum
         ):
             _fail(key, expected, value)
         return int(value)
@@ -333,6 +337,14 @@ def _ipopt(value: object, key: str) -> IpoptOptions:
             if x is None:
                 _fail(path, "a string, an integer, a finite number or a boolean", item)
             options[name] = x
+    if options:  # IPOPT's word on names, types and values, before any compile or solve
+        from armswing.ipopt_options import IpoptOptionError, check_options
+
+        try:
+            options = check_options(options)  # type: ignore[assignment]
+        except IpoptOptionError as err:
+            where = f"{key}.{err.name}" if err.name in options else key
+            raise ConfigError(_INIT, where, err.expected, err.got) from None
     return IpoptOptions(options)
 
 
@@ -524,7 +536,7 @@ class Grid(_Section):
 
     _KEY: ClassVar[str] = "grid"
     _CHECKS: ClassVar[dict[str, Check]] = {
-        "samples": _integer(5),
+        "samples": _integer(5, MAX_SAMPLES),
         "quadrature": _choice(QUADRATURES),
     }
 
@@ -574,20 +586,23 @@ class Solver(_Section):
     ``"compiled"`` (the mapped NLP compiled to C once and cached on disk; the
     fastest per solve; falls back to ``"sx"`` with a warning without a C compiler)."""
     ipopt: IpoptOptions = field(default_factory=IpoptOptions)
-    """Raw IPOPT options (name -> str/int/float/bool), passed through unchanged;
-    tol, max_iter and max_wall_time belong to the fields above instead."""
+    """Raw IPOPT options (name -> str/int/float/bool), checked against IPOPT's own
+    option table (name, type, range) and tried on a tiny problem when the
+    configuration is read (:mod:`armswing.ipopt_options`); options that read or write
+    files or load libraries are refused; tol, max_iter and max_wall_time belong to
+    the fields above instead."""
 
     _KEY: ClassVar[str] = "solver"
     _CHECKS: ClassVar[dict[str, Check]] = {
-        "starts": _integer(1),
-        "seed": _integer(0),
+        "starts": _integer(1, MAX_COUNT),
+        "seed": _integer(0, 2**63 - 1),
         "spread": _non_negative,
-        "max_iter": _integer(1),
+        "max_iter": _integer(1, 2**31 - 1),
         "tol": _positive,
         "max_wall_time": _positive,
         "feasibility_tol": _positive,
-        "screen_samples": _optional_integer(5),
-        "refine": _integer(1),
+        "screen_samples": _optional_integer(5, MAX_SAMPLES),
+        "refine": _integer(1, MAX_COUNT),
         "build": _choice(BUILDS),
         "ipopt": _ipopt,
     }
@@ -614,10 +629,10 @@ class Verify(_Section):
 
     _KEY: ClassVar[str] = "verify"
     _CHECKS: ClassVar[dict[str, Check]] = {
-        "steps": _integer(1),
+        "steps": _integer(1, MAX_COUNT),
         "kp": _non_negative,
         "kd": _non_negative,
-        "dense_factor": _integer(1),
+        "dense_factor": _integer(1, 1000),
         "tube": _positive,
         "rtol": _positive,
         "atol": _positive,
