@@ -20,7 +20,6 @@ import ctypes
 import difflib
 import functools
 import html
-import io
 import math
 import numbers
 import os
@@ -89,7 +88,7 @@ def _captured(path: str) -> Iterator[None]:
     saved_py = sys.stdout
     with open(path, "wb") as sink:
         os.dup2(sink.fileno(), 1)
-        sys.stdout = io.TextIOWrapper(open(os.dup(1), "wb"), encoding="utf-8")
+        sys.stdout = open(os.dup(1), "w", encoding="utf-8")  # noqa: SIM115 (closed below)
         try:
             yield
         finally:
