@@ -1,8 +1,10 @@
 """``armswing-opt``: optimize one gait from a YAML config and write its result folder.
 
-Exit codes: 0 feasible optimum found; 2 bad input (config, arguments, existing
-output folder without ``--force``); 3 no feasible optimum (``result.json`` still
-written, ``success: false``); 130 interrupted (nothing half-written).
+Exit codes: 0 feasible optimum found; 2 bad input (config, arguments, an existing
+output folder without ``--force``, an output path that cannot be written, all found
+before solving) or an output write that failed (nothing written); 3 no feasible
+optimum (``result.json`` still written, ``success: false``); 130 interrupted by
+Ctrl-C, 143 by SIGTERM (nothing written).
 """
 
 from __future__ import annotations
@@ -57,6 +59,57 @@ def result_folder(config, out: str | None, renamed: bool) -> Path:
     return Path(config.output.folder) / name
 
 
+#: what armswing-opt writes into a result folder; anything else a replaced folder
+#: holds (verify.json, gait.gif, notes ...) is kept by --force
+OPT_FILES = (
+    "result.json",
+    "trajectory.csv",
+    "stick.png",
+    "torques.png",
+    "trunk_arms.png",
+    "grf_zmp.png",
+)
+
+
+def _folder_message(exc) -> str:
+    """The one-line error of an unusable output folder (library words + CLI hints)."""
+    if exc.reason == "exists":
+        return f"{exc.folder} exists; use --force to overwrite it or --out to choose another"
+    if exc.reason == "foreign":
+        return f"{exc}; choose another --out"
+    return str(exc)
+
+
+def _solve_and_write(config, claim, plots: bool, quiet: bool):
+    """Solve, then write the claimed folder (figures included) complete or not at all."""
+    from armswing.gait.problem import GaitProblem
+    from armswing.gait.solve import solve
+    from armswing.io import atomic_write_json, atomic_write_text
+
+    def report(o) -> None:
+        if not quiet:
+            crit = "-" if o.criterion is None else f"{o.criterion:.6g}"
+            print(f"  start {o.index} ({o.origin}): {o.status}, criterion {crit}, "
+                  f"{o.iterations} it, {o.time_s:.2f} s", flush=True)  # fmt: skip
+
+    problem = GaitProblem(config)
+    if not quiet:
+        print(f"{config.name}: mode {config.mode}, {config.solver.starts} starts, "
+              f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
+    result = solve(problem, progress=report, log=None if quiet else print)
+
+    def fill(tmp: Path) -> None:
+        atomic_write_json(tmp / "result.json", result.to_dict())
+        atomic_write_text(tmp / "trajectory.csv", result.csv_text())
+        if plots and len(result.trajectory_t):
+            from armswing.plots import gait_figures
+
+            gait_figures(result, tmp)
+
+    claim.commit(fill)
+    return result
+
+
 def opt_main(argv: list[str] | None = None) -> int:
     """Entry point of ``armswing-opt``."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -77,38 +130,33 @@ def opt_main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         return fail(PROG, str(exc))
     folder = result_folder(config, args.out, "speed" in overrides or "mode" in overrides)
-    if folder.exists() and not args.force:
-        return fail(
-            PROG, f"{folder} exists; use --force to overwrite it or --out to choose another"
-        )
-    if folder.exists() and not folder.is_dir():
-        return fail(PROG, f"{folder} exists and is not a folder")
     plots = config.output.plots if args.plots is None else args.plots
 
-    from armswing.gait.problem import GaitProblem
-    from armswing.gait.solve import solve
+    from armswing.interrupts import Interrupted, stopping_on_signals
+    from armswing.io import OutputFolderError, claim_folder
 
-    def report(o) -> None:
-        if not args.quiet:
-            crit = "-" if o.criterion is None else f"{o.criterion:.6g}"
-            print(f"  start {o.index} ({o.origin}): {o.status}, criterion {crit}, "
-                  f"{o.iterations} it, {o.time_s:.2f} s", flush=True)  # fmt: skip
-
-    try:
-        problem = GaitProblem(config)
-        if not args.quiet:
-            print(f"{config.name}: mode {config.mode}, {config.solver.starts} starts, "
-                  f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
-        result = solve(problem, progress=report, log=None if args.quiet else print)
-        result.write(folder, force=True)
-        if plots and len(result.trajectory_t):
-            from armswing.plots import gait_figures
-
-            gait_figures(result, folder)
-    except KeyboardInterrupt:
-        return fail(PROG, "interrupted; nothing was written", EXIT_INTERRUPTED)
+    with stopping_on_signals():
+        try:  # the folder is checked and claimed before any work
+            claim = claim_folder(folder, replace=args.force, replaces=OPT_FILES)
+        except OutputFolderError as exc:
+            return fail(PROG, _folder_message(exc))
+        except Interrupted as stop:
+            return fail(PROG, "interrupted; nothing was written", 128 + stop.signum)
+        try:
+            result = _solve_and_write(config, claim, plots, args.quiet)
+        except Interrupted as stop:
+            return fail(PROG, "interrupted; nothing was written", 128 + stop.signum)
+        except KeyboardInterrupt:
+            return fail(PROG, "interrupted; nothing was written", EXIT_INTERRUPTED)
+        except OSError as exc:
+            what = exc.strerror or str(exc)
+            return fail(PROG, f"cannot write {folder}: {what}; nothing was written")
+        finally:
+            claim.release()  # a no-op once the folder is written
     print(result.summary())
     print(f"  written to      {folder}/")
+    if claim.kept:
+        print(f"  kept            {', '.join(claim.kept)} (not written by armswing-opt)")
     if not result.success:
         worst = max(result.violations.items(), key=lambda kv: kv[1]["violation"], default=None)
         what = f"; most violated: {worst[0]} by {worst[1]['violation']:.3g}" if worst else ""

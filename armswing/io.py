@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from pathlib import Path
 
 
@@ -75,3 +76,218 @@ def atomic_write_folder(
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return folder
+
+
+# --------------------------------------------------------------------------- claimed folders
+
+#: hidden file inside a folder reserved by a running writer (locked while it runs)
+CLAIM_MARKER = ".armswing-claim"
+
+
+class OutputFolderError(Exception):
+    """An output folder that cannot be used.
+
+    Attributes
+    ----------
+    folder : Path
+        The folder asked for.
+    reason : str
+        ``"exists"`` (it exists and replacing was not asked for), ``"foreign"`` (it
+        holds something else than an earlier result), ``"busy"`` (another run is
+        writing it) or ``"path"`` (the path itself is unusable).
+    """
+
+    def __init__(self, folder: Path, reason: str, message: str) -> None:
+        self.folder, self.reason = folder, reason
+        super().__init__(message)
+
+
+def _nearest_existing(path: Path) -> Path:
+    for candidate in [path, *path.parents]:
+        if os.path.lexists(candidate):
+            return candidate
+    return Path("/")
+
+
+def _check_path(folder: Path) -> None:
+    """OutputFolderError when ``folder`` can never be created or replaced by us."""
+    if folder.name in ("", ".", "..") or str(folder) in (".", "/"):
+        raise OutputFolderError(folder, "path", f"{folder}: not a folder that can be written")
+    if folder.is_symlink():
+        state = "" if folder.exists() else " pointing nowhere"
+        raise OutputFolderError(
+            folder, "path", f"{folder} is a symbolic link{state}; give a real folder"
+        )
+    try:
+        here, target = Path.cwd().resolve(), folder.resolve()
+    except (OSError, RuntimeError) as err:
+        raise OutputFolderError(folder, "path", f"{folder}: unusable path ({err})") from None
+    if target == here or target in here.parents:
+        raise OutputFolderError(folder, "path", f"{folder}: the working folder or one above it")
+    base = _nearest_existing(folder.parent)
+    if base.is_symlink() and not base.exists():
+        raise OutputFolderError(folder, "path", f"{base} is a symbolic link pointing nowhere")
+    if not base.is_dir():
+        raise OutputFolderError(folder, "path", f"{base} is not a folder")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise OutputFolderError(folder, "path", f"cannot write in {base} (permission denied)")
+
+
+def _lock(marker: Path) -> int | None:
+    """An open, exclusively locked descriptor of ``marker``; None when another holds it."""
+    import fcntl
+
+    fd = os.open(marker, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return None
+    os.ftruncate(fd, 0)
+    os.write(fd, f"{os.getpid()}\n".encode())
+    return fd
+
+
+class FolderClaim:
+    """An output folder reserved for one run: checked and claimed before the work,
+    filled complete or not at all after it (:func:`claim_folder`)."""
+
+    def __init__(self, folder: Path, created: bool, fd: int, replaces: frozenset[str]) -> None:
+        self.folder, self.created, self._fd, self.replaces = folder, created, fd, replaces
+        self.kept: list[str] = []
+        """Entries of the replaced folder moved into the new one (not ours to delete)."""
+
+    def commit(self, fill: Callable[[Path], None]) -> Path:
+        """Write the folder: ``fill`` writes into a temporary sibling, which then takes
+        the folder's place in one rename. Entries of a replaced folder that are not
+        among ``replaces`` nor written by ``fill`` (files a user added, such as
+        ``verify.json``) are moved into the new folder, not deleted."""
+        import signal
+
+        folder = self.folder
+        tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
+        try:
+            fill(tmp)
+            _readable(tmp, folder=True)
+            blocked = {signal.SIGINT, signal.SIGTERM}
+            old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+            try:
+                self._swap(tmp)
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            self.release()
+            raise
+        self._close()
+        return folder
+
+    def _swap(self, tmp: Path) -> None:
+        folder = self.folder
+        written = {p.name for p in tmp.iterdir()}
+        foreign = [
+            p for p in folder.iterdir()
+            if p.name != CLAIM_MARKER and p.name not in written and p.name not in self.replaces
+        ]  # fmt: skip
+        moved: list[Path] = []
+        try:
+            for entry in foreign:
+                os.replace(entry, tmp / entry.name)
+                moved.append(entry)
+        except OSError:
+            for entry in moved:  # put them back: the old folder stays as it was
+                os.replace(tmp / entry.name, entry)
+            raise
+        self.kept = sorted(p.name for p in moved)
+        trash = Path(tempfile.mkdtemp(prefix=f".{folder.name}.old.", dir=folder.parent))
+        os.replace(folder, trash / folder.name)
+        os.replace(tmp, folder)
+        shutil.rmtree(trash, ignore_errors=True)
+
+    def release(self) -> None:
+        """Give the folder back untouched: a folder created by the claim is removed."""
+        if self._fd is None:
+            return
+        marker = self.folder / CLAIM_MARKER
+        marker.unlink(missing_ok=True)
+        self._close()
+        if self.created:
+            with contextlib.suppress(OSError):  # not empty: not ours to delete
+                self.folder.rmdir()
+
+    def _close(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+
+def claim_folder(
+    folder: str | os.PathLike,
+    replace: bool = False,
+    holds: str = "result.json",
+    replaces: Collection[str] = (),
+) -> FolderClaim:
+    """Check and reserve ``folder`` for a result, before any work is done.
+
+    A new folder is created (``mkdir``: of two runs, exactly one gets it) holding a
+    locked hidden marker. An existing folder is taken only when ``replace`` is true
+    and it holds an earlier result (a file named ``holds``), is empty, or is an
+    abandoned claim; it stays untouched until :meth:`FolderClaim.commit`.
+
+    Parameters
+    ----------
+    folder : path
+        The output folder.
+    replace : bool
+        Whether an existing earlier result may be replaced.
+    holds : str
+        The file that marks a folder as an earlier result.
+    replaces : collection of str
+        Names the writer owns in an earlier result (removed when it is replaced even
+        if not written again); every other entry is kept.
+
+    Raises
+    ------
+    OutputFolderError
+        When the folder cannot be used (see :attr:`OutputFolderError.reason`).
+    """
+    folder = Path(folder)
+    _check_path(folder)
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputFolderError(
+            folder, "path", f"cannot create {folder.parent} ({err.strerror or err})"
+        ) from None
+    created = False
+    if not os.path.lexists(folder):
+        try:
+            folder.mkdir()
+            created = True
+        except FileExistsError:
+            pass  # another run was faster
+        except OSError as err:
+            raise OutputFolderError(
+                folder, "path", f"cannot create {folder} ({err.strerror or err})"
+            ) from None
+    if not created:
+        if not folder.is_dir():
+            raise OutputFolderError(folder, "path", f"{folder} exists and is not a folder")
+        if not replace:
+            raise OutputFolderError(folder, "exists", f"{folder} exists")
+        entries = {p.name for p in folder.iterdir()}
+        if entries and not (folder / holds).is_file() and entries != {CLAIM_MARKER}:
+            raise OutputFolderError(
+                folder, "foreign", f"{folder} holds no earlier result ({holds}); it is not replaced"
+            )
+    try:
+        fd = _lock(folder / CLAIM_MARKER)
+    except OSError as err:
+        if created:
+            folder.rmdir()
+        raise OutputFolderError(
+            folder, "path", f"cannot write in {folder} ({err.strerror or err})"
+        ) from None
+    if fd is None:
+        raise OutputFolderError(folder, "busy", f"{folder} is being written by another run")
+    return FolderClaim(folder, created, fd, frozenset(replaces))

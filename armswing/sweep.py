@@ -33,8 +33,11 @@ import math
 import multiprocessing
 import os
 import re
+import select
 import shutil
 import signal
+import threading
+import time
 import traceback
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -568,10 +571,39 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def init_worker() -> None:
-    """Process-pool initializer: one OpenMP thread, Ctrl-C left to the parent."""
+def init_worker(parent: int | None = None) -> None:
+    """Process-pool initializer: one OpenMP thread, Ctrl-C left to the parent, and no
+    life after the sweep: the worker ends at once when the process ``parent`` (the
+    sweep's) is gone, killed or not, so it never writes a case for a dead sweep."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if parent is not None:
+        threading.Thread(target=_end_with, args=(parent,), daemon=True).start()
+
+
+def _end_with(parent: int) -> None:
+    """Wait for process ``parent`` to end, then end this process (no cleanup, no writes)."""
+    try:
+        fd = os.pidfd_open(parent)
+    except (AttributeError, OSError):  # no pidfd here: poll
+        fd = None
+    if fd is not None:
+        select.select([fd], [], [])
+    else:
+        while True:
+            try:
+                os.kill(parent, 0)
+            except ProcessLookupError:
+                break
+            except PermissionError:
+                pass
+            time.sleep(0.5)
+    os._exit(EXIT_PARENT_GONE)
+
+
+#: exit status of a worker whose sweep process ended before it
+EXIT_PARENT_GONE = 143
 
 
 def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
@@ -579,7 +611,10 @@ def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
     return ProcessPoolExecutor(
-        max_workers=workers or default_workers(), mp_context=context, initializer=init_worker
+        max_workers=workers or default_workers(),
+        mp_context=context,
+        initializer=init_worker,
+        initargs=(os.getpid(),),
     )
 
 

@@ -186,6 +186,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     plots = base.output.plots if args.plots is None else args.plots
     executor, close = None, None
     progress = Progress(plan.name)
+    from armswing.interrupts import Interrupted, stopping_on_signals
+
+    stopping = stopping_on_signals()  # Ctrl-C and SIGTERM: workers stopped, cases kept
+    stopping.__enter__()
     try:
         if args.scheduler or args.local_cluster:
             try:
@@ -198,17 +202,17 @@ def main(argv: Sequence[str] | None = None) -> int:
                             force=args.force, progress=progress)  # fmt: skip
     except SweepError as exc:
         return fail(PROG, str(exc))
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as stop:
         progress.close()
+        code = 128 + stop.signum if isinstance(stop, Interrupted) else EXIT_INTERRUPTED
         return fail(
-            PROG,
-            f"interrupted; the finished cases are kept in {out}/ (--resume continues)",
-            EXIT_INTERRUPTED,
+            PROG, f"interrupted; the finished cases are kept in {out}/ (--resume continues)", code
         )
     finally:
         progress.close()
         if close is not None:
             close()
+        stopping.__exit__(None, None, None)
     if plots:
         from armswing.sweep_plots import sweep_figures
 

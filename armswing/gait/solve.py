@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
+from armswing import interrupts
 from armswing.gait.compiled import compiled_or_none
 from armswing.gait.guess import starting_points
 from armswing.gait.result import GaitResult, StartOutcome
@@ -89,6 +90,7 @@ def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, 
     tic = time.perf_counter()
     x0 = np.clip(x0, tr.lbx, tr.ubx)
     sol = solver(x0=x0, p=V, lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    interrupts.check()  # IPOPT swallows Ctrl-C: raise it again here
     elapsed = time.perf_counter() - tic
     stats = solver.stats()
     x = np.array(sol["x"], dtype=float).ravel()
