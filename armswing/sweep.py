@@ -514,7 +514,7 @@ def read_case_meta(folder: Path, case_id: str, values: Mapping[str, Any]) -> dic
     """``case.json`` of a case folder; a finished case's defaults when it is missing."""
     path = Path(folder) / "case.json"
     if path.is_file():
-        return dict(json.loads(path.read_text("utf-8")))
+        return _checked_meta(path)
     return {
         "case_id": case_id,
         "values": dict(values),
@@ -523,6 +523,33 @@ def read_case_meta(folder: Path, case_id: str, values: Mapping[str, Any]) -> dic
         "improved_from": None,
         "refined": True,
     }
+
+
+#: the entries of case.json and their types
+_META_TYPES: dict[str, tuple[type, ...]] = {
+    "case_id": (str,),
+    "values": (dict,),
+    "warm_from": (list,),
+    "improved_by_continuation": (bool,),
+    "improved_from": (str, type(None)),
+    "refined": (bool,),
+}
+
+
+def _checked_meta(path: Path) -> dict[str, Any]:
+    """``case.json`` read and checked (ResultFileError, a ValueError, when malformed)."""
+    from armswing.gait.result_file import ResultFileError, describe, read_result_document
+
+    meta = read_result_document(path)
+    if "case_id" not in meta:
+        raise ResultFileError(str(path), "case_id", "a case id (the key is required)", "nothing")
+    for key, kinds in _META_TYPES.items():
+        if key in meta and not isinstance(meta[key], kinds):
+            expected = " or ".join("null" if k is type(None) else k.__name__ for k in kinds)
+            raise ResultFileError(str(path), key, expected, describe(meta[key]))
+    if not all(isinstance(w, str) for w in meta.get("warm_from", [])):
+        raise ResultFileError(str(path), "warm_from", "a list of case ids")
+    return meta
 
 
 def case_row(result: Any, meta: Mapping[str, Any]) -> dict[str, Any]:
@@ -727,7 +754,11 @@ class _Run:
     # ---------------------------------------------------------------- resume
     def load_existing(self) -> None:
         """Take every case whose folder holds a ``result.json`` as solved."""
-        from armswing.gait.result import GaitResult
+        from armswing.gait.result_file import (
+            ResultFileError,
+            read_result_document,
+            result_from_document,
+        )
 
         for case in self.plan.cases:
             folder = self.folder(case)
@@ -735,14 +766,12 @@ class _Run:
             if not path.is_file():
                 continue
             try:
-                data = json.loads(path.read_text("utf-8"))
-                result = GaitResult.from_dict(data)
-            except (OSError, ValueError, TypeError, KeyError) as err:
-                raise SweepError(
-                    f"{path}: unreadable result ({err}); remove it or use --force"
-                ) from None
+                data = read_result_document(path)
+                result = result_from_document(data, str(path))
+                meta = read_case_meta(folder, case.case_id, case.values)
+            except ResultFileError as err:
+                raise SweepError(f"{err}; remove that case folder or use --force") from None
             _check_same_config(path, data.get("config") or {}, case.config)
-            meta = read_case_meta(folder, case.case_id, case.values)
             i = case.index
             self.rows[i] = self._row(case, case_row(result, meta))
             self.params[i] = list(result.params) if result.params else None
@@ -1167,8 +1196,13 @@ def load_summary(folder: str | os.PathLike[str]) -> dict[str, Any]:
         data = json.loads(path.read_text("utf-8"))
     except FileNotFoundError:
         raise SweepError(f"{folder} is not a sweep folder (no summary.json)") from None
-    except (OSError, ValueError) as err:
-        raise SweepError(f"{path}: unreadable ({err})") from None
+    except (OSError, ValueError, RecursionError) as err:
+        raise SweepError(f"{path}: unreadable ({_one_line(str(err))[:120]})") from None
     if not isinstance(data, dict) or not isinstance(data.get("cases"), list):
         raise SweepError(f"{path}: not a sweep summary")
+    for i, row in enumerate(data["cases"]):
+        if not isinstance(row, dict) or not isinstance(row.get("case_id"), str):
+            raise SweepError(f"{path}: cases[{i}]: expected a row with a case_id")
+    if not isinstance(data.get("columns", []), list):
+        raise SweepError(f"{path}: columns: expected a list of column names")
     return data

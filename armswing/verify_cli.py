@@ -10,7 +10,6 @@ never pass/fail.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -248,17 +247,14 @@ def main(argv: list[str] | None = None) -> int:
         return fail(PROG, f"{folder}: no result.json in the folder")
 
     from armswing.gait.result import load_result
+    from armswing.gait.result_file import ResultFileError
     from armswing.io import atomic_write_json
     from armswing.verify import VerifyInputError, verify
 
     try:
         result = load_result(folder)
-    except json.JSONDecodeError as exc:
-        return fail(
-            PROG, f"{folder / 'result.json'}: corrupt JSON ({exc.msg} at line {exc.lineno})"
-        )
-    except (OSError, ValueError, TypeError, KeyError, AttributeError) as exc:
-        return fail(PROG, f"{folder}: unreadable result ({type(exc).__name__}: {exc})")
+    except ResultFileError as exc:
+        return fail(PROG, str(exc))
 
     def progress(message: str) -> None:
         if sys.stderr.isatty():

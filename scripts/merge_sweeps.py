@@ -50,11 +50,17 @@ NOT_REQUIRED = ("return_map",)
 def rechecked(folder: Path, case_id: str) -> bool | None:
     """Whether the case's ``verify.json`` passes every required check (None: no report)."""
     path = Path(folder) / "cases" / case_id / "verify.json"
+    if not path.is_file():
+        return None
     try:
         report = json.loads(path.read_text("utf-8"))
-    except (OSError, ValueError):
-        return None
-    return not [f for f in report.get("failures", []) if f not in NOT_REQUIRED]
+    except (OSError, ValueError, RecursionError) as err:
+        reason = " ".join(str(err).split())[:100]
+        raise SweepError(f"{path}: unreadable report ({reason})") from None
+    failures = report.get("failures") if isinstance(report, dict) else None
+    if not isinstance(failures, list) or not all(isinstance(f, str) for f in failures):
+        raise SweepError(f"{path}: expected a verify report with a list of failures")
+    return not [f for f in failures if f not in NOT_REQUIRED]
 
 
 def best_rows(
@@ -104,10 +110,10 @@ def merge(out: Path, folders: Sequence[Path], force: bool = False, verified: boo
         ]
     rows = best_rows(summaries, names, checked)
     first = summaries[0]
-    columns = [*first["columns"], "search", *(["rechecked"] if verified else [])]
+    columns = [*first.get("columns", []), "search", *(["rechecked"] if verified else [])]
     source = {name: str(f) for name, f in zip(names, folders, strict=True)}
     document = {
-        **{k: first[k] for k in ("axes", "extra_axes", "continuation")},
+        **{k: first.get(k) for k in ("axes", "extra_axes", "continuation")},
         "name": f"best of {', '.join(names)}",
         "source": "; ".join(str(s.get("source")) for s in summaries),
         "searches": source,
@@ -144,6 +150,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         out = merge(args.out, args.folders, args.force, args.verified)
     except (SweepError, FileExistsError) as err:
         print(f"merge_sweeps: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:
+        reason = err.strerror or err
+        print(f"merge_sweeps: error: cannot write {args.out}: {reason}", file=sys.stderr)
         return 2
     summary = load_summary(out)
     picked = {}

@@ -203,7 +203,7 @@ def test_corrupt_json_is_bad_input(tmp_path, capsys):
     assert main([str(tmp_path)]) == 2
     err = capsys.readouterr().err
     _one_error_line(err)
-    assert "corrupt JSON" in err
+    assert "expected valid JSON" in err
 
 
 def test_json_of_the_wrong_shape_is_bad_input(tmp_path, capsys):

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -86,12 +85,19 @@ class GaitResult:
         return _finite(data)
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> GaitResult:
-        """Inverse of :meth:`to_dict` (the trajectory is left empty)."""
-        data = dict(data)
-        data["starts"] = [StartOutcome(**s) for s in data["starts"]]
-        known = set(cls.__dataclass_fields__) - {"trajectory", "trajectory_t"}
-        return cls(**{k: v for k, v in data.items() if k in known})
+    def from_dict(cls, data: dict[str, Any], source: str = "<result>") -> GaitResult:
+        """Inverse of :meth:`to_dict` (the trajectory is left empty); ``null`` numbers
+        come back as NaN.
+
+        Raises
+        ------
+        ResultFileError
+            (a ``ValueError``) naming ``source`` and the key at fault, for any
+            malformed document (:mod:`armswing.gait.result_file`).
+        """
+        from armswing.gait.result_file import result_from_document
+
+        return result_from_document(data, source)
 
     def csv_header(self) -> list[str]:
         """Column names of ``trajectory.csv``."""
@@ -147,14 +153,17 @@ class GaitResult:
 
 
 def load_result(folder: str | Path) -> GaitResult:
-    """Read ``result.json`` and ``trajectory.csv`` from a result folder."""
-    folder = Path(folder)
-    result = GaitResult.from_dict(json.loads((folder / "result.json").read_text("utf-8")))
-    csv_path = folder / "trajectory.csv"
-    if csv_path.exists():
-        table = np.loadtxt(csv_path, delimiter=",", skiprows=1, ndmin=2)
-        result.trajectory_t, result.trajectory = table[:, 0], table[:, 1:]
-    return result
+    """Read ``result.json`` and ``trajectory.csv`` from a result folder, checked.
+
+    Raises
+    ------
+    ResultFileError
+        (a ``ValueError``) with a one-line message naming the file and the key, for
+        a missing or malformed file (:mod:`armswing.gait.result_file`).
+    """
+    from armswing.gait.result_file import read_result_folder
+
+    return read_result_folder(folder)
 
 
 def _finite(obj: Any) -> Any:

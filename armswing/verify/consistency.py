@@ -72,6 +72,10 @@ def record_check(ref: Reference, result: GaitResult, biped: Biped) -> list[Agree
         err = abs(float(a) - b) if a is not None else INF
         out.append(Agreement(f"record {name}", err, EXACT_TOL, unit, "stored vs d / V"))
     table, t = result.trajectory, result.trajectory_t
+    incomplete = _incomplete_record(result, ref.T)
+    if incomplete:  # an incomplete record does not pass
+        out.append(Agreement("record trajectory.csv", INF, EXACT_TOL, "", incomplete))
+        return out
     if table.size:
         if table.shape[1] < 4 * n:
             out.append(
@@ -99,6 +103,23 @@ def record_check(ref: Reference, result: GaitResult, biped: Biped) -> list[Agree
             )
         )
     return out
+
+
+def _incomplete_record(result: GaitResult, T: float) -> str:
+    """Why ``trajectory.csv`` does not cover the optimized step ("" when it does):
+    one row per optimized instant, times increasing from 0 to T."""
+    t = np.asarray(result.trajectory_t, dtype=float).ravel()
+    grid = (result.config or {}).get("grid") or {}
+    samples = grid.get("samples") if isinstance(grid, dict) else None
+    if t.size == 0:
+        return "missing or empty (no rows)"
+    if isinstance(samples, int) and t.size != samples:
+        return f"{t.size} rows, expected one per optimized instant ({samples})"
+    if t.size < 2 or not np.all(np.diff(t) > 0):
+        return "times not strictly increasing"
+    if abs(t[0]) > EXACT_TOL * max(1.0, T) or abs(t[-1] - T) > EXACT_TOL * max(1.0, T):
+        return f"times from {t[0]:.6g} to {t[-1]:.6g} s, expected 0 to T = {T:.6g} s"
+    return ""
 
 
 def criterion_check(ref: Reference, result: GaitResult, biped: Biped) -> CriterionCheck:
