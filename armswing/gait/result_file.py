@@ -170,11 +170,18 @@ def result_from_document(data: object, source: str = "<result>") -> GaitResult:
         expected = f"an index of starts (-1 to {len(values['starts']) - 1})"
         raise ResultFileError(source, "best_start", expected, describe(values["best_start"]))
     for name, entry in values["violations"].items():
-        if not isinstance(entry, dict) or _number(entry.get("violation")) is None:
+        if not isinstance(entry, dict) or _number(entry.get("violation", "")) is None:
             raise ResultFileError(
                 source, f"violations.{name}", "a mapping with a number 'violation'", describe(entry)
             )
         entry["violation"] = _number(entry.get("violation"))
+    if values["success"]:  # a feasible optimum has its numbers and its gait
+        for name in ("speed", "step_length", "period", "criterion", "criterion_arms"):
+            if not math.isfinite(values[name]):
+                expected = "a finite number (the result says success: true)"
+                raise ResultFileError(source, name, expected, describe(data[name]))  # type: ignore[index]
+        if not values["params"] or values["best_start"] < 0:
+            raise ResultFileError(source, "params", "the decision vector of a successful result")
     _check_config(values["config"], source)
     return GaitResult(**values)
 

@@ -1,0 +1,312 @@
+"""Every reader of result files gives exit 2 and one bounded line on a malformed file;
+armswing-verify fails an incomplete trajectory record (issue 13)."""
+
+from __future__ import annotations
+
+import copy
+import importlib.util
+import json
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from armswing import GaitProblem, load_config
+from armswing.animate import main as animate_main
+from armswing.gait.result import load_result
+from armswing.gait.result_file import ResultFileError, result_from_document
+from armswing.plots_cli import main as plot_main
+from armswing.sweep import InlineExecutor, load_sweep, run_sweep
+from armswing.sweep_cli import main as sweep_main
+from armswing.verify_cli import main as verify_main
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = {"grid.samples": 21, "solver.starts": 1, "solver.build": "sx",
+         "solver.screen_samples": None, "solver.feasibility_tol": 1e-2,
+         "output.plots": False}  # fmt: skip
+MAX_LINE = 400
+
+
+@pytest.fixture(scope="module")
+def gait(tmp_path_factory) -> Path:
+    """A real result folder: bound mode, 21 instants (a few seconds to solve)."""
+    config = load_config(ROOT / "configs" / "bound_0.8.yaml", SMALL)
+    result = GaitProblem(config).solve()
+    assert result.success
+    return result.write(tmp_path_factory.mktemp("readers") / "bound")
+
+
+@pytest.fixture(scope="module")
+def document(gait) -> dict:
+    return json.loads((gait / "result.json").read_text())
+
+
+def copy_with(gait: Path, target: Path, change=None, csv: str | bytes | None = None) -> Path:
+    folder = Path(shutil.copytree(gait, target))
+    if change is not None:
+        data = json.loads((folder / "result.json").read_text())
+        change(data)
+        (folder / "result.json").write_text(json.dumps(data))
+    if isinstance(csv, bytes):
+        (folder / "trajectory.csv").write_bytes(csv)
+    elif csv is not None:
+        (folder / "trajectory.csv").write_text(csv)
+    return folder
+
+
+def one_line(err: str) -> str:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert len(lines[0]) < MAX_LINE
+    return lines[0]
+
+
+def set_key(key: str, value):
+    def change(data: dict) -> None:
+        node = data
+        *path, last = key.split(".")
+        for part in path:
+            node = node[int(part)] if isinstance(node, list) else node[part]
+        index = int(last) if isinstance(node, list) else last
+        if value is KeyError:
+            del node[index]
+        else:
+            node[index] = value
+
+    return change
+
+
+MALFORMED = [
+    ("criterion", None),  # null in a successful result
+    ("period", None),
+    ("period", "0.46"),
+    ("speed", [0.8]),
+    ("n", "6"),
+    ("mode", "hop"),
+    ("starts", "none"),
+    ("starts", [1, 2]),
+    ("starts.0.index", "zero"),
+    ("starts.0", {"index": 0}),
+    ("best_start", 99),
+    ("violations", []),
+    ("violations.torque", {"unit": "N·m"}),
+    ("q_minus", [0.0, 1.0]),
+    ("params", "x" * 5000),
+    ("config", "swing"),
+    ("config", {"mode": "swing"}),
+    ("config.limits", {"friction": -1}),
+    ("success", KeyError),
+    ("criterion", KeyError),
+]
+
+
+@pytest.mark.parametrize(("key", "value"), MALFORMED)
+def test_malformed_result_json_is_one_line_for_every_reader(gait, tmp_path, capsys, key, value):
+    folder = copy_with(gait, tmp_path / "bad", set_key(key, value))
+    top = key.split(".")[0]
+    for main, extra in ((verify_main, ["--no-simulation"]), (plot_main, []),
+                        (animate_main, ["--no-still"])):  # fmt: skip
+        assert main([str(folder), *extra]) == 2, (main, key)
+        line = one_line(capsys.readouterr().err)
+        assert top in line
+    assert not (folder / "verify.json").exists() and not (folder / "gait.gif").exists()
+
+
+def test_old_and_failed_results_still_load(gait, document, tmp_path):
+    back = load_result(gait)
+    assert back.success and back.criterion == document["criterion"]
+    assert back.trajectory.shape == (21, 4 * 6 + 3)
+    data = copy.deepcopy(document)
+    for start in data["starts"]:  # files written before the screening fields existed
+        start.pop("stage", None)
+        start.pop("screen", None)
+    data.update(success=False, criterion=None, period=None, max_violation=None)
+    data.update(extra_key_of_a_newer_version=[1, 2])
+    failed = result_from_document(data)
+    assert math.isnan(failed.criterion) and math.isnan(failed.period)
+
+
+def incomplete_csvs(gait: Path) -> dict[str, str | None]:
+    text = (gait / "trajectory.csv").read_text()
+    header, *rows = text.splitlines()
+    return {
+        "missing": None,
+        "empty": "",
+        "header only": header + "\n",
+        "one row": "\n".join([header, rows[0]]) + "\n",
+        "reversed": "\n".join([header, *rows[::-1]]) + "\n",
+        "a row twice": "\n".join([header, *rows[:5], rows[4], *rows[5:]]) + "\n",
+        "shuffled": "\n".join([header, rows[3], *rows[:3], *rows[4:]]) + "\n",
+    }
+
+
+def test_verify_fails_an_incomplete_trajectory_record(gait, tmp_path, capsys):
+    assert verify_main([str(gait), "--no-simulation", "--json", str(tmp_path / "v.json")]) == 0
+    capsys.readouterr()
+    for name, text in incomplete_csvs(gait).items():
+        folder = Path(shutil.copytree(gait, tmp_path / name.replace(" ", "_")))
+        if text is None:
+            (folder / "trajectory.csv").unlink()
+        else:
+            (folder / "trajectory.csv").write_text(text)
+        assert verify_main([str(folder), "--no-simulation"]) == 1, name
+        out = capsys.readouterr()
+        assert "verdict: FAIL" in out.out and "trajectory.csv" in out.err, name
+        report = json.loads((folder / "verify.json").read_text())
+        assert not report["passed"]
+
+
+@pytest.mark.parametrize(
+    "content",
+    [b"\x00\x01\xff\xfe" * 50, "t,q1\n1,2\n", "garbage", "t,q1,q2\n"],
+    ids=["binary", "wrong header", "text", "short header"],
+)
+def test_unreadable_trajectory_is_bad_input(gait, tmp_path, capsys, content):
+    folder = copy_with(gait, tmp_path / "bad", csv=content)
+    for main, extra in ((verify_main, ["--no-simulation"]), (plot_main, []),
+                        (animate_main, ["--no-still"])):  # fmt: skip
+        assert main([str(folder), *extra]) == 2
+        assert "trajectory.csv" in one_line(capsys.readouterr().err)
+
+
+def test_non_numeric_cell_is_bad_input(gait, tmp_path, capsys):
+    text = (gait / "trajectory.csv").read_text().splitlines()
+    text[3] = "abc" + text[3][text[3].index(",") :]
+    folder = copy_with(gait, tmp_path / "bad", csv="\n".join(text) + "\n")
+    assert verify_main([str(folder), "--no-simulation"]) == 2
+    assert "line 4" in one_line(capsys.readouterr().err)
+
+
+# --------------------------------------------------------------------------- fuzz
+
+json_scalars = st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=8)
+json_values = st.recursive(
+    json_scalars,
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=6), inner),
+    max_leaves=8,
+)
+
+
+def key_paths(node, prefix=()):
+    paths = [prefix]
+    if isinstance(node, dict):
+        for k, v in node.items():
+            paths += key_paths(v, (*prefix, k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node[:3]):
+            paths += key_paths(v, (*prefix, i))
+    return paths
+
+
+@st.composite
+def mutated(draw, base: dict) -> object:
+    data = copy.deepcopy(base)
+    if draw(st.integers(0, 20)) == 0:
+        return draw(json_values)
+    for _ in range(draw(st.integers(1, 3))):
+        paths = key_paths(data)[1:]
+        path = draw(st.sampled_from(paths))
+        parent = data
+        for k in path[:-1]:
+            parent = parent[k]
+        op = draw(st.sampled_from(["delete", "replace", "null", "string", "list", "huge"]))
+        if op == "delete" and isinstance(parent, dict):
+            del parent[path[-1]]
+        elif op == "replace":
+            parent[path[-1]] = draw(json_values)
+        elif op == "null":
+            parent[path[-1]] = None
+        elif op == "string":
+            parent[path[-1]] = str(parent[path[-1]])
+        elif op == "list":
+            parent[path[-1]] = [parent[path[-1]]]
+        elif op == "huge":
+            parent[path[-1]] = draw(st.sampled_from([10**400, 1e308, -1e308, 2**63]))
+    return data
+
+
+def test_random_result_documents_are_total(gait, document) -> None:
+    @settings(max_examples=150, deadline=None, derandomize=True,
+              suppress_health_check=list(HealthCheck))  # fmt: skip
+    @given(data=mutated(document))
+    def check(data) -> None:
+        try:
+            result = result_from_document(data, "r.json")
+        except ResultFileError as err:
+            text = str(err)
+            assert "\n" not in text and len(text) < MAX_LINE
+            return
+        result.summary()  # what the readers print first must work on anything accepted
+        json.dumps(result.to_dict(), allow_nan=False)
+
+    check()
+
+
+# --------------------------------------------------------------------------- resume, merge
+
+SWEEP = ROOT / "configs" / "sweep_smoke.yaml"
+
+
+def fake_runner(spec: dict) -> dict:
+    """A task that writes a real-looking case folder from the module's gait."""
+    from armswing.sweep import case_row, write_case
+
+    result = load_result(FAKE_GAIT[0])
+    meta = {"case_id": spec["case_id"], "values": spec["values"], "warm_from": [],
+            "improved_by_continuation": False, "improved_from": None, "refined": True}  # fmt: skip
+    result.config = spec["config"]  # as planned: --resume compares them
+    write_case(Path(spec["folder"]), result, meta)
+    return {**case_row(result, meta), "params": None}
+
+
+FAKE_GAIT: list[Path] = []
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [b'{"case_id": "x", "val', b"", b"[1, 2]", b'{"case_id": 3}', b'{"warm_from": "a"}'],
+    ids=["truncated", "empty", "list", "id type", "no id"],
+)
+def test_resume_with_a_damaged_case_json_is_one_line(gait, tmp_path, capsys, damage):
+    FAKE_GAIT[:] = [gait]
+    plan = load_sweep(SWEEP, {"sweep.axes.speed": [0.6, 0.8], "sweep.axes.mode": ["bound"]})
+    out = tmp_path / "s"
+    run_sweep(plan, out, executor=InlineExecutor(), runner=fake_runner)
+    case = sorted((out / "cases").iterdir())[0]
+    (case / "case.json").write_bytes(damage)
+    sweep_file = tmp_path / "sweep.yaml"
+    sweep_file.write_text(SWEEP.read_text().replace("mode: [swing, held, bound]", "mode: [bound]"))
+    code = sweep_main([str(sweep_file), "--out", str(out), "--resume", "--no-plots"])
+    line = one_line(capsys.readouterr().err)
+    assert code == 2 and "case.json" in line
+
+
+def summary_folder(root: Path, name: str, rows: list) -> Path:
+    folder = root / name
+    (folder / "cases").mkdir(parents=True)
+    summary = {"name": name, "axes": {}, "extra_axes": [], "continuation": True,
+               "columns": ["case_id"], "cases": rows}  # fmt: skip
+    (folder / "summary.json").write_text(json.dumps(summary))
+    return folder
+
+
+@pytest.mark.parametrize(
+    ("rows", "verify"),
+    [([1, 2], None), ([{"criterion": 1}], None), ([{"case_id": "c"}], "[1]"),
+     ([{"case_id": "c"}], '{"failures": "all"}'), ([{"case_id": "c"}], "{trunc")],
+)  # fmt: skip
+def test_merge_of_malformed_sweeps_is_one_line(tmp_path, capsys, rows, verify):
+    script = ROOT / "scripts" / "merge_sweeps.py"
+    spec = importlib.util.spec_from_file_location("merge_sweeps", script)
+    merge = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(merge)
+    a = summary_folder(tmp_path, "a", rows)
+    if verify is not None:
+        (a / "cases" / "c").mkdir()
+        (a / "cases" / "c" / "verify.json").write_text(verify)
+    code = merge.main([str(tmp_path / "best"), str(a), "--verified"])
+    assert code == 2 and "merge_sweeps: error" in one_line(capsys.readouterr().err)
+    assert not (tmp_path / "best").exists()
