@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 import yaml
 
 SWEEP = {
@@ -69,3 +70,66 @@ def test_sigkill_mid_sweep_then_resume(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["counts"]["succeeded"] == 6
     assert not [p for p in (out / "cases").iterdir() if p.name.startswith(".")]
+
+
+def descendants(pid: int) -> set[int]:
+    """Process ids of every descendant of ``pid`` (from /proc)."""
+    children: dict[int, list[int]] = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(entry.name))
+    found, todo = set(), [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            found.add(child)
+            todo.append(child)
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGKILL])
+def test_signal_to_the_sweep_stops_its_workers_then_resume(tmp_path, signum):
+    """SIGTERM (or SIGKILL) to the sweep process alone, not its group: its workers end
+    with it, nothing is written afterwards, and --resume finishes the sweep."""
+    config = tmp_path / "sweep.yaml"
+    config.write_text(yaml.safe_dump(SWEEP))
+    out = tmp_path / "out"
+    command = sweep_command(config, out)
+    command[command.index("--workers") + 1] = "2"
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and not finished(out) and proc.poll() is None:
+        time.sleep(0.05)
+    workers = descendants(proc.pid)
+    assert workers, "no worker processes seen"
+    os.kill(proc.pid, signum)
+    tic = time.monotonic()
+    _, err = proc.communicate(timeout=60)
+    assert time.monotonic() - tic < 15
+    if signum == signal.SIGTERM:
+        assert proc.returncode == 143 and "--resume continues" in err.strip().splitlines()[-1]
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(alive(p) for p in workers):
+        time.sleep(0.1)
+    assert not [p for p in workers if alive(p)], "workers outlived the sweep"
+    before = finished(out)
+    time.sleep(2)
+    assert finished(out) == before, "a case was written after the sweep ended"
+    assert 1 <= len(before) < 6
+
+    done = subprocess.run(sweep_command(config, out, "--resume"), capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    after = finished(out)
+    assert len(after) == 6 and all(after[c] == d for c, d in before.items())
