@@ -54,6 +54,8 @@ MODES: tuple[str, ...] = ("swing", "held", "bound")
 QUADRATURES: tuple[str, ...] = ("simpson", "trapezoid")
 BUILDS: tuple[str, ...] = ("sx", "map", "compiled")
 
+#: largest configuration or sweep file read (the shipped ones are ~5 kB)
+MAX_FILE_BYTES = 2**20
 #: largest grid (instants per step) and count (starts, refinements, simulated steps):
 #: far beyond any use, small enough that nothing is built before the check
 MAX_SAMPLES, MAX_COUNT = 2001, 10_000
@@ -807,6 +809,11 @@ def read_yaml_mapping(path: str | os.PathLike[str]) -> tuple[str, dict[str, Any]
             source, "", "an existing YAML file", "a directory" if is_dir else "no such file"
         )
     try:
+        size = file.stat().st_size
+        if size > MAX_FILE_BYTES:  # YAML is parsed in Python: about 10 s per MB
+            raise ConfigError(
+                source, "", f"a file under {MAX_FILE_BYTES >> 20} MB", f"{size} bytes"
+            )
         raw = file.read_bytes()
     except OSError as err:
         raise ConfigError(

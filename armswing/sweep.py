@@ -64,6 +64,7 @@ from armswing.config import (
 from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
 
 __all__ = [
+    "MAX_CASES",
     "SUMMARY_FIELDS",
     "Case",
     "InlineExecutor",
@@ -71,6 +72,7 @@ __all__ = [
     "SweepEvent",
     "SweepOutcome",
     "SweepPlan",
+    "TooManyCasesError",
     "cached_problem",
     "case_id",
     "case_row",
@@ -117,6 +119,23 @@ _RELATIVE_GAIN = 1e-6  # a warm start must beat the incumbent by this fraction t
 
 class SweepError(Exception):
     """A sweep that cannot run as asked (output folder state, mismatched resume)."""
+
+
+#: the most cases a sweep may have unless asked for more (``max_cases``)
+MAX_CASES = 1000
+#: the most entries (counting nested ones, shared YAML aliases each time) of one axis value
+MAX_VALUE_SIZE = 1000
+
+
+class TooManyCasesError(ConfigError):
+    """A sweep of more cases than allowed (``count`` against ``limit``)."""
+
+    def __init__(self, source: str, count: int, limit: int) -> None:
+        super().__init__(source, "sweep.axes", f"at most {limit} cases", f"{count} cases")
+        self.count, self.limit = count, limit
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.source, self.count, self.limit))
 
 
 # --------------------------------------------------------------------------- plan
@@ -172,7 +191,9 @@ class SweepPlan:
 
 
 def load_sweep(
-    path: str | os.PathLike[str], overrides: Mapping[str, object] | None = None
+    path: str | os.PathLike[str],
+    overrides: Mapping[str, object] | None = None,
+    max_cases: int | None = MAX_CASES,
 ) -> SweepPlan:
     """Read and validate a sweep file.
 
@@ -183,22 +204,27 @@ def load_sweep(
     overrides : Mapping, optional
         Dotted key paths of the document set before validation, e.g.
         ``{"solver.starts": 1, "sweep.axes.speed": [0.6, 0.8]}``.
+    max_cases : int or None
+        The most cases accepted (:data:`MAX_CASES` by default; None: no limit).
 
     Raises
     ------
     ConfigError
         For an unreadable file, invalid YAML, an invalid ``sweep`` section, or any
         case whose configuration is invalid (an axis value is named as
-        ``sweep.axes.<key>[i]``).
+        ``sweep.axes.<key>[i]``); :class:`TooManyCasesError` over ``max_cases``.
     """
     source, data = read_yaml_mapping(path)
     for dotted, value in (overrides or {}).items():
         data = with_dotted(data, str(dotted), value, source)
-    return sweep_from_dict(data, source, Path(source).stem)
+    return sweep_from_dict(data, source, Path(source).stem, max_cases)
 
 
 def sweep_from_dict(
-    data: Mapping[str, Any], source: str = "<dict>", default_name: str = "sweep"
+    data: Mapping[str, Any],
+    source: str = "<dict>",
+    default_name: str = "sweep",
+    max_cases: int | None = MAX_CASES,
 ) -> SweepPlan:
     """Validate a sweep document (a configuration plus a ``sweep`` section).
 
@@ -214,6 +240,9 @@ def sweep_from_dict(
     axes, continuation = _sweep_section(data.get("sweep"), source)
     name = base["name"]
     keys = list(axes)
+    count = math.prod(len(v) for v in axes.values())
+    if max_cases is not None and count > max_cases:
+        raise TooManyCasesError(source, count, max_cases)
     for key in keys:
         _check_axis_key(key, axes[key][0], source)
     cases: list[Case] = []
@@ -267,11 +296,49 @@ def _sweep_section(section: object, source: str) -> tuple[dict[str, tuple[Any, .
             raise ConfigError(source, path, "a configuration key other than name", repr(key))
         if not isinstance(values, list) or not values:
             raise ConfigError(source, path, "a non-empty list of values", _kind(values))
+        seen: dict[object, int] = {}
         for i, value in enumerate(values):
-            if value in values[:i]:
-                raise ConfigError(source, f"{path}[{i}]", "distinct values", f"{value!r} again")
+            if _too_big(value, MAX_VALUE_SIZE):
+                expected = f"a value of at most {MAX_VALUE_SIZE} entries, 20 levels deep"
+                raise ConfigError(source, f"{path}[{i}]", expected, "a larger nested value")
+            identity = _identity(value)
+            if identity in seen:
+                got = f"{_kind(value)} again (as [{seen[identity]}])"
+                raise ConfigError(source, f"{path}[{i}]", "distinct values", got)
+            seen[identity] = i
         axes[key] = tuple(values)
     return axes, continuation
+
+
+def _too_big(value: object, budget: int, depth: int = 20) -> bool:
+    """Whether ``value`` has more than ``budget`` entries, nested ones included (shared
+    YAML aliases count each time they appear; stops as soon as the budget is spent),
+    or is nested more than ``depth`` levels deep."""
+    todo = [(value, 0)]
+    while todo:
+        item, level = todo.pop()
+        budget -= 1
+        if budget < 0 or level > depth:
+            return True
+        if isinstance(item, Mapping):
+            todo.extend((v, level + 1) for v in [*item.keys(), *item.values()])
+        elif isinstance(item, list | tuple):
+            todo.extend((v, level + 1) for v in item)
+    return False
+
+
+def _identity(value: object) -> object:
+    """A hashable stand-in of an axis value; equal values (``1 == 1.0``) get equal ones."""
+    if isinstance(value, Mapping):
+        items = sorted(((repr(k), _identity(v)) for k, v in value.items()), key=repr)
+        return ("mapping", tuple(items))
+    if isinstance(value, list | tuple):
+        return ("list", tuple(_identity(v) for v in value))
+    try:
+        hash(value)
+    except TypeError:
+        return ("other", repr(value)[:200])
+    return value
 
 
 def _check_axis_key(key: str, value: object, source: str) -> None:
@@ -299,7 +366,7 @@ def _case_error(
         else:
             continue
         return ConfigError(err.source, where, err.expected, err.got)
-    case = ", ".join(f"{k}={_text(v)}" for k, v in values.items())
+    case = ", ".join(f"{k}={_text(v)[:40]}" for k, v in values.items())[:200]
     return ConfigError(err.source, err.key, err.expected, f"{err.got} (in the case {case})")
 
 
@@ -354,7 +421,10 @@ def _kind(value: object) -> str:
         return "a mapping"
     if isinstance(value, list):
         return f"a list of length {len(value)}"
-    return f"{value!r}"[:60]
+    if isinstance(value, str | int | float | bool):
+        text = repr(value[:60] if isinstance(value, str) else value)
+        return text if len(text) <= 60 else text[:57] + "..."
+    return f"a value of type {type(value).__name__}"
 
 
 def _chains(cases: list[Case], keys: list[str]) -> tuple[tuple[int, ...], ...]:

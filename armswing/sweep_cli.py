@@ -49,6 +49,8 @@ def sweep_parser() -> argparse.ArgumentParser:
     again.add_argument("--resume", action="store_true",
                        help="keep the cases already in the folder, run the others")  # fmt: skip
     again.add_argument("--force", action="store_true", help="clear an existing sweep folder")
+    ap.add_argument("--max-cases", type=positive_int, metavar="N",
+                    help="run a sweep of more than 1000 cases (up to N)")  # fmt: skip
     ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
                     help="draw the sweep figures at the end (default: output.plots)")  # fmt: skip
     return ap
@@ -174,10 +176,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as stop:  # argparse: usage error (2) or --help (0)
         return int(stop.code or 0)
     from armswing.config import ConfigError
-    from armswing.sweep import SweepError, default_workers, load_sweep, run_sweep
+    from armswing.sweep import (
+        MAX_CASES,
+        SweepError,
+        TooManyCasesError,
+        default_workers,
+        load_sweep,
+        run_sweep,
+    )
 
     try:
-        plan = load_sweep(args.config)
+        plan = load_sweep(args.config, max_cases=args.max_cases or MAX_CASES)
+    except TooManyCasesError as exc:
+        return fail(PROG, f"{exc}; to run them all, add --max-cases {exc.count}")
     except ConfigError as exc:
         return fail(PROG, str(exc))
     base = plan.cases[0].config

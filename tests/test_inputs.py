@@ -12,6 +12,8 @@ import yaml
 from armswing.cli import opt_main
 from armswing.config import ConfigError, config_from_dict, load_config
 from armswing.ipopt_options import check_options, option_table
+from armswing.sweep import MAX_CASES, TooManyCasesError, load_sweep, sweep_from_dict
+from armswing.sweep_cli import main as sweep_main
 
 SHIPPED = Path(__file__).resolve().parents[1] / "configs"
 
@@ -116,3 +118,62 @@ def test_absurd_numbers_are_one_line_errors(tmp_path, section, entry, value) -> 
         load_config(path)
     text = str(err.value)
     assert f"{section}.{entry}" in text and "<=" in text and len(text) < 300
+
+
+# --------------------------------------------------------------------------- sweeps
+
+
+def alias_bomb(levels: int = 9) -> str:
+    lines = ["x0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    for i in range(1, levels):
+        lines.append(f"x{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
+    return "\n".join(lines) + "\n"
+
+
+def test_alias_bomb_in_an_axis_is_one_short_line(tmp_path, capsys) -> None:
+    path = tmp_path / "bomb.yaml"
+    axes = f"    speed: [0.5]\n    limits.ankle_range: [*a{8}, *a{8}]\n"
+    path.write_text(alias_bomb() + "mode: bound\nsweep:\n  axes:\n" + axes)
+    tic = time.monotonic()
+    code = sweep_main([str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert time.monotonic() - tic < 20  # 9^9 entries if walked: hours
+    assert code == 2 and len(err.strip().splitlines()) == 1 and len(err) < 300
+    assert "sweep.axes.limits.ankle_range[0]" in err and "at most 1000 entries" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_long_axes_are_checked_in_linear_time() -> None:
+    speeds = [0.1 + i * 1e-7 for i in range(200_000)]
+    tic = time.monotonic()
+    with pytest.raises(ConfigError) as err:  # a quadratic check: 2e10 comparisons
+        sweep_from_dict({"mode": "bound", "sweep": {"axes": {"speed": [*speeds, speeds[7]]}}},
+                        max_cases=None)  # fmt: skip
+    assert "sweep.axes.speed[200000]" in str(err.value) and "as [7]" in str(err.value)
+    with pytest.raises(TooManyCasesError) as err:
+        sweep_from_dict({"mode": "bound", "sweep": {"axes": {"speed": speeds}}})
+    assert err.value.count == 200_000
+    assert time.monotonic() - tic < 30
+
+
+def test_large_sweeps_ask_for_max_cases(tmp_path, capsys) -> None:
+    speeds = ", ".join(f"{0.1 + i * 1e-3:.3f}" for i in range(50))
+    frictions = ", ".join(f"{0.5 + i * 1e-3:.3f}" for i in range(21))
+    path = tmp_path / "many.yaml"
+    path.write_text(f"mode: bound\nsweep:\n  axes:\n    speed: [{speeds}]\n"
+                    f"    limits.friction: [{frictions}]\n")  # fmt: skip
+    code = sweep_main([str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and "1050 cases" in err and "--max-cases 1050" in err
+    assert not (tmp_path / "out").exists()
+    plan = load_sweep(path, max_cases=1050)
+    assert len(plan.cases) == 1050
+    assert MAX_CASES == 1000
+
+
+def test_oversized_config_file_is_refused_unparsed(tmp_path) -> None:
+    path = tmp_path / "huge.yaml"
+    path.write_text("mode: bound\nspeed: 0.5\n# " + "x" * 2**20 + "\n")
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert "under 1 MB" in str(err.value)
