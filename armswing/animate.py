@@ -18,6 +18,7 @@ Exit codes: 0 written (the paths are printed), 2 bad input (one line on stderr,
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -49,6 +50,7 @@ PROG = "armswing-animate"
 #: Length of the ground-reaction arrow, m per N (1 m per 1000 N).
 FORCE_SCALE = 1.0e-3
 FIGSIZE = (6.0, 4.0)  # in
+MAX_FRAMES = 20_000  # an animation longer than this is refused (minutes to draw)
 GIF_DPI = 80
 STILL_DPI = 110
 _ORDER = ("arm2", "leg2", "foot2", "trunk", "leg1", "foot1", "arm1")  # far to near
@@ -320,6 +322,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         trajectory_columns(result)
     except (OSError, ValueError, TypeError, KeyError) as exc:
         return fail(PROG, f"{folder}: cannot read the result: {exc}")
+    frames = args.steps * max(2, result.period * args.fps) if result.period > 0 else math.inf
+    if not frames <= MAX_FRAMES:
+        return fail(PROG, f"{folder}: {args.steps} steps of {result.period:.4g} s at {args.fps:g} "
+                    f"frames/s is more than {MAX_FRAMES} frames")  # fmt: skip
     gif = Path(args.out) if args.out else folder / "gait.gif"
     png = None if args.no_still else Path(args.still) if args.still else folder / "gait.png"
     try:

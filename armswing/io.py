@@ -109,9 +109,13 @@ def _nearest_existing(path: Path) -> Path:
     return Path("/")
 
 
-def _check_path(folder: Path) -> None:
-    """OutputFolderError when ``folder`` can never be created or replaced by us."""
-    if folder.name in ("", ".", "..") or str(folder) in (".", "/"):
+def check_output_path(folder: Path, whole: bool = True) -> None:
+    """OutputFolderError when ``folder`` can never be written: a symbolic link, under
+    something that is not a folder, without write permission; with ``whole`` (a
+    folder replaced as a whole) also ``.``, ``..``, ``/`` or a folder holding the
+    working folder."""
+    folder = Path(folder)
+    if whole and (folder.name in ("", ".", "..") or str(folder) in (".", "/")):
         raise OutputFolderError(folder, "path", f"{folder}: not a folder that can be written")
     if folder.is_symlink():
         state = "" if folder.exists() else " pointing nowhere"
@@ -122,7 +126,7 @@ def _check_path(folder: Path) -> None:
         here, target = Path.cwd().resolve(), folder.resolve()
     except (OSError, RuntimeError) as err:
         raise OutputFolderError(folder, "path", f"{folder}: unusable path ({err})") from None
-    if target == here or target in here.parents:
+    if whole and (target == here or target in here.parents):
         raise OutputFolderError(folder, "path", f"{folder}: the working folder or one above it")
     base = _nearest_existing(folder.parent)
     if base.is_symlink() and not base.exists():
@@ -252,7 +256,7 @@ def claim_folder(
         When the folder cannot be used (see :attr:`OutputFolderError.reason`).
     """
     folder = Path(folder)
-    _check_path(folder)
+    check_output_path(folder)
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:

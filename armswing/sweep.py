@@ -61,7 +61,13 @@ from armswing.config import (
     read_yaml_mapping,
     with_dotted,
 )
-from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
+from armswing.io import (
+    OutputFolderError,
+    atomic_write_folder,
+    atomic_write_json,
+    atomic_write_text,
+    check_output_path,
+)
 
 __all__ = [
     "MAX_CASES",
@@ -1152,6 +1158,10 @@ def _first_difference(a: object, b: object, prefix: str) -> str | None:
 def _prepare_folder(out: Path, plan: SweepPlan, resume: bool, force: bool) -> None:
     if resume and force:
         raise SweepError("--resume and --force exclude each other")
+    try:
+        check_output_path(out, whole=False)
+    except OutputFolderError as err:
+        raise SweepError(str(err)) from None
     if out.exists() and not out.is_dir():
         raise SweepError(f"{out} exists and is not a folder")
     used = out.is_dir() and any(out.iterdir())
@@ -1273,6 +1283,35 @@ def load_summary(folder: str | os.PathLike[str]) -> dict[str, Any]:
     for i, row in enumerate(data["cases"]):
         if not isinstance(row, dict) or not isinstance(row.get("case_id"), str):
             raise SweepError(f"{path}: cases[{i}]: expected a row with a case_id")
+        problem = _row_problem(row)
+        if problem:
+            raise SweepError(f"{path}: cases[{i}].{problem}")
     if not isinstance(data.get("columns", []), list):
         raise SweepError(f"{path}: columns: expected a list of column names")
+    extra = data.get("extra_axes", [])
+    if not isinstance(extra, list) or not all(isinstance(k, str) for k in extra):
+        raise SweepError(f"{path}: extra_axes: expected a list of axis keys")
+    if not isinstance(data.get("axes", {}), dict):
+        raise SweepError(f"{path}: axes: expected a mapping of axis values")
     return data
+
+
+#: summary columns holding numbers (or null)
+_NUMBER_COLUMNS = ("criterion", "criterion_arms", "arms_share_pct", "step_length", "period",
+                   "max_violation", "solve_time_total_s")  # fmt: skip
+
+
+def _row_problem(row: Mapping[str, Any]) -> str:
+    """What is wrong with a summary row ("" when nothing)."""
+    if not isinstance(row.get("mode"), str):
+        return f"mode: expected a mode name, got {_kind(row.get('mode'))}"
+    speed = row.get("speed")
+    if isinstance(speed, bool) or not isinstance(speed, int | float) or not math.isfinite(speed):
+        return f"speed: expected a number, got {_kind(speed)}"
+    if not isinstance(row.get("success"), bool | type(None)):
+        return f"success: expected true, false or null, got {_kind(row.get('success'))}"
+    for key in _NUMBER_COLUMNS:
+        value = row.get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
+            return f"{key}: expected a number or null, got {_kind(value)}"
+    return ""

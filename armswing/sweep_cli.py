@@ -213,6 +213,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                             force=args.force, progress=progress)  # fmt: skip
     except SweepError as exc:
         return fail(PROG, str(exc))
+    except OSError as exc:  # a full disk, a folder that became unwritable
+        where = exc.filename or out
+        return fail(PROG, f"cannot write {where}: {exc.strerror or exc}; --resume continues")
     except KeyboardInterrupt as stop:
         progress.close()
         code = 128 + stop.signum if isinstance(stop, Interrupted) else EXIT_INTERRUPTED

@@ -223,3 +223,12 @@ def test_interrupt_while_plotting_writes_nothing(tmp_path, capsys, monkeypatch):
     assert code == 130 and "nothing was written" in err
     assert not (tmp_path / "p").exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.parametrize("case", ["file parent", "dangling symlink"])
+def test_sweep_refuses_bad_output_paths(tmp_path, capsys, case):
+    from armswing.sweep_cli import main as sweep_main
+
+    path, fragment = bad_paths(tmp_path)[case]
+    code = sweep_main([str(ROOT / "configs" / "sweep_smoke.yaml"), "--out", str(path)])
+    assert code == 2 and fragment in one_line(capsys.readouterr().err)

@@ -284,6 +284,9 @@ def test_resume_with_a_damaged_case_json_is_one_line(gait, tmp_path, capsys, dam
     assert code == 2 and "case.json" in line
 
 
+ROW = {"case_id": "c", "mode": "swing", "speed": 0.5, "criterion": 1.0, "success": True}
+
+
 def summary_folder(root: Path, name: str, rows: list) -> Path:
     folder = root / name
     (folder / "cases").mkdir(parents=True)
@@ -295,8 +298,8 @@ def summary_folder(root: Path, name: str, rows: list) -> Path:
 
 @pytest.mark.parametrize(
     ("rows", "verify"),
-    [([1, 2], None), ([{"criterion": 1}], None), ([{"case_id": "c"}], "[1]"),
-     ([{"case_id": "c"}], '{"failures": "all"}'), ([{"case_id": "c"}], "{trunc")],
+    [([1, 2], None), ([{"criterion": 1}], None), ([{**ROW, "speed": "fast"}], None),
+     ([ROW], "[1]"), ([ROW], '{"failures": "all"}'), ([ROW], "{trunc")],
 )  # fmt: skip
 def test_merge_of_malformed_sweeps_is_one_line(tmp_path, capsys, rows, verify):
     script = ROOT / "scripts" / "merge_sweeps.py"
@@ -310,3 +313,20 @@ def test_merge_of_malformed_sweeps_is_one_line(tmp_path, capsys, rows, verify):
     code = merge.main([str(tmp_path / "best"), str(a), "--verified"])
     assert code == 2 and "merge_sweeps: error" in one_line(capsys.readouterr().err)
     assert not (tmp_path / "best").exists()
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [("criterion", "abc"), ("speed", None), ("mode", [1]), ("success", "yes"),
+     ("arms_share_pct", "x")],
+)  # fmt: skip
+def test_plot_of_a_malformed_sweep_summary_is_one_line(tmp_path, capsys, key, value):
+    folder = summary_folder(tmp_path, "s", [{**ROW, key: value}])
+    assert plot_main([str(folder)]) == 2
+    assert f"cases[0].{key}" in one_line(capsys.readouterr().err)
+
+
+def test_animation_of_absurd_length_is_refused(gait, tmp_path, capsys):
+    code = animate_main([str(gait), "--steps", "100000", "--out", str(tmp_path / "g.gif")])
+    assert code == 2 and "frames" in one_line(capsys.readouterr().err)
+    assert not (tmp_path / "g.gif").exists()

@@ -177,8 +177,10 @@ def result_from_document(data: object, source: str = "<result>") -> GaitResult:
         entry["violation"] = _number(entry.get("violation"))
     if values["success"]:  # a feasible optimum has its numbers and its gait
         for name in ("speed", "step_length", "period", "criterion", "criterion_arms"):
-            if not math.isfinite(values[name]):
-                expected = "a finite number (the result says success: true)"
+            positive = name in ("speed", "step_length", "period")
+            if not math.isfinite(values[name]) or (positive and values[name] <= 0):
+                kind = "a finite number > 0" if positive else "a finite number"
+                expected = f"{kind} (the result says success: true)"
                 raise ResultFileError(source, name, expected, describe(data[name]))  # type: ignore[index]
         if not values["params"] or values["best_start"] < 0:
             raise ResultFileError(source, "params", "the decision vector of a successful result")
