@@ -144,10 +144,11 @@ def opt_main(argv: list[str] | None = None) -> int:
             return fail(PROG, "interrupted; nothing was written", 128 + stop.signum)
         try:
             result = _solve_and_write(config, claim, plots, args.quiet)
-        except Interrupted as stop:
-            return fail(PROG, "interrupted; nothing was written", 128 + stop.signum)
-        except KeyboardInterrupt:
-            return fail(PROG, "interrupted; nothing was written", EXIT_INTERRUPTED)
+        except KeyboardInterrupt as stop:
+            code = 128 + stop.signum if isinstance(stop, Interrupted) else EXIT_INTERRUPTED
+            if claim.committed:  # the signal came during the final renames
+                return fail(PROG, f"interrupted; the result was written to {folder} in full", code)
+            return fail(PROG, "interrupted; nothing was written", code)
         except OSError as exc:
             what = exc.strerror or str(exc)
             return fail(PROG, f"cannot write {folder}: {what}; nothing was written")

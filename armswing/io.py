@@ -160,6 +160,9 @@ class FolderClaim:
         self.folder, self.created, self._fd, self.replaces = folder, created, fd, replaces
         self.kept: list[str] = []
         """Entries of the replaced folder moved into the new one (not ours to delete)."""
+        self.committed = False
+        """Whether the folder was written (a signal held during the final renames may
+        still arrive after them)."""
 
     def commit(self, fill: Callable[[Path], None]) -> Path:
         """Write the folder: ``fill`` writes into a temporary sibling, which then takes
@@ -180,8 +183,10 @@ class FolderClaim:
             finally:
                 signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
         except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            self.release()
+            if not self.committed:
+                shutil.rmtree(tmp, ignore_errors=True)
+                self.release()
+            self._close()
             raise
         self._close()
         return folder
@@ -206,6 +211,7 @@ class FolderClaim:
         trash = Path(tempfile.mkdtemp(prefix=f".{folder.name}.old.", dir=folder.parent))
         os.replace(folder, trash / folder.name)
         os.replace(tmp, folder)
+        self.committed = True
         shutil.rmtree(trash, ignore_errors=True)
 
     def release(self) -> None:

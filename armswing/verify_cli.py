@@ -2,9 +2,10 @@
 
 Prints a readable report and writes ``verify.json`` beside ``result.json`` (or to
 ``--json PATH``). Exit codes: 0 every check passed; 1 a check failed (named on
-stderr); 2 bad input (missing folder or ``result.json``, corrupt JSON, a result
-that cannot be verified); 130 interrupted. Feed-forward stability is reported,
-never pass/fail.
+stderr; an incomplete ``trajectory.csv`` fails the record check); 2 bad input
+(missing folder or ``result.json``, a malformed result file: one line naming the
+file and the key, from :mod:`armswing.gait.result_file`; a result that cannot be
+verified); 130 interrupted. Feed-forward stability is reported, never pass/fail.
 """
 
 from __future__ import annotations

@@ -232,3 +232,22 @@ def test_sweep_refuses_bad_output_paths(tmp_path, capsys, case):
     path, fragment = bad_paths(tmp_path)[case]
     code = sweep_main([str(ROOT / "configs" / "sweep_smoke.yaml"), "--out", str(path)])
     assert code == 2 and fragment in one_line(capsys.readouterr().err)
+
+
+def test_a_signal_during_the_final_renames_keeps_the_whole_result(tmp_path, monkeypatch):
+    from armswing.io import FolderClaim
+
+    claim = claim_folder(tmp_path / "r")
+    swap = FolderClaim._swap
+
+    def swap_then_signal(self, tmp):
+        swap(self, tmp)
+        raise KeyboardInterrupt  # as a signal held during the renames would, on unblocking
+
+    monkeypatch.setattr(FolderClaim, "_swap", swap_then_signal)
+    with pytest.raises(KeyboardInterrupt):
+        claim.commit(lambda tmp: (tmp / "result.json").write_text("{}"))
+    assert claim.committed
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["result.json"]
+    claim.release()
+    assert (tmp_path / "r" / "result.json").is_file()
