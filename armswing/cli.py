@@ -106,8 +106,15 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool):
 
             gait_figures(result, tmp)
 
-    claim.commit(fill)
+    try:
+        claim.commit(fill)
+    except OSError as exc:  # a full disk, a folder gone: only the writing is reported so
+        raise _WriteError(exc.strerror or str(exc)) from exc
     return result
+
+
+class _WriteError(Exception):
+    """The result folder could not be written (nothing was)."""
 
 
 def opt_main(argv: list[str] | None = None) -> int:
@@ -149,9 +156,8 @@ def opt_main(argv: list[str] | None = None) -> int:
             if claim.committed:  # the signal came during the final renames
                 return fail(PROG, f"interrupted; the result was written to {folder} in full", code)
             return fail(PROG, "interrupted; nothing was written", code)
-        except OSError as exc:
-            what = exc.strerror or str(exc)
-            return fail(PROG, f"cannot write {folder}: {what}; nothing was written")
+        except _WriteError as exc:
+            return fail(PROG, f"cannot write {folder}: {exc}; nothing was written")
         finally:
             claim.release()  # a no-op once the folder is written
     print(result.summary())
