@@ -56,6 +56,12 @@ BUILDS: tuple[str, ...] = ("sx", "map", "compiled")
 Search = Literal["quick", "thorough"]
 SEARCHES: tuple[str, ...] = ("quick", "thorough")
 
+#: largest configuration or sweep file read (the shipped ones are ~5 kB)
+MAX_FILE_BYTES = 2**20
+#: largest grid (instants per step) and count (starts, refinements, simulated steps):
+#: far beyond any use, small enough that nothing is built before the check
+MAX_SAMPLES, MAX_COUNT = 2001, 10_000
+
 _INIT = "<init>"  # source of errors raised while constructing dataclasses directly
 _NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 _NAME_MAX = 128
@@ -181,22 +187,22 @@ def _finite_text(text: str) -> bool:
         return False
 
 
-def _integer(minimum: int) -> Check:
-    expected = f"an integer >= {minimum}"
+def _integer(minimum: int, maximum: int) -> Check:
+    expected = f"an integer >= {minimum} and <= {maximum}"
 
     def check(value: object, key: str) -> int:
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             _fail(key, expected, value)
         number = int(value)
-        if number < minimum:
+        if not minimum <= number <= maximum:
             _fail(key, expected, value)
         return number
 
     return check
 
 
-def _optional_integer(minimum: int) -> Check:
-    expected = f"an integer >= {minimum}, or null"
+def _optional_integer(minimum: int, maximum: int) -> Check:
+    expected = f"an integer >= {minimum} and <= {maximum}, or null"
 
     def check(value: object, key: str) -> int | None:
         if value is None:
@@ -204,7 +210,7 @@ def _optional_integer(minimum: int) -> Check:
         if (
             isinstance(value, bool)
             or not isinstance(value, numbers.Integral)
-            or int(value) < minimum
+            or not minimum <= int(value) <= maximum
         ):
             _fail(key, expected, value)
         return int(value)
@@ -335,6 +341,14 @@ def _ipopt(value: object, key: str) -> IpoptOptions:
             if x is None:
                 _fail(path, "a string, an integer, a finite number or a boolean", item)
             options[name] = x
+    if options:  # IPOPT's word on names, types and values, before any compile or solve
+        from armswing.ipopt_options import IpoptOptionError, check_options
+
+        try:
+            options = check_options(options)  # type: ignore[assignment]
+        except IpoptOptionError as err:
+            where = f"{key}.{err.name}" if err.name in options else key
+            raise ConfigError(_INIT, where, err.expected, err.got) from None
     return IpoptOptions(options)
 
 
@@ -548,9 +562,9 @@ class Grid(_Section):
 
     _KEY: ClassVar[str] = "grid"
     _CHECKS: ClassVar[dict[str, Check]] = {
-        "samples": _integer(5),
+        "samples": _integer(5, MAX_SAMPLES),
         "quadrature": _choice(QUADRATURES),
-        "clearance_factor": _optional_integer(1),
+        "clearance_factor": _optional_integer(1, 100),
     }
 
     def _check_together(self) -> None:
@@ -603,20 +617,23 @@ class Solver(_Section):
     ``"compiled"`` (the mapped NLP compiled to C once and cached on disk; the
     fastest per solve; falls back to ``"sx"`` with a warning without a C compiler)."""
     ipopt: IpoptOptions = field(default_factory=IpoptOptions)
-    """Raw IPOPT options (name -> str/int/float/bool), passed through unchanged;
-    tol, max_iter and max_wall_time belong to the fields above instead."""
+    """Raw IPOPT options (name -> str/int/float/bool), checked against IPOPT's own
+    option table (name, type, range) and tried on a tiny problem when the
+    configuration is read (:mod:`armswing.ipopt_options`); options that read or write
+    files or load libraries are refused; tol, max_iter and max_wall_time belong to
+    the fields above instead."""
 
     _KEY: ClassVar[str] = "solver"
     _CHECKS: ClassVar[dict[str, Check]] = {
-        "starts": _integer(1),
-        "seed": _integer(0),
+        "starts": _integer(1, MAX_COUNT),
+        "seed": _integer(0, 2**63 - 1),
         "spread": _non_negative,
-        "max_iter": _integer(1),
+        "max_iter": _integer(1, 2**31 - 1),
         "tol": _positive,
         "max_wall_time": _positive,
         "feasibility_tol": _positive,
-        "screen_samples": _optional_integer(5),
-        "refine": _integer(1),
+        "screen_samples": _optional_integer(5, MAX_SAMPLES),
+        "refine": _integer(1, MAX_COUNT),
         "search": _choice(SEARCHES),
         "build": _choice(BUILDS),
         "ipopt": _ipopt,
@@ -647,10 +664,10 @@ class Verify(_Section):
 
     _KEY: ClassVar[str] = "verify"
     _CHECKS: ClassVar[dict[str, Check]] = {
-        "steps": _integer(1),
+        "steps": _integer(1, MAX_COUNT),
         "kp": _non_negative,
         "kd": _non_negative,
-        "dense_factor": _integer(1),
+        "dense_factor": _integer(1, 1000),
         "tube": _positive,
         "rtol": _positive,
         "atol": _positive,
@@ -826,6 +843,11 @@ def read_yaml_mapping(path: str | os.PathLike[str]) -> tuple[str, dict[str, Any]
             source, "", "an existing YAML file", "a directory" if is_dir else "no such file"
         )
     try:
+        size = file.stat().st_size
+        if size > MAX_FILE_BYTES:  # YAML is parsed in Python: about 10 s per MB
+            raise ConfigError(
+                source, "", f"a file under {MAX_FILE_BYTES >> 20} MB", f"{size} bytes"
+            )
         raw = file.read_bytes()
     except OSError as err:
         raise ConfigError(

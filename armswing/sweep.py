@@ -38,9 +38,12 @@ import math
 import multiprocessing
 import os
 import re
+import select
 import shutil
 import signal
 import sys
+import threading
+import time
 import traceback
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -66,9 +69,16 @@ from armswing.config import (
     read_yaml_mapping,
     with_dotted,
 )
-from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
+from armswing.io import (
+    OutputFolderError,
+    atomic_write_folder,
+    atomic_write_json,
+    atomic_write_text,
+    check_output_path,
+)
 
 __all__ = [
+    "MAX_CASES",
     "SUMMARY_FIELDS",
     "Case",
     "InlineExecutor",
@@ -76,6 +86,7 @@ __all__ = [
     "SweepEvent",
     "SweepOutcome",
     "SweepPlan",
+    "TooManyCasesError",
     "cached_problem",
     "case_id",
     "case_row",
@@ -127,6 +138,23 @@ _RELATIVE_GAIN = 1e-6  # a warm start must beat the incumbent by this fraction t
 
 class SweepError(Exception):
     """A sweep that cannot run as asked (output folder state, mismatched resume)."""
+
+
+#: the most cases a sweep may have unless asked for more (``max_cases``)
+MAX_CASES = 1000
+#: the most entries (counting nested ones, shared YAML aliases each time) of one axis value
+MAX_VALUE_SIZE = 1000
+
+
+class TooManyCasesError(ConfigError):
+    """A sweep of more cases than allowed (``count`` against ``limit``)."""
+
+    def __init__(self, source: str, count: int, limit: int) -> None:
+        super().__init__(source, "sweep.axes", f"at most {limit} cases", f"{count} cases")
+        self.count, self.limit = count, limit
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.source, self.count, self.limit))
 
 
 # --------------------------------------------------------------------------- plan
@@ -186,7 +214,9 @@ class SweepPlan:
 
 
 def load_sweep(
-    path: str | os.PathLike[str], overrides: Mapping[str, object] | None = None
+    path: str | os.PathLike[str],
+    overrides: Mapping[str, object] | None = None,
+    max_cases: int | None = MAX_CASES,
 ) -> SweepPlan:
     """Read and validate a sweep file.
 
@@ -197,22 +227,27 @@ def load_sweep(
     overrides : Mapping, optional
         Dotted key paths of the document set before validation, e.g.
         ``{"solver.starts": 1, "sweep.axes.speed": [0.6, 0.8]}``.
+    max_cases : int or None
+        The most cases accepted (:data:`MAX_CASES` by default; None: no limit).
 
     Raises
     ------
     ConfigError
         For an unreadable file, invalid YAML, an invalid ``sweep`` section, or any
         case whose configuration is invalid (an axis value is named as
-        ``sweep.axes.<key>[i]``).
+        ``sweep.axes.<key>[i]``); :class:`TooManyCasesError` over ``max_cases``.
     """
     source, data = read_yaml_mapping(path)
     for dotted, value in (overrides or {}).items():
         data = with_dotted(data, str(dotted), value, source)
-    return sweep_from_dict(data, source, Path(source).stem)
+    return sweep_from_dict(data, source, Path(source).stem, max_cases)
 
 
 def sweep_from_dict(
-    data: Mapping[str, Any], source: str = "<dict>", default_name: str = "sweep"
+    data: Mapping[str, Any],
+    source: str = "<dict>",
+    default_name: str = "sweep",
+    max_cases: int | None = MAX_CASES,
 ) -> SweepPlan:
     """Validate a sweep document (a configuration plus a ``sweep`` section).
 
@@ -231,6 +266,9 @@ def sweep_from_dict(
         raise ConfigError(source, "sweep.cross_mode", "true or false", _kind(cross_mode))
     name = base["name"]
     keys = list(axes)
+    count = math.prod(len(v) for v in axes.values())
+    if max_cases is not None and count > max_cases:
+        raise TooManyCasesError(source, count, max_cases)
     for key in keys:
         _check_axis_key(key, axes[key][0], source)
     cases: list[Case] = []
@@ -286,11 +324,49 @@ def _sweep_section(section: object, source: str) -> tuple[dict[str, tuple[Any, .
             raise ConfigError(source, path, "a configuration key other than name", repr(key))
         if not isinstance(values, list) or not values:
             raise ConfigError(source, path, "a non-empty list of values", _kind(values))
+        seen: dict[object, int] = {}
         for i, value in enumerate(values):
-            if value in values[:i]:
-                raise ConfigError(source, f"{path}[{i}]", "distinct values", f"{value!r} again")
+            if _too_big(value, MAX_VALUE_SIZE):
+                expected = f"a value of at most {MAX_VALUE_SIZE} entries, 20 levels deep"
+                raise ConfigError(source, f"{path}[{i}]", expected, "a larger nested value")
+            identity = _identity(value)
+            if identity in seen:
+                got = f"{_kind(value)} again (as [{seen[identity]}])"
+                raise ConfigError(source, f"{path}[{i}]", "distinct values", got)
+            seen[identity] = i
         axes[key] = tuple(values)
     return axes, continuation
+
+
+def _too_big(value: object, budget: int, depth: int = 20) -> bool:
+    """Whether ``value`` has more than ``budget`` entries, nested ones included (shared
+    YAML aliases count each time they appear; stops as soon as the budget is spent),
+    or is nested more than ``depth`` levels deep."""
+    todo = [(value, 0)]
+    while todo:
+        item, level = todo.pop()
+        budget -= 1
+        if budget < 0 or level > depth:
+            return True
+        if isinstance(item, Mapping):
+            todo.extend((v, level + 1) for v in [*item.keys(), *item.values()])
+        elif isinstance(item, list | tuple):
+            todo.extend((v, level + 1) for v in item)
+    return False
+
+
+def _identity(value: object) -> object:
+    """A hashable stand-in of an axis value; equal values (``1 == 1.0``) get equal ones."""
+    if isinstance(value, Mapping):
+        items = sorted(((repr(k), _identity(v)) for k, v in value.items()), key=repr)
+        return ("mapping", tuple(items))
+    if isinstance(value, list | tuple):
+        return ("list", tuple(_identity(v) for v in value))
+    try:
+        hash(value)
+    except TypeError:
+        return ("other", repr(value)[:200])
+    return value
 
 
 def _check_axis_key(key: str, value: object, source: str) -> None:
@@ -318,7 +394,7 @@ def _case_error(
         else:
             continue
         return ConfigError(err.source, where, err.expected, err.got)
-    case = ", ".join(f"{k}={_text(v)}" for k, v in values.items())
+    case = ", ".join(f"{k}={_text(v)[:40]}" for k, v in values.items())[:200]
     return ConfigError(err.source, err.key, err.expected, f"{err.got} (in the case {case})")
 
 
@@ -373,7 +449,10 @@ def _kind(value: object) -> str:
         return "a mapping"
     if isinstance(value, list):
         return f"a list of length {len(value)}"
-    return f"{value!r}"[:60]
+    if isinstance(value, str | int | float | bool):
+        text = repr(value[:60] if isinstance(value, str) else value)
+        return text if len(text) <= 60 else text[:57] + "..."
+    return f"a value of type {type(value).__name__}"
 
 
 def _chains(cases: list[Case], keys: list[str]) -> tuple[tuple[int, ...], ...]:
@@ -564,7 +643,7 @@ def read_case_meta(folder: Path, case_id: str, values: Mapping[str, Any]) -> dic
     """``case.json`` of a case folder; a finished case's defaults when it is missing."""
     path = Path(folder) / "case.json"
     if path.is_file():
-        return dict(json.loads(path.read_text("utf-8")))
+        return _checked_meta(path)
     return {
         "case_id": case_id,
         "values": dict(values),
@@ -573,6 +652,33 @@ def read_case_meta(folder: Path, case_id: str, values: Mapping[str, Any]) -> dic
         "improved_from": None,
         "refined": True,
     }
+
+
+#: the entries of case.json and their types
+_META_TYPES: dict[str, tuple[type, ...]] = {
+    "case_id": (str,),
+    "values": (dict,),
+    "warm_from": (list,),
+    "improved_by_continuation": (bool,),
+    "improved_from": (str, type(None)),
+    "refined": (bool,),
+}
+
+
+def _checked_meta(path: Path) -> dict[str, Any]:
+    """``case.json`` read and checked (ResultFileError, a ValueError, when malformed)."""
+    from armswing.gait.result_file import ResultFileError, describe, read_result_document
+
+    meta = read_result_document(path)
+    if "case_id" not in meta:
+        raise ResultFileError(str(path), "case_id", "a case id (the key is required)", "nothing")
+    for key, kinds in _META_TYPES.items():
+        if key in meta and not isinstance(meta[key], kinds):
+            expected = " or ".join("null" if k is type(None) else k.__name__ for k in kinds)
+            raise ResultFileError(str(path), key, expected, describe(meta[key]))
+    if not all(isinstance(w, str) for w in meta.get("warm_from", [])):
+        raise ResultFileError(str(path), "warm_from", "a list of case ids")
+    return meta
 
 
 def case_row(result: Any, meta: Mapping[str, Any]) -> dict[str, Any]:
@@ -634,10 +740,39 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def init_worker() -> None:
-    """Process-pool initializer: one OpenMP thread, Ctrl-C left to the parent."""
+def init_worker(parent: int | None = None) -> None:
+    """Process-pool initializer: one OpenMP thread, Ctrl-C left to the parent, and no
+    life after the sweep: the worker ends at once when the process ``parent`` (the
+    sweep's) is gone, killed or not, so it never writes a case for a dead sweep."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if parent is not None:
+        threading.Thread(target=_end_with, args=(parent,), daemon=True).start()
+
+
+def _end_with(parent: int) -> None:
+    """Wait for process ``parent`` to end, then end this process (no cleanup, no writes)."""
+    try:
+        fd = os.pidfd_open(parent)
+    except (AttributeError, OSError):  # no pidfd here: poll
+        fd = None
+    if fd is not None:
+        select.select([fd], [], [])
+    else:
+        while True:
+            try:
+                os.kill(parent, 0)
+            except ProcessLookupError:
+                break
+            except PermissionError:
+                pass
+            time.sleep(0.5)
+    os._exit(EXIT_PARENT_GONE)
+
+
+#: exit status of a worker whose sweep process ended before it
+EXIT_PARENT_GONE = 143
 
 
 def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
@@ -645,7 +780,10 @@ def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
     return ProcessPoolExecutor(
-        max_workers=workers or default_workers(), mp_context=context, initializer=init_worker
+        max_workers=workers or default_workers(),
+        mp_context=context,
+        initializer=init_worker,
+        initargs=(os.getpid(),),
     )
 
 
@@ -761,7 +899,11 @@ class _Run:
     # ---------------------------------------------------------------- resume
     def load_existing(self) -> None:
         """Take every case whose folder holds a ``result.json`` as solved."""
-        from armswing.gait.result import GaitResult
+        from armswing.gait.result_file import (
+            ResultFileError,
+            read_result_document,
+            result_from_document,
+        )
 
         for case in self.plan.cases:
             folder = self.folder(case)
@@ -769,14 +911,12 @@ class _Run:
             if not path.is_file():
                 continue
             try:
-                data = json.loads(path.read_text("utf-8"))
-                result = GaitResult.from_dict(data)
-            except (OSError, ValueError, TypeError, KeyError) as err:
-                raise SweepError(
-                    f"{path}: unreadable result ({err}); remove it or use --force"
-                ) from None
+                data = read_result_document(path)
+                result = result_from_document(data, str(path))
+                meta = read_case_meta(folder, case.case_id, case.values)
+            except ResultFileError as err:
+                raise SweepError(f"{err}; remove that case folder or use --force") from None
             _check_same_config(path, data.get("config") or {}, case.config)
-            meta = read_case_meta(folder, case.case_id, case.values)
             i = case.index
             self.rows[i] = self._row(case, case_row(result, meta))
             self.params[i] = list(result.params) if result.params else None
@@ -1157,6 +1297,10 @@ def _first_difference(a: object, b: object, prefix: str) -> str | None:
 def _prepare_folder(out: Path, plan: SweepPlan, resume: bool, force: bool) -> None:
     if resume and force:
         raise SweepError("--resume and --force exclude each other")
+    try:
+        check_output_path(out, whole=False)
+    except OutputFolderError as err:
+        raise SweepError(str(err)) from None
     if out.exists() and not out.is_dir():
         raise SweepError(f"{out} exists and is not a folder")
     used = out.is_dir() and any(out.iterdir())
@@ -1271,8 +1415,42 @@ def load_summary(folder: str | os.PathLike[str]) -> dict[str, Any]:
         data = json.loads(path.read_text("utf-8"))
     except FileNotFoundError:
         raise SweepError(f"{folder} is not a sweep folder (no summary.json)") from None
-    except (OSError, ValueError) as err:
-        raise SweepError(f"{path}: unreadable ({err})") from None
+    except (OSError, ValueError, RecursionError) as err:
+        raise SweepError(f"{path}: unreadable ({_one_line(str(err))[:120]})") from None
     if not isinstance(data, dict) or not isinstance(data.get("cases"), list):
         raise SweepError(f"{path}: not a sweep summary")
+    for i, row in enumerate(data["cases"]):
+        if not isinstance(row, dict) or not isinstance(row.get("case_id"), str):
+            raise SweepError(f"{path}: cases[{i}]: expected a row with a case_id")
+        problem = _row_problem(row)
+        if problem:
+            raise SweepError(f"{path}: cases[{i}].{problem}")
+    if not isinstance(data.get("columns", []), list):
+        raise SweepError(f"{path}: columns: expected a list of column names")
+    extra = data.get("extra_axes", [])
+    if not isinstance(extra, list) or not all(isinstance(k, str) for k in extra):
+        raise SweepError(f"{path}: extra_axes: expected a list of axis keys")
+    if not isinstance(data.get("axes", {}), dict):
+        raise SweepError(f"{path}: axes: expected a mapping of axis values")
     return data
+
+
+#: summary columns holding numbers (or null)
+_NUMBER_COLUMNS = ("criterion", "criterion_arms", "arms_share_pct", "step_length", "period",
+                   "max_violation", "solve_time_total_s")  # fmt: skip
+
+
+def _row_problem(row: Mapping[str, Any]) -> str:
+    """What is wrong with a summary row ("" when nothing)."""
+    if not isinstance(row.get("mode"), str):
+        return f"mode: expected a mode name, got {_kind(row.get('mode'))}"
+    speed = row.get("speed")
+    if isinstance(speed, bool) or not isinstance(speed, int | float) or not math.isfinite(speed):
+        return f"speed: expected a number, got {_kind(speed)}"
+    if not isinstance(row.get("success"), bool | type(None)):
+        return f"success: expected true, false or null, got {_kind(row.get('success'))}"
+    for key in _NUMBER_COLUMNS:
+        value = row.get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int | float)):
+            return f"{key}: expected a number or null, got {_kind(value)}"
+    return ""

@@ -2,16 +2,17 @@
 
 Prints a readable report and writes ``verify.json`` beside ``result.json`` (or to
 ``--json PATH``). Exit codes: 0 every check passed; 1 a check failed (named on
-stderr); 2 bad input (missing folder or ``result.json``, corrupt JSON, a result
-that cannot be verified, ``--engine mujoco`` without mujoco installed); 130
-interrupted. Feed-forward stability is reported, never pass/fail. ``--engine mujoco``
-adds the replay in MuJoCo (:mod:`armswing.verify.engine`) to the report and the verdict.
+stderr; an incomplete ``trajectory.csv`` fails the record check); 2 bad input
+(missing folder or ``result.json``, a malformed result file: one line naming the
+file and the key, from :mod:`armswing.gait.result_file`; a result that cannot be
+verified; ``--engine mujoco`` without mujoco installed); 130 interrupted.
+Feed-forward stability is reported, never pass/fail. ``--engine mujoco`` adds the
+replay in MuJoCo (:mod:`armswing.verify.engine`) to the report and the verdict.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -269,17 +270,14 @@ def main(argv: list[str] | None = None) -> int:
             return fail(PROG, str(exc))
 
     from armswing.gait.result import load_result
+    from armswing.gait.result_file import ResultFileError
     from armswing.io import atomic_write_json
     from armswing.verify import VerifyInputError, verify
 
     try:
         result = load_result(folder)
-    except json.JSONDecodeError as exc:
-        return fail(
-            PROG, f"{folder / 'result.json'}: corrupt JSON ({exc.msg} at line {exc.lineno})"
-        )
-    except (OSError, ValueError, TypeError, KeyError, AttributeError) as exc:
-        return fail(PROG, f"{folder}: unreadable result ({type(exc).__name__}: {exc})")
+    except ResultFileError as exc:
+        return fail(PROG, str(exc))
 
     def progress(message: str) -> None:
         if sys.stderr.isatty():

@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
+from armswing import interrupts
 from armswing.gait import search
 from armswing.gait.compiled import lookup, ready_library
 from armswing.gait.guess import starting_points
@@ -134,6 +135,7 @@ def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, 
     tic = time.perf_counter()
     x0 = np.clip(x0, tr.lbx, tr.ubx)
     sol = solver(x0=x0, p=tr.parameters(V), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    interrupts.check()  # IPOPT swallows Ctrl-C: raise it again here
     elapsed = time.perf_counter() - tic
     stats = solver.stats()
     x = np.array(sol["x"], dtype=float).ravel()
