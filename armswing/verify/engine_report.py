@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from armswing.verify.report import Checked
+
 #: touchdown may differ from the plan by this many contact time constants
 TOUCHDOWN_TIMECONSTS = 4.0
 #: m, largest stance-foot slip over a step
@@ -65,7 +67,7 @@ class EngineStep:
 
 
 @dataclass
-class EngineReplay:
+class EngineReplay(Checked):
     """What the MuJoCo replay found, with its checks."""
 
     requested: int
@@ -113,16 +115,6 @@ class EngineReplay:
     def lowest_sole(self) -> float:
         """m, the lowest the swing sole went in mid-swing, its ground contact off."""
         return min((s.graze for s in self.steps), default=math.nan)
-
-    @property
-    def failures(self) -> list[str]:
-        """Names of the failing checks."""
-        return [name for name, ok in self.checks() if not ok]
-
-    @property
-    def passed(self) -> bool:
-        """Every check passed."""
-        return not self.failures
 
     def to_dict(self) -> dict[str, Any]:
         """The ``engine`` section of ``verify.json``."""

@@ -300,8 +300,25 @@ class ReturnMap:
         }
 
 
+class Checked:
+    """Verdicts from a ``checks()`` list of ``(name, passed)`` pairs."""
+
+    def checks(self) -> list[tuple[str, bool]]:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    @property
+    def failures(self) -> list[str]:
+        """Names of the failing checks."""
+        return [name for name, ok in self.checks() if not ok]
+
+    @property
+    def passed(self) -> bool:
+        """Every check passed."""
+        return not self.failures
+
+
 @dataclass
-class VerifyReport:
+class VerifyReport(Checked):
     """Everything :func:`~armswing.verify.verify` found."""
 
     result: GaitResult
@@ -337,16 +354,6 @@ class VerifyReport:
         if self.map_feedback is not None:
             out.append(("return_map", self.map_feedback.spectral_radius < 1.0))
         return out
-
-    @property
-    def failures(self) -> list[str]:
-        """Names of the failing checks."""
-        return [name for name, ok in self.checks() if not ok]
-
-    @property
-    def passed(self) -> bool:
-        """Every check passed."""
-        return not self.failures
 
     def to_dict(self) -> dict[str, Any]:
         """The ``verify.json`` document."""
