@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -157,18 +158,35 @@ class GaitResult:
             f"{self.solve_time_total_s:.2f} s in all)",
         ]
         if self.optima:
-            share = self.search.get("best_share")
-            reached = "" if share is None else f"; {100 * share:.0f} % of starts reached the best"
-            lines.append(f"  search          {self.search.get('preset', '?')}: "
+            share = self.search.get("best_share") if isinstance(self.search, dict) else None
+            reached = ""
+            if isinstance(share, int | float) and math.isfinite(share):
+                reached = f"; {100 * share:.0f} % of starts reached the best"
+            preset = self.search.get("preset", "?") if isinstance(self.search, dict) else "?"
+            lines.append(f"  search          {preset}: "
                          f"{len(self.optima)} distinct optima{reached}")  # fmt: skip
-            for o in self.optima[:5]:
-                verdict = "feasible" if o["success"] else f"not a gait: {o['reason']}"
-                lines.append(f"    C {o['criterion']:<12.6g} d {o['step_length']:.4f} m  "
-                             f"{len(o['starts'])} start(s)  {verdict}")  # fmt: skip
+            lines += [_optimum_line(o) for o in self.optima[:5]]
         return "\n".join(lines)
 
     def _share(self) -> float:
         return 100.0 * self.criterion_arms / self.criterion if self.criterion else 0.0
+
+
+def _optimum_line(o: Any) -> str:
+    """One line of the summary for an entry of ``optima`` (any JSON value)."""
+    if not isinstance(o, dict):
+        return "    (unreadable entry)"
+
+    def number(key: str, fmt: str) -> str:
+        v = o.get(key)
+        ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+        return format(v, fmt) if ok else "-"
+
+    starts = o.get("starts")
+    count = len(starts) if isinstance(starts, list) else "?"
+    verdict = "feasible" if o.get("success") is True else f"not a gait: {o.get('reason')}"
+    return (f"    C {number('criterion', '<12.6g')} d {number('step_length', '.4f')} m  "
+            f"{count} start(s)  {verdict}")  # fmt: skip
 
 
 def load_result(folder: str | Path) -> GaitResult:
