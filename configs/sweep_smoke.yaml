@@ -12,6 +12,7 @@ solver:
   feasibility_tol: 1.0e-2    # between 21 instants a binding constraint overshoots more
   screen_samples: 11         # instants of the coarse screening grid every start is solved on first; null = off
   refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
+  build: sx                  # a check that everything runs: no C compile (minutes) for 6 cases
 
 output:
   plots: true                # sweep figures into <out>/figures/
