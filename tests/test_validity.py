@@ -185,6 +185,9 @@ def test_thorough_search_seeds_across_modes():
     origins = [s.origin for s in result.starts]
     assert "seed:held" in origins and "seed:bound" in origins
     assert result.search["seeds"] == ["seed:held", "seed:bound"]
+    for s in result.starts:  # seeds go through the problem without the clearance sub-grid
+        if s.origin.startswith("seed:"):
+            assert s.screen is not None and s.screen["samples"] == cfg.grid.samples
     traj = np.asarray(held.trajectory)
     if held.success and np.max(np.abs(traj[:, 6:8] - traj[:, [2]])) <= cfg.arms.theta_max:
         assert result.criterion <= held.criterion * (1 + 1e-6)

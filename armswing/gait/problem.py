@@ -157,6 +157,7 @@ class GaitProblem:
         self._boundary_p: ca.Function | None = None
         self._groups: list[GroupInfo] | None = None
         self._screening: GaitProblem | None = None
+        self._plain: GaitProblem | None = None
         self._sole: ca.Function | None = None
         self.solvers: dict = {}  # IPOPT solvers, compiled library, transcription (gait.solve)
 
@@ -176,6 +177,25 @@ class GaitProblem:
             coarse._user_impact = list(self._user_impact)
             self._screening = coarse
         return self._screening
+
+    def plain_problem(self) -> GaitProblem | None:
+        """The same problem without the extra clearance instants between the
+        constraint instants (``grid.clearance_factor`` 1), or ``None`` when it has none.
+
+        A cross-mode seed may skim the ground in mid-swing; from there the extra
+        clearance rows make IPOPT's first steps leave the seed's basin (bound at
+        0.2 m/s from held's optimum: 11.57 N²·m·s with them; 8.61 without them, and
+        still 8.61 when they are added from that optimum), so seeds are solved here first.
+        """
+        if self.clearance_instants().size == 0:
+            return None
+        if self._plain is None:
+            grid = dataclasses.replace(self.config.grid, clearance_factor=1)
+            plain = GaitProblem(dataclasses.replace(self.config, grid=grid), self.biped)
+            plain._user_path = list(self._user_path)
+            plain._user_impact = list(self._user_impact)
+            self._plain = plain
+        return self._plain
 
     # -------------------------------------------------------- user constraints
     def add_path_constraint(

@@ -216,7 +216,10 @@ def solve(
     cold = [i for i, (_, origin) in enumerate(points) if not _is_optimum(origin)]
     for i, (x0, origin) in enumerate(points):
         if _is_optimum(origin):  # an optimum of a neighbouring problem: start as a refinement
-            run.full(i, origin, x0, options="refine")
+            plain = problem.plain_problem() if origin.startswith("seed:") else None
+            before = None if plain is None else run.pre_solve(plain, x0)
+            start = x0 if before is None or not np.all(np.isfinite(before["x"])) else before["x"]
+            run.full(i, origin, start, before, options="refine")
     screen = problem.screening_problem() if cold else None
     if screen is None:
         for i in cold:
@@ -320,6 +323,17 @@ class _Runner:
                      f"criterion {crit}, {its} it, {elapsed:.2f} s")  # fmt: skip
         return {
             "x": x, "samples": screen.samples, "status": status,
+            "criterion": criterion, "iterations": its, "time_s": elapsed,
+        }  # fmt: skip
+
+    def pre_solve(self, plain, x0: np.ndarray) -> dict:
+        """Solve a seed on :meth:`GaitProblem.plain_problem` first (a record shaped
+        like a screening's, so its iterations and time count with the start's)."""
+        solver = nlp_solver(plain, self.log, "refine")
+        x, status, its, f, elapsed = _ipopt(solver, plain.solvers["transcription"], x0, self.V)
+        criterion = f if np.all(np.isfinite(x)) and math.isfinite(f) else math.nan
+        return {
+            "x": x, "samples": plain.samples, "status": status,
             "criterion": criterion, "iterations": its, "time_s": elapsed,
         }  # fmt: skip
 
