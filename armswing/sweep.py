@@ -1064,6 +1064,7 @@ class _Run:
             "axes": {k: list(v) for k, v in self.plan.axes.items()},
             "extra_axes": self.plan.extra_axes,
             "continuation": self.plan.continuation,
+            "cross_mode": bool(self.cross_groups),
             "complete": self.complete(),
             "counts": case_counts(rows),
             "columns": self.plan.columns(),

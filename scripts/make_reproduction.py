@@ -364,15 +364,22 @@ def provenance(sweep: Sweep) -> str:
     counts = s.get("counts", {})
     config = _first_config(sweep)
     grid = config.get("grid", {}).get("samples", "?")
-    starts = config.get("solver", {}).get("starts", "?")
-    build = config.get("solver", {}).get("build", "?")
+    solver = config.get("solver", {})
+    search = solver.get("search", "quick")
+    starts = solver.get("starts", "?")
+    if search == "thorough" and isinstance(starts, int):
+        starts = 4 * starts
+    build = solver.get("build", "?")
+    crossed = s.get("cross_mode", False) and len({r.get("mode") for r in sweep.rows}) > 1
     total = sum(float(r.get("solve_time_total_s") or 0.0) for r in sweep.rows)
     return (
         f"`{_shown(sweep.folder)}` (sweep `{s.get('name')}` from `{s.get('source')}`): "
         f"{counts.get('cases')} cases, {counts.get('succeeded')} feasible, "
         f"{counts.get('failed')} failed, {counts.get('pending')} not run"
-        f"{'' if s.get('complete') else ' (incomplete)'}; {grid} instants, {starts} starts "
-        f"per case, {build} build, continuation {'on' if s.get('continuation') else 'off'}; "
+        f"{'' if s.get('complete') else ' (incomplete)'}; {grid} instants, {search} search "
+        f"({starts} generated starts per case), {build} build, continuation "
+        f"{'on' if s.get('continuation') else 'off'}, cross-mode pass "
+        f"{'on' if crossed else 'off'}; "
         f"{total / 60:.1f} min of IPOPT time in all"
     )
 
