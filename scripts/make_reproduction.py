@@ -370,7 +370,8 @@ def provenance(sweep: Sweep) -> str:
     if search == "thorough" and isinstance(starts, int):
         starts = 4 * starts
     build = solver.get("build", "?")
-    crossed = s.get("cross_mode", False) and len({r.get("mode") for r in sweep.rows}) > 1
+    ran = s.get("cross_mode", any("improved_by_cross_mode" in r for r in sweep.rows))
+    crossed = ran and len({r.get("mode") for r in sweep.rows}) > 1
     total = sum(float(r.get("solve_time_total_s") or 0.0) for r in sweep.rows)
     return (
         f"`{_shown(sweep.folder)}` (sweep `{s.get('name')}` from `{s.get('source')}`): "
