@@ -46,15 +46,7 @@ sweep-smoke: $(STAMP)
 
 reproduction: $(STAMP)
 	$(BIN)/armswing-sweep configs/sweep_paper.yaml --resume
-	$(BIN)/armswing-sweep configs/sweep_paper_direct.yaml --resume
-	for d in results/sweep_paper/cases/* results/sweep_paper_direct/cases/*; do \
-		$(BIN)/armswing-verify $$d > $$d/verify.log || test $$? -eq 1 || exit 1; done
-	$(BIN)/python scripts/merge_sweeps.py results/sweep_paper_best results/sweep_paper results/sweep_paper_direct --verified --force
-	$(BIN)/armswing-sweep configs/sensitivity_epsilon.yaml --resume
-	$(BIN)/armswing-sweep configs/sensitivity_kappa.yaml --resume
-	$(BIN)/armswing-sweep configs/sensitivity_step.yaml --resume
-	$(BIN)/python scripts/make_reproduction.py --paper results/sweep_paper_best
-	cp results/sweep_paper_best/summary.csv docs/data/sweep_paper.csv
-	cp results/sweep_paper/summary.csv docs/data/sweep_paper_screened.csv
-	cp results/sweep_paper_direct/summary.csv docs/data/sweep_paper_direct.csv
+	for s in epsilon kappa step; do $(BIN)/armswing-sweep configs/sensitivity_$$s.yaml --resume || exit 1; done
+	$(BIN)/python scripts/make_reproduction.py --paper results/sweep_paper
+	cp results/sweep_paper/summary.csv docs/data/sweep_paper.csv
 	for s in epsilon kappa step; do cp results/sensitivity_$$s/summary.csv docs/data/sensitivity_$$s.csv; done

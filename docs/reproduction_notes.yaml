@@ -4,90 +4,91 @@
 
 intro: |
   We re-ran the paper's study with our own model of the robot (docs/model.md): the
-  three arm modes at eleven speeds from 0.2 to 1.2 m/s, 51 instants per step, 8 starts
-  per case plus the continuation warm starts along the speed axis (forward, then
-  backward), the compiled build. The sweep was searched twice: once with screening (the
-  default: every start solved on 11 instants first, the best distinct optima refined
-  on 51; `configs/sweep_paper.yaml`) and once with every start solved on the 51
-  instants directly (`configs/sweep_paper_direct.yaml`). The two agree to about a
-  millionth (1.3e-6 at most) in 27 of the 33 cases; the screened search found lower
-  held optima at five speeds (0.2 and 0.9–1.2 m/s, 30–41 % lower), the direct one a
-  lower swing optimum at 0.2 m/s (claim 1). Every gait of both searches was then put
-  through `armswing-verify` (dense re-check, cyclicity, criterion by adaptive
-  quadrature, and a 10-step hybrid simulation with computed-torque feedback, see
-  docs/verification.md), and each case below reports the lowest criterion among the
-  gaits that pass all of it but the return-map stability test (a property of the
-  tracking controller, discussed there); the summary's `search` and `rechecked`
-  columns say where each gait came from. The lower held optima at 0.9–1.2 m/s fail the
-  simulation: their swing toe grazes the ground just before the planned impact (by
-  5e-5 m, within the optimizer's dense-grid tolerance), so the simulated foot lands
-  early and the gait leaves the tube; the report keeps the direct search's optima
-  there. 32 of the 33 reported gaits pass. The one that does not, held at 0.7 m/s (the
-  same gait in both searches), meets every constraint and lands on time for five
-  simulated steps, but its tracking error grows about thirty-fold per step from 1e-9
-  rad, and at the sixth step it leaves the tube: the tracking controller does not
-  stabilize it (its return map has a spectral radius above one), which is a finding
-  about that controller rather than about the gait; it is reported, not replaced.
-  The paper prints no numbers, only curves, so the comparison is claim by claim.
-  Where the paper leaves a value out we use a documented assumption (docs/model.md,
-  A1–A6), and the sensitivity sweeps at the end (screened, 4 starts, not simulated)
-  re-run the study with the assumptions that decide a claim changed. The summaries this
-  page was generated from are kept in docs/data/ (one CSV per sweep); `make
-  reproduction` re-runs the sweeps and the verification and regenerates the page.
+  three arm modes at eleven speeds from 0.2 to 1.2 m/s, 51 instants per step, the
+  compiled build, and the *thorough* search (`configs/sweep_paper.yaml`,
+  docs/usage.md "The search"): per case 32 generated starts (the nominal gait, gaits
+  drawn by a Latin hypercube over their physical features, random perturbations),
+  each screened on 11 instants, the 4 best distinct ones refined on 51; then the
+  continuation warm starts along the speed axis (forward, then backward); then the
+  cross-mode pass, in which every case starts again from the other two modes'
+  optima at its speed. Every gait meets the physical-validity rules of docs/model.md
+  (A7): the swing heel and toe come down onto the ground at impact at 1 cm/s or more,
+  and stay above it (to 1e-5 m) everywhere inside the step on the 1001-instant
+  verification grid. The previous edition of this page had neither: its optima let the
+  foot rise through the ground just before landing, and its two searches (8 starts,
+  with and without screening) disagreed in 6 cases. Against the best gaits those
+  searches found, the A7 rules cost 0.02–0.10 % of the criterion wherever the same
+  optimum was found again. Which optimum a search lands in matters at a few speeds,
+  and each claim below says whether its verdict depends on it. `armswing-verify` was
+  run on the gaits whose optimum changed: the low-speed ones pass every check; the
+  new held optima at 0.8–1.2 m/s (27–39 % below the previous edition's) meet every
+  constraint on the dense grid and land on time for eight simulated steps, but their
+  tracking error grows about eightfold per step (closed-loop return map radius 4.3 at
+  0.8 m/s), so the computed-torque controller does not keep them: a finding about that
+  controller, as for held at 0.7 m/s in the previous edition, reported, not hidden.
+  The paper prints no numbers, only curves, so the comparison is claim by claim. Where
+  the paper leaves a value out we use a documented assumption (docs/model.md, A1–A7),
+  and the sensitivity sweeps at the end (quick search, 4 starts, continuation,
+  cross-mode pass where several modes are swept) re-run the study with the
+  assumptions that decide a claim changed. The summaries this page was generated from
+  are kept in docs/data/ (one CSV per sweep); `make reproduction` re-runs the sweeps
+  and regenerates the page.
 
 claim1: |
-  Swinging the arms is cheaper than binding them above 0.5 m/s, as the paper finds; but
-  in our optima it is cheaper at *every* speed, so the crossover the paper implies near
-  0.5 m/s does not appear. Two checks decide why. (a) Step length: at the low speeds the
-  bound optimum takes very short, quick steps (step-length figure); ruling short steps
-  out (step-length sensitivity below, d ≥ 0.3 m) makes every low-speed gait much dearer
-  but leaves swing below bound at every speed, so step length is not the reason.
-  (b) Local optima: at 0.2 m/s the swing problem has (at least) two optima, the one in
-  the table, where the arms swing and carry about one percent of the criterion, and one
-  where the arms hardly move and the criterion is level with bound's (11.547 against
-  11.556 N²·m·s). Only the direct search finds the first, from one of its 8 starts;
-  the screened search (even from 24 starts) and the 4-start sensitivity searches all
-  land on the second. A search that lands there sees swing and bound level at low
-  speed, which is our best explanation of the paper's low-speed picture.
+  Swinging the arms is cheaper than binding them above 0.5 m/s, as the paper finds
+  (8–18 % cheaper), and this verdict does not depend on the search: every search we ran
+  found the same swing and bound optima there, to a part in a thousand. Below 0.5 m/s
+  the picture depends on which optimum a search finds. At 0.2 m/s each mode has (at
+  least) two optima: a quick short step (about 6 cm) and a slow, longer one (about
+  11 cm) in which the swing foot skims the ground at mid-step. The slow one is the
+  better one in every mode, but it is hard to reach: no generated start of any mode
+  reaches it for bound; held's search reaches it from one start in 32, and swing and
+  bound reach it only from held's optimum (the cross-mode pass). On the slow optima
+  bound is *cheaper* than swing at 0.2 m/s, which is the low-speed region the paper
+  implies; on the quick optima the two are level (11.56 against 11.57). So the paper's
+  low-speed picture appears in our model too, once the search finds the slow gait.
 
 claim2: |
-  Holding the arms costs more than binding them at ten of the eleven speeds, but not
-  at 0.2 m/s: there the held optimum (8.99 N²·m·s, found by the screened search and
-  re-checked in simulation) is below bound's (11.56) and close to swing's (8.80); the
-  paper's claim, read as "at every speed", fails there. Above 0.2 m/s held is dearer
-  than bound by a factor of about 2 to 5, a size set almost entirely by the bound ε on
-  the arms' velocity relative to the trunk just after impact (the paper's (20),
-  0.04 rad/s): the impact changes the arms' rates differently from the trunk's (they are
-  separate bodies on a hinge), so ending the impact with nearly equal rates constrains
-  the whole pre-impact state, and the optimizer pays for it with leg torques. The held
-  problem also has other, cheaper optima that do not survive the checks: at 0.9–1.2 m/s
-  (30–41 % lower) they fail the simulation (see the introduction), and at 0.8 m/s one
-  at 627.6 N²·m·s overshoots a constraint by 0.010 between the optimized instants, ten
-  times our dense-grid tolerance. The ε sensitivity sweep below shows how much of the
-  gap ε makes.
+  Holding the arms costs more than binding them. Above 0.2 m/s this does not depend on
+  the search: held is dearer than bound by a factor of 1.9 to 4 there, a size set
+  almost entirely by the bound ε on the arms' velocity relative to the trunk just after
+  impact (the paper's (20), 0.04 rad/s): the impact changes the arms' rates
+  differently from the trunk's (they are separate bodies on a hinge), so ending it with
+  nearly equal rates constrains the whole pre-impact state, and the legs pay. At
+  0.2 m/s the verdict depends on the optimum: the previous edition, whose bound search
+  missed the slow bound gait, found held below bound there and concluded that the
+  claim fails; with the slow bound gait found, bound is below held at 0.2 m/s too, and
+  the claim holds at every speed. The held problem has cheaper optima at 0.8–1.2 m/s
+  than the previous edition found (see the introduction); they are still far above
+  bound's, so they do not change this verdict.
 
 claim3: |
-  Swing is below held at every speed, by 2 % at 0.2 m/s (where held is below bound)
-  and by half or more above it; it holds for every ε we tried.
+  Swing is below held at every speed. Above 0.2 m/s by half or more, independent of the
+  search and of ε (sensitivity below). At 0.2 m/s by 2 %, on the slow optima; a search
+  that finds swing's quick optimum (11.56) and held's slow one (9.00) would see the
+  opposite, which the cross-mode pass rules out: held's optimum there keeps its arms
+  within θ_max of the trunk, so it is a feasible swing gait, and the swing optimum can
+  only be below it (the summary's `nesting` column checks this at every speed).
 
 claim4: |
-  The first half holds: in swing, the shoulders' share of the criterion grows with
-  speed (from about one percent at the slowest speed to about fourteen percent near
-  1 m/s, then levelling off). The second half fails by the rule we set (the held share
-  varies by more than two percentage points): the held share is largest at the slowest
-  speeds and falls to a small, nearly constant value above 0.5 m/s. The arms'
-  *absolute* criterion in held stays small and changes little over the whole range while
-  the total grows with speed, so its share falls; read as the absolute arm criterion
-  (figure 11 of the paper may be either), held is "roughly flat" next to swing's steep
-  growth. With ε relaxed the held arms carry a larger part of a much smaller total
-  (ε sensitivity tables), so this verdict too depends on ε.
+  The first half holds: in swing the shoulders' share of the criterion grows with speed,
+  from about one percent at the slowest speed to about fourteen percent near 1 m/s,
+  then levels off. The second half fails by the rule we set (the held share varies by
+  more than two percentage points): the held share is largest at the slowest speeds
+  and falls to a small, nearly constant value above 0.5 m/s. The arms' *absolute*
+  criterion in held stays small and changes little while the total grows with speed,
+  so its share falls; read as the absolute arm criterion (figure 11 of the paper may be
+  either), held is "roughly flat" next to swing's steep growth. The held verdict does
+  not depend on which optimum is found at 0.2 m/s (both held optima there put 4–5 % of
+  the criterion on the arms); with ε relaxed the held arms carry a larger part of a
+  much smaller total (ε sensitivity tables), so it depends on ε.
 
 claim5: |
-  Holds without doubt: the shoulders take a tenth or more of the criterion in swing above
-  0.3 m/s and their peak torques are several N·m to tens of N·m. The optimal arm swing
-  is actuated, not a pendulum, as the paper says. (The swing amplitude rides on the
-  ±60° bound θ_max at the faster speeds: left free the arms would swing further, as the
-  paper also observed.)
+  Holds without doubt, with every search: the shoulders take a tenth or more of the
+  criterion in swing above 0.3 m/s and their peak torques are several N·m to tens of
+  N·m. The optimal arm swing is actuated, not a pendulum, as the paper says. (The swing
+  amplitude rides on the ±60° bound θ_max at the faster speeds: left free the arms
+  would swing further, as the paper also observed.)
 
 human: |
   With the paper's ε the held mode is far dearer than humans find holding their arms;
@@ -99,49 +100,41 @@ human: |
 
 epsilon: |
   The held curve is the one assumption-sensitive result of the study. ε = 0.04 rad/s
-  (the paper's value) makes held two to five times as dear as bound above 0.2 m/s;
-  ε = 0.4 rad/s brings it within 1–18 % of bound up to 1 m/s; with no ε bound it lies
-  1–6 % above bound everywhere. At 1.1 and 1.2 m/s with ε = 0.4 the optimum has the
-  10 rad/s joint-velocity limit active, and between the optimized instants it overshoots
-  it by up to about 0.01 rad/s: more than our 1e-3 feasibility tolerance on the dense
-  grid, so those two cases are reported as without a feasible optimum, not hidden. These
-  sweeps use 4 starts, and it shows: at 0.2 m/s the case without an ε bound reports
-  12.19 N²·m·s, dearer than the 8.99 the paper sweep found *with* the bound, although
-  dropping a constraint can only lower the optimum: the 4-start search without the
-  bound missed that basin (the ε = 0.04 row, the paper's setting, finds it and repeats
-  the report's held values at every speed to a millionth). So claim (3)
-  holds for every ε, and claim (2) holds above 0.2 m/s for every ε; at 0.2 m/s the
-  held optimum below bound exists for ε = 0.04, hence also for the looser bounds.
+  (the paper's value) makes held 1.9 to 4.2 times as dear as bound above 0.2 m/s in the
+  paper sweep; ε = 0.4 rad/s brings it within 3–32 % of bound, and with no ε bound it
+  lies within about 1–10 % of bound. These sweeps use the quick search (4 starts), and
+  it shows twice. Their ε = 0.04 column repeats the paper sweep's held optima up to
+  0.5 m/s but not above: from 0.6 m/s on it reports the previous edition's dearer held
+  optima (564 against 324 N²·m·s at 0.6 m/s, 1054 against 643 at 0.8), the basins the
+  thorough search found and the quick one missed. And at 0.2 m/s the looser bounds
+  report 12.2 N²·m·s, dearer than the 9.00 found *with* ε = 0.04, although dropping a
+  constraint can only lower the optimum. Both are search gaps, not properties of the
+  problem; the verdicts (2) and (3) hold for every ε either way.
 
 step: |
-  Ruling out steps shorter than 0.3 m changes nothing above 0.6 m/s (the optima take
-  longer steps anyway) and makes the slow gaits much dearer, bound more than swing: the
-  swing-versus-bound ordering is the same at every speed, with or without short steps.
-  There is no crossover speed to move.
+  Not re-run for this edition (the sweeps of the previous edition predate the A7 rules
+  and the thorough search; its summary is kept as docs/data/sensitivity_step.csv).
+  There, ruling out steps shorter than 0.3 m changed nothing above 0.6 m/s and made the
+  slow gaits much dearer, bound more than swing. Both optima at 0.2 m/s take steps
+  shorter than 0.3 m, so with that bound the low-speed region where bound is cheaper
+  would disappear; this is to be confirmed by the re-run.
 
 kappa: |
-  Forcing more knee flexion at impact (κ_min from 0.01 to 0.06 rad, Assumption A4) makes
-  swing and bound dearer by roughly a tenth to a sixth from 0.4 m/s up (their optima land
-  with an almost straight knee, which the larger κ_min forbids) and leaves the held
-  optima unchanged at and above 0.6 m/s, whose knees are already flexed at impact. The
-  ordering swing < bound < held is the same for both values at every speed above
-  0.2 m/s. The two verdicts that fail for κ_min = 0.01 fail at 0.2 m/s only, and on the
-  optima this 4-start search found there: held at 8.99 (the low held optimum of the
-  paper sweep) below bound, and swing at its arms-idle optimum (11.55), above that held
-  value, where the paper sweep's swing optimum (8.80) is below it. With κ_min = 0.06
-  the held search did not find a low optimum at 0.2 m/s (13.50). κ_min changes the
-  sizes, not the claims.
+  Not re-run for this edition (the previous edition's summary is kept as
+  docs/data/sensitivity_kappa.csv). There, forcing more knee flexion at impact (κ_min
+  from 0.01 to 0.06 rad, Assumption A4) made swing and bound dearer by roughly a tenth
+  to a sixth from 0.4 m/s up and left the held optima unchanged at and above 0.6 m/s;
+  the ordering swing < bound < held was the same for both values above 0.2 m/s.
 
 conclusion: |
-  Does swinging the arms save energy? In this model, yes: at every speed from 0.2 to
-  1.2 m/s the optimal gait with swinging arms has a lower torque criterion than the
-  same robot with its arms bound or held, and the shoulders do a real share of the work
-  (claims 1, 3 and 5 hold). The paper's held mode is dearer than bound above 0.2 m/s,
-  by an amount that the paper's own ε decides, but not at 0.2 m/s (claim 2 fails
-  there). What we do not reproduce is a low-speed region where binding the arms is as
-  good as swinging them; we find a local optimum with idle arms there, which most of
-  our searches land on instead of the better one. The landscape has several optima:
-  the best swing gait at 0.2 m/s and the best held gait at 0.2 m/s were each found by
-  only one of our two searches, and cheaper held gaits at higher speeds are optima of
-  the discretized problem that the simulation rejects.
-
+  Does swinging the arms save energy? In this model, yes, above the slowest speeds: from
+  0.3 to 1.2 m/s the optimal gait with swinging arms has a lower torque criterion than
+  the same robot with its arms bound (8–24 % lower) or held (half or more lower), and
+  the shoulders do a real share of the work (claims 1, 3 and 5 hold, independent of the
+  search). At 0.2 m/s binding the arms is slightly cheaper than swinging them, on the
+  slow, foot-skimming gait that only the thorough search finds: the low-speed region of
+  the paper appears. Holding the arms costs more than binding them at every speed
+  (claim 2 holds once the search finds the slow bound gait at 0.2 m/s; the previous
+  edition's search did not, and its verdict was the opposite). The landscape has
+  several optima at the lowest speed and for the held mode at every speed, and the
+  verdicts that depend on them are marked as such above.
