@@ -189,14 +189,23 @@ def wait_for(predicate, timeout: float) -> bool:
     return False
 
 
+def _default_signals() -> None:
+    """In the child before exec: SIGINT and SIGTERM to their default dispositions."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_signal_stops_the_solve_within_seconds(tmp_path, signum, code):
     config = small_config(tmp_path, samples=41, starts=8)
     out = tmp_path / "sig"
     log = tmp_path / "log.txt"
     with open(log, "w") as fh:
+        # as at a terminal: a run started in the background (a CI job, `cmd &`) inherits
+        # SIGINT ignored, and an ignored Ctrl-C stays ignored (armswing.interrupts)
         proc = subprocess.Popen(opt_command(config, "--out", out), cwd=tmp_path,
-                                stdout=fh, stderr=subprocess.PIPE, text=True)  # fmt: skip
+                                stdout=fh, stderr=subprocess.PIPE, text=True,
+                                preexec_fn=_default_signals)  # fmt: skip
         # inside the first IPOPT run: the problem is built and start 0 has not ended
         assert wait_for(lambda: "starts, speed" in log.read_text(), 120)
         time.sleep(0.3)
