@@ -132,9 +132,8 @@ def _switch_when_ready(problem, log) -> None:
 
 def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, float, float]:
     """One IPOPT run: ``(x, status, iterations, objective, seconds)``."""
-    # a signal that came while CasADi built the solver may have been swallowed there
-    # too (measured: a Ctrl-C during the first start's set-up let that start run its
-    # 59 s to the end): raise it before IPOPT starts as well as after it returns
+    # a recorded signal is raised before IPOPT starts as well as after it returns, so
+    # that one swallowed while CasADi built the solver cannot start another IPOPT run
     interrupts.check()
     tic = time.perf_counter()
     x0 = np.clip(x0, tr.lbx, tr.ubx)
