@@ -48,10 +48,12 @@ def ipopt_options(solver_cfg) -> dict:
 REFINE_OPTIONS = {"ipopt.mu_init": 1e-4}
 
 #: IPOPT options of a screening solve (a generated start on the coarse grid), under
-#: the user's raw IPOPT options; none by default. {"ipopt.mu_strategy": "adaptive"}
-#: cut the screened iterations by 19-39 % at 0.8 m/s (docs/performance.md), not yet
-#: checked over a whole sweep
-SCREEN_OPTIONS: dict = {}
+#: the user's raw IPOPT options. A small initial barrier as well: with IPOPT's default
+#: (0.1) the first iterations push every start away from its active bounds (a
+#: straight knee, a sole skimming the ground), and the low-speed optima whose legs
+#: stay straight (bound at 0.2 m/s: 8.62 against 11.57 N²·m·s) and the lower held
+#: basins (0.7-0.8 m/s) were never reached by a generated start (docs/performance.md)
+SCREEN_OPTIONS: dict = {"ipopt.mu_init": 1e-4}
 
 #: seconds between two looks for a library compiling in the background
 RECHECK_S = 5.0
