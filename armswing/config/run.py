@@ -1,0 +1,85 @@
+"""The configuration of one run, :class:`Config`: mode, speed, model and the sections."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar, Literal
+
+from armswing.config.base import _Section, _section
+from armswing.config.checks import Check, _choice, _model, _name, _number
+from armswing.config.errors import _INIT, ConfigError
+from armswing.config.sections import Arms, Grid, Limits, Output, Solver, Verify
+from armswing.model.parameters import BipedParameters
+
+__all__ = ["MODES", "Config", "Mode"]
+
+Mode = Literal["swing", "held", "bound"]
+MODES: tuple[str, ...] = ("swing", "held", "bound")
+
+_MODE_CHECK = _choice(MODES)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Config(_Section):
+    """One gait optimization: mode, speed, model and every numerical setting."""
+
+    name: str = "config"
+    """Run name (a folder name): letters, digits, '.', '_', '-'; defaults to the file stem."""
+    mode: Mode
+    """``"swing"`` (free arms), ``"held"`` (arms held to the trunk) or ``"bound"``
+    (arms merged into the trunk)."""
+    speed: float
+    """m/s, average walking speed; in (0, 5]."""
+    model: BipedParameters = field(default_factory=BipedParameters)
+    """Physical parameters (Table 1), overridden section by section."""
+    limits: Limits = field(default_factory=Limits)
+    """Physical and kinematic limits."""
+    arms: Arms = field(default_factory=Arms)
+    """Arm constraints (swing and held modes)."""
+    grid: Grid = field(default_factory=Grid)
+    """Time discretization."""
+    solver: Solver = field(default_factory=Solver)
+    """IPOPT and multi-start settings."""
+    verify: Verify = field(default_factory=Verify)
+    """Simulation check settings."""
+    output: Output = field(default_factory=Output)
+    """Output settings."""
+
+    _KEY: ClassVar[str] = ""
+    _CHECKS: ClassVar[dict[str, Check]] = {
+        "name": _name,
+        "mode": _MODE_CHECK,
+        "speed": _number("a number in (0, 5]", lambda x: 0 < x <= 5),
+        "model": _model,
+        "limits": _section(Limits),
+        "arms": _section(Arms),
+        "grid": _section(Grid),
+        "solver": _section(Solver),
+        "verify": _section(Verify),
+        "output": _section(Output),
+    }
+    _CHECK_TEXT: ClassVar[dict[str, str]] = {
+        "mode": "one of 'swing', 'held', 'bound' (required)",
+        "speed": "a number in (0, 5] (required)",
+    }
+
+    def _check_together(self) -> None:
+        screen = self.solver.screen_samples
+        if (
+            screen is not None
+            and screen < self.grid.samples
+            and self.grid.quadrature == "simpson"
+            and screen % 2 == 0
+        ):
+            raise ConfigError(
+                _INIT,
+                "solver.screen_samples",
+                "an odd integer >= 5, or null (the screening grid uses the simpson "
+                "quadrature of grid.quadrature)",
+                str(screen),
+            )
+
+    @property
+    def n(self) -> int:
+        """Number of generalized coordinates: 6 in bound mode, 8 otherwise."""
+        return 6 if self.mode == "bound" else 8
