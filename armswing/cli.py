@@ -24,6 +24,7 @@ from armswing.cli_common import (
     positive_float,
     positive_int,
 )
+from armswing.modes import mode_names
 
 PROG = "armswing"  # the prefix of armswing-opt's own error lines
 
@@ -39,7 +40,7 @@ def opt_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--speed", type=positive_float, help="walking speed (m/s), overrides the config"
     )
-    ap.add_argument("--mode", choices=["swing", "held", "bound"], help="arm mode, overrides")
+    ap.add_argument("--mode", choices=mode_names(), help="arm mode, overrides")
     ap.add_argument("--starts", type=positive_int, help="number of starts, overrides")
     ap.add_argument("--seed", type=nonnegative_int, help="seed of the starts, overrides")
     ap.add_argument("--search", choices=["quick", "thorough"],

@@ -29,7 +29,9 @@ from matplotlib.lines import Line2D
 
 from armswing.gait.result import GaitResult
 from armswing.model.biped import Biped
+from armswing.model.indices import ARM1, ARM2, N_ARMS, TRUNK
 from armswing.model.parameters import BipedParameters
+from armswing.modes import arm_mode
 
 __all__ = [
     "JOINT_NAMES",
@@ -402,29 +404,30 @@ def torques_figure(result: GaitResult) -> Figure:
 def trunk_arms_figure(result: GaitResult) -> Figure:
     """Trunk and arm angles ``q3, q7, q8`` (deg) versus time (figure 3); ``n = 8`` only.
 
-    A second panel shows the shoulder angles ``q7 - q3``, ``q8 - q3`` with the swing
-    mode's bound ``±θ_max``.
+    A second panel shows the shoulder angles ``q7 - q3``, ``q8 - q3`` with the bound
+    of the mode's record (:attr:`armswing.modes.ArmMode.shoulder_limit`; swing: ``±θ_max``).
 
     Raises
     ------
     ValueError
         When the result has no arms (``n = 6``).
     """
-    if result.n != 8:
+    if result.n != N_ARMS:
         raise ValueError("trunk and arm angles need the 9-link model (n = 8)")
     cols = trajectory_columns(result)
     t, q = cols["t"], np.degrees(cols["q"])
     fig = _figure(7.6, 5.2)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    ax1.plot(t, q[:, 2], color=PART_COLORS["trunk"], lw=1.8, label="q3 trunk")
-    ax1.plot(t, q[:, 6], color=PART_COLORS["arm1"], lw=1.8, label="q7 arm 1")
-    ax1.plot(t, q[:, 7], color=PART_COLORS["arm2"], lw=1.8, ls="--", label="q8 arm 2")
+    ax1.plot(t, q[:, TRUNK], color=PART_COLORS["trunk"], lw=1.8, label="q3 trunk")
+    ax1.plot(t, q[:, ARM1], color=PART_COLORS["arm1"], lw=1.8, label="q7 arm 1")
+    ax1.plot(t, q[:, ARM2], color=PART_COLORS["arm2"], lw=1.8, ls="--", label="q8 arm 2")
     ax1.set_ylabel("absolute angle (deg)")
     ax1.set_title(f"Trunk and arms — {title_of(result)}", fontsize=10)
-    ax2.plot(t, q[:, 6] - q[:, 2], color=PART_COLORS["arm1"], lw=1.8, label="q7 − q3")
-    ax2.plot(t, q[:, 7] - q[:, 2], color=PART_COLORS["arm2"], lw=1.8, ls="--", label="q8 − q3")
-    theta = _config_value(result, "arms", "theta_max")
-    if result.mode == "swing" and theta is not None:
+    shoulder1, shoulder2 = q[:, ARM1] - q[:, TRUNK], q[:, ARM2] - q[:, TRUNK]
+    ax2.plot(t, shoulder1, color=PART_COLORS["arm1"], lw=1.8, label="q7 − q3")
+    ax2.plot(t, shoulder2, color=PART_COLORS["arm2"], lw=1.8, ls="--", label="q8 − q3")
+    theta = _shoulder_limit(result)
+    if theta is not None:
         for s in (-1, 1):
             ax2.axhline(s * np.degrees(theta), color="#c0392b", lw=0.8, ls=":")
         ax2.text(t[0], np.degrees(theta), " θmax", color="#c0392b", fontsize=8, va="bottom")
@@ -435,6 +438,24 @@ def trunk_arms_figure(result: GaitResult) -> Figure:
     ax2.set_xlabel("t (s)")
     _finish_time_axes((ax1, ax2), t)
     return fig
+
+
+def _shoulder_limit(result: GaitResult) -> float | None:
+    """rad, the bound the result's mode puts on ``|q_arm - q_trunk|`` (None: none, or
+    not recorded)."""
+    try:
+        limit = arm_mode(result.mode).shoulder_limit
+    except ValueError:  # a result of a mode this process has not registered
+        return None
+    theta = _config_value(result, "arms", "theta_max")
+    if limit is None or theta is None:
+        return None
+    from armswing.config import Arms, ConfigError
+
+    try:
+        return limit(Arms(theta_max=theta))
+    except ConfigError:
+        return None
 
 
 def save_figures(figures: list[tuple[str, Figure]], folder: Path, dpi: int) -> list[Path]:

@@ -4,15 +4,16 @@
 
 - ``criterion.png``: criterion versus speed, one curve per mode (figure 10);
 - ``arms_share.png``: the arms' part of the criterion, absolute and in percent,
-  versus speed for the swing and held modes (figure 11);
+  versus speed for the modes with arms (swing and held: figure 11);
 - ``step_length.png``: step length versus speed;
-- ``relative.png``: criterion of the held and bound modes relative to swing, in
+- ``relative.png``: criterion of the other modes (held, bound) relative to swing, in
   percent, beside the human metabolic data of Collins, Adamczyk and Kuo (2009).
 
 A curve joins the cases with a feasible optimum; a case without one is drawn as a
 cross (when it has a value at all). Extra axes (other than mode and speed) split
 the curves, labelled ``mode, key=value``. Figures are :class:`~matplotlib.figure.Figure`
-objects on the Agg canvas: no pyplot, no display.
+objects on the Agg canvas: no pyplot, no display. Colours, line styles and legend
+labels are the modes' (:attr:`armswing.modes.ArmMode.style`).
 """
 
 from __future__ import annotations
@@ -26,11 +27,12 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from armswing.modes import PlotStyle, arm_mode, mode_names
 from armswing.plots import save_figures
 
 __all__ = [
     "HUMAN_RELATIVE",
-    "MODE_STYLE",
+    "REFERENCE_MODE",
     "arms_share_figure",
     "criterion_figure",
     "relative_figure",
@@ -39,12 +41,8 @@ __all__ = [
     "sweep_figures",
 ]
 
-#: Colour, line style and label of each mode.
-MODE_STYLE: dict[str, dict[str, str]] = {
-    "swing": {"color": "tab:blue", "linestyle": "-", "label": "arms swing"},
-    "held": {"color": "tab:red", "linestyle": "--", "label": "arms held"},
-    "bound": {"color": "tab:green", "linestyle": ":", "label": "arms bound"},
-}
+#: the mode the relative figure compares the others with
+REFERENCE_MODE = "swing"
 _MARKERS = ("o", "s", "^", "D", "v", "P", "*")
 
 #: Human walking at 1.25 m/s, metabolic cost relative to normal arm swing (%):
@@ -75,7 +73,7 @@ def _hashable(value: object) -> Any:
 
 
 def _label(key: tuple[Any, ...], extra_axes: Sequence[str]) -> str:
-    parts = [MODE_STYLE.get(key[0], {}).get("label", str(key[0]))]
+    parts = [_style(key[0]).label]
     parts += [f"{a.split('.')[-1]}={_text(v)}" for a, v in zip(extra_axes, key[1:], strict=True)]
     return ", ".join(parts)
 
@@ -90,21 +88,23 @@ def _plot(
     ax: Axes,
     data: dict[tuple[Any, ...], list[tuple[float, float, bool]]],
     extra_axes: Sequence[str],
-    modes: Sequence[str] = ("swing", "held", "bound"),
+    modes: Sequence[str] | None = None,
 ) -> None:
-    """One curve per series (feasible points joined), crosses for failed points."""
+    """One curve per series (feasible points joined), crosses for failed points;
+    only the series of ``modes`` (default: every registered mode)."""
+    modes = mode_names() if modes is None else modes
     variants: dict[tuple[Any, ...], int] = {}
     for key in sorted(data, key=lambda k: (_mode_order(k[0]), [str(v) for v in k[1:]])):
         if key[0] not in modes:
             continue
         points = data[key]
-        style = MODE_STYLE.get(key[0], {"color": "black", "linestyle": "-"})
+        style = _style(key[0])
         variant = variants.setdefault(key[1:], len(variants))
         marker = _MARKERS[variant % len(_MARKERS)]
         good = [(v, c) for v, c, ok in points if ok]
         bad = [(v, c) for v, c, ok in points if not ok]
         if good:
-            ax.plot(*zip(*good, strict=True), color=style["color"], linestyle=style["linestyle"],
+            ax.plot(*zip(*good, strict=True), color=style.color, linestyle=style.linestyle,
                     marker=marker, markersize=4, label=_label(key, extra_axes))  # fmt: skip
         if bad:
             label = None if good else _label(key, extra_axes) + " (failed)"
@@ -115,7 +115,16 @@ def _plot(
 
 
 def _mode_order(mode: str) -> int:
-    return list(MODE_STYLE).index(mode) if mode in MODE_STYLE else len(MODE_STYLE)
+    names = mode_names()
+    return names.index(mode) if mode in names else len(names)
+
+
+def _style(mode: str) -> PlotStyle:
+    """The registered mode's style; black, solid, its name for an unknown mode."""
+    try:
+        return arm_mode(mode).style
+    except ValueError:
+        return PlotStyle("black", "-", str(mode))
 
 
 def _figure(width: float = 6.4, height: float = 4.4) -> Figure:
@@ -162,13 +171,14 @@ def criterion_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str
 
 
 def arms_share_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
-    """The arms' criterion and its share versus speed, swing and held (figure 11)."""
+    """The arms' criterion and its share versus speed, the modes with arms (figure 11)."""
     fig = _figure(10.0, 4.4)
     left, right = fig.subplots(1, 2)
     absolute = series(rows, "criterion_arms", extra_axes)
     share = series(rows, "arms_share_pct", extra_axes)
-    _plot(left, absolute, extra_axes, modes=("swing", "held"))
-    _plot(right, share, extra_axes, modes=("swing", "held"))
+    armed = [m for m in mode_names() if arm_mode(m).has_arms]
+    _plot(left, absolute, extra_axes, modes=armed)
+    _plot(right, share, extra_axes, modes=armed)
     left.set_ylabel("arms' criterion (N²·m·s)")
     left.set_title("Criterion of the shoulder torques")
     right.set_ylabel("arms' share of the criterion (%)")
@@ -187,7 +197,8 @@ def step_length_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[s
 def relative_rows(
     rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()
 ) -> list[dict[str, Any]]:
-    """Rows of held and bound cases with ``relative_pct``: 100 (C / C_swing - 1).
+    """Rows of the other modes' cases (held, bound) with ``relative_pct``:
+    100 (C / C_swing - 1).
 
     The swing case is the one with the same speed and extra axis values; both must
     have a feasible optimum.
@@ -195,11 +206,11 @@ def relative_rows(
     swing = {
         (float(r["speed"]), *(_hashable(r.get(k)) for k in extra_axes)): r
         for r in rows
-        if r.get("mode") == "swing" and r.get("success") and r.get("criterion")
+        if r.get("mode") == REFERENCE_MODE and r.get("success") and r.get("criterion")
     }
     out = []
     for row in rows:
-        if row.get("mode") not in ("held", "bound") or not row.get("success"):
+        if row.get("mode") not in _compared_modes() or not row.get("success"):
             continue
         ref = swing.get((float(row["speed"]), *(_hashable(row.get(k)) for k in extra_axes)))
         if ref is None or row.get("criterion") is None:
@@ -209,18 +220,24 @@ def relative_rows(
     return out
 
 
+def _compared_modes() -> list[str]:
+    """The registered modes the relative figure compares with the reference one."""
+    return [m for m in mode_names() if m != REFERENCE_MODE]
+
+
 def relative_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
-    """Criterion of held and bound relative to swing (%), with the human data."""
+    """Criterion of the other modes (held, bound) relative to swing (%), with the human
+    data."""
     fig = _figure()
     ax = fig.add_subplot()
     data = series(relative_rows(rows, extra_axes), "relative_pct", extra_axes)
-    _plot(ax, data, extra_axes, modes=("held", "bound"))
+    _plot(ax, data, extra_axes, modes=_compared_modes())
     for mode, pct in HUMAN_RELATIVE.items():
-        style = MODE_STYLE[mode]
-        label = f"human, {style['label']} (Collins et al. 2009)"
-        ax.plot([HUMAN_SPEED], [pct], color=style["color"], marker="*", markersize=12,
+        style = _style(mode)
+        label = f"human, {style.label} (Collins et al. 2009)"
+        ax.plot([HUMAN_SPEED], [pct], color=style.color, marker="*", markersize=12,
                 linestyle="none", label=label)  # fmt: skip
-    ax.axhline(0.0, color="tab:blue", linewidth=0.8)
+    ax.axhline(0.0, color=_style(REFERENCE_MODE).color, linewidth=0.8)
     ax.set_ylabel("criterion relative to arms swing (%)")
     ax.set_title("Cost of not swinging the arms")
     _legend(ax, False)

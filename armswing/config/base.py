@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import MISSING, fields
 from typing import Any, ClassVar
 
@@ -31,9 +31,9 @@ def _build(cls: type[_Section], raw: object, key: str) -> Any:
         _check_key(name, key, names)
     for f in fields(cls):  # type: ignore[arg-type]
         if f.default is MISSING and f.default_factory is MISSING and f.name not in raw:
-            raise ConfigError(
-                _INIT, _join(key, f.name), cls._CHECK_TEXT.get(f.name, "a value"), "nothing"
-            )
+            text = cls._CHECK_TEXT.get(f.name, "a value")
+            text = text() if callable(text) else text
+            raise ConfigError(_INIT, _join(key, f.name), text, "nothing")
     return cls(**raw)
 
 
@@ -42,7 +42,8 @@ class _Section:
 
     _KEY: ClassVar[str] = ""
     _CHECKS: ClassVar[dict[str, Check]] = {}
-    _CHECK_TEXT: ClassVar[dict[str, str]] = {}
+    #: what a required field holds, for "missing" errors (text, or a function giving it)
+    _CHECK_TEXT: ClassVar[dict[str, str | Callable[[], str]]] = {}
 
     def __post_init__(self) -> None:
         for f in fields(self):  # type: ignore[arg-type]

@@ -2,21 +2,35 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import ClassVar, Literal
+from typing import ClassVar
 
 from armswing.config.base import _Section, _section
-from armswing.config.checks import Check, _choice, _model, _name, _number
-from armswing.config.errors import _INIT, ConfigError
+from armswing.config.checks import Check, _model, _name, _number
+from armswing.config.errors import _INIT, ConfigError, _fail
 from armswing.config.sections import Arms, Grid, Limits, Output, Solver, Verify
 from armswing.model.parameters import BipedParameters
+from armswing.modes import BUILTIN_MODES, arm_mode, mode_names
 
 __all__ = ["MODES", "Config", "Mode"]
 
-Mode = Literal["swing", "held", "bound"]
-MODES: tuple[str, ...] = ("swing", "held", "bound")
+#: an arm mode's name: one of :func:`armswing.modes.mode_names`
+Mode = str
+#: the paper's modes (every registered one is accepted: :mod:`armswing.modes`)
+MODES: tuple[str, ...] = BUILTIN_MODES
 
-_MODE_CHECK = _choice(MODES)
+
+def _modes_text() -> str:
+    return "one of " + ", ".join(repr(m) for m in mode_names())
+
+
+def _mode(value: object, key: str) -> str:
+    """A registered arm mode's name (read from the registry at every check)."""
+    names = mode_names()
+    if not isinstance(value, str) or value not in names:
+        _fail(key, _modes_text(), value)
+    return names[names.index(value)]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -27,7 +41,7 @@ class Config(_Section):
     """Run name (a folder name): letters, digits, '.', '_', '-'; defaults to the file stem."""
     mode: Mode
     """``"swing"`` (free arms), ``"held"`` (arms held to the trunk) or ``"bound"``
-    (arms merged into the trunk)."""
+    (arms merged into the trunk), or a mode added with :func:`armswing.modes.register_mode`."""
     speed: float
     """m/s, average walking speed; in (0, 5]."""
     model: BipedParameters = field(default_factory=BipedParameters)
@@ -48,7 +62,7 @@ class Config(_Section):
     _KEY: ClassVar[str] = ""
     _CHECKS: ClassVar[dict[str, Check]] = {
         "name": _name,
-        "mode": _MODE_CHECK,
+        "mode": _mode,
         "speed": _number("a number in (0, 5]", lambda x: 0 < x <= 5),
         "model": _model,
         "limits": _section(Limits),
@@ -58,8 +72,8 @@ class Config(_Section):
         "verify": _section(Verify),
         "output": _section(Output),
     }
-    _CHECK_TEXT: ClassVar[dict[str, str]] = {
-        "mode": "one of 'swing', 'held', 'bound' (required)",
+    _CHECK_TEXT: ClassVar[dict[str, str | Callable[[], str]]] = {
+        "mode": lambda: _modes_text() + " (required)",
         "speed": "a number in (0, 5] (required)",
     }
 
@@ -81,5 +95,6 @@ class Config(_Section):
 
     @property
     def n(self) -> int:
-        """Number of generalized coordinates: 6 in bound mode, 8 otherwise."""
-        return 6 if self.mode == "bound" else 8
+        """Number of generalized coordinates: 6 in bound mode, 8 otherwise (the mode's
+        record, :attr:`armswing.modes.ArmMode.n`)."""
+        return arm_mode(self.mode).n

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from armswing.config import Config
 from armswing.model.kinematics import trunk_link
 from armswing.model.parameters import BipedParameters
+from armswing.modes import arm_mode
 
 #: m, lateral offset of each leg (hip to hip 2 LEG_Y); not part of the planar model
 LEG_Y = 0.09
@@ -184,7 +185,8 @@ class _Ranges:
 
 def _ranges(config: Config) -> _Ranges:
     lim = config.limits
-    arm = config.arms.theta_max if config.mode == "swing" else math.pi
+    limit = arm_mode(config.mode).shoulder_limit
+    arm = limit(config.arms) if limit is not None else math.pi
     return _Ranges(lim.ankle_range, lim.knee_range, lim.hip_range, (-arm, arm))
 
 

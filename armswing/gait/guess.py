@@ -12,6 +12,7 @@ from scipy.stats import qmc
 
 from armswing.model.geometry import leg_angles, max_reach
 from armswing.model.impact import relabel_permutation
+from armswing.modes import arm_mode
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,7 @@ def nominal_features(problem, speed: float) -> GaitFeatures:
     configured bounds), the other features at their defaults (held: arms still)."""
     lim = problem.config.limits
     d = float(np.clip(0.25 + 0.3 * speed, lim.step_length_min, lim.step_length_max))
-    return GaitFeatures(step_length=d, arm_amplitude=0.0 if problem.mode == "held" else 0.25)
+    return GaitFeatures(step_length=d, arm_amplitude=arm_mode(problem.mode).guess.nominal_amplitude)
 
 
 def nominal_guess(problem, speed: float) -> np.ndarray:
@@ -77,7 +78,7 @@ def gait_from_features(problem, speed: float, f: GaitFeatures) -> np.ndarray:
     hip = np.array([d / 2, math.sqrt(max(reach**2 - (d / 2) ** 2, 0.25))])
     trunk = f.trunk
     a = f.arm_amplitude
-    arms = {"swing": [trunk + a, trunk - a], "held": [trunk, trunk], "bound": []}[problem.mode]
+    arms, mid_arms = arm_mode(problem.mode).start_arms(trunk, a)
     q_minus = b.inverse_geometry(d, hip, trunk, arms)
     q_full = np.concatenate([[0.0], q_minus])
     q_ini = q_full[relabel_permutation(problem.n)]
@@ -90,8 +91,7 @@ def gait_from_features(problem, speed: float, f: GaitFeatures) -> np.ndarray:
     q1, q2 = (float(v) for v in leg_angles(np.array([0.0, h_p]), hip_mid, L_t, L_f))
     lift = np.array([0.0, h_p + f.foot_lift])
     q5, q4 = (float(v) for v in leg_angles(lift, hip_mid, L_t, L_f))
-    mid_arms = {"swing": [trunk, trunk], "held": [trunk + a, trunk - a], "bound": []}
-    q_mid = np.array([q1, q2, trunk, q4, q5, 0.0, *mid_arms[problem.mode]])
+    q_mid = np.array([q1, q2, trunk, q4, q5, 0.0, *mid_arms])
 
     x = np.empty(layout.size)
     idx = layout.unpack(np.arange(layout.size))
@@ -110,10 +110,10 @@ def feature_box(problem, speed: float) -> tuple[np.ndarray, np.ndarray]:
     arms up to 80 % of ``θ_max`` (swing) or ±0.5 rad (held), a mid-step lift of
     1-8 cm, a mid-step stance knee flexion of 0.02-0.8 rad.
     """
-    lim, mode = problem.config.limits, problem.mode
+    lim = problem.config.limits
     d_lo = max(lim.step_length_min, 0.06)
     d_hi = max(min(lim.step_length_max, 0.2 + 0.45 * speed), d_lo)
-    arm = {"swing": 0.8 * problem.config.arms.theta_max, "held": 0.5, "bound": 0.0}[mode]
+    arm = arm_mode(problem.mode).guess.amplitude_max(problem.config.arms)
     lower = np.array([d_lo, 0.90, -0.25, -arm, 0.01, 0.02])
     upper = np.array([d_hi, 0.995, 0.15, arm, 0.08, 0.8])
     return lower, upper

@@ -1,10 +1,7 @@
-"""Arm modes (paper's section 6): what each adds to the problem.
+"""The arm mode's constraint families as the optimizer's :class:`Group` s.
 
-- ``swing``: 9-link robot, arms free within ``|qj - q3| ≤ θ_max`` (paper's (21)).
-- ``held``: 9-link robot, arms aligned with the trunk at ``T⁻`` in angle and rate
-  (paper's (19)), and just after impact ``|q̇j⁺ - q̇3⁺| ≤ ε`` (paper's (20), read as
-  a bound on the absolute difference).
-- ``bound``: 7-link robot, arms merged into the trunk; nothing to add.
+The rules themselves live in the mode's record (:mod:`armswing.modes`); here they
+are evaluated on the CasADi quantities of one instant or of the impact.
 """
 
 from __future__ import annotations
@@ -13,34 +10,37 @@ import casadi as ca
 
 from armswing.gait.constraints import Group
 from armswing.gait.samples import ImpactSample, PathSample
+from armswing.model.indices import extended_coordinates
+from armswing.modes import BUILTIN_MODES, ModeRule, arm_mode
 
-MODES = ("swing", "held", "bound")
+#: the paper's modes (the cross-mode seeds of a thorough search solve these)
+MODES = BUILTIN_MODES
 
 
 def coordinates(mode: str) -> int:
-    """Number of single-support coordinates of the model the mode uses."""
-    if mode not in MODES:
-        raise ValueError(f"unknown arm mode {mode!r}; expected one of {', '.join(MODES)}")
-    return 6 if mode == "bound" else 8
+    """Number of single-support coordinates of the model the mode uses.
+
+    Raises
+    ------
+    ValueError
+        For an unknown mode.
+    """
+    return arm_mode(mode).n
+
+
+def _group(rule: ModeRule) -> Group:
+    expr = ca.vertcat(*rule.values)
+    return Group(rule.name, expr, rule.lower, rule.upper, interior=rule.interior, unit=rule.unit)
 
 
 def mode_path_groups(mode: str, s: PathSample, arms) -> list[Group]:
     """Path constraints of the mode at one instant."""
-    if mode != "swing":
-        return []
-    rel = s.q[6:8] - s.q[2]
-    return [Group("arm_swing", rel, -arms.theta_max, arms.theta_max, unit="rad")]
+    return [_group(r) for r in arm_mode(mode).path_rules(s.q, s.dq, s.tau, arms)]
 
 
 def mode_impact_groups(mode: str, s: ImpactSample, arms) -> list[Group]:
     """Impact constraints of the mode."""
-    if mode != "held":
-        return []
-    q, dq, dXp = s.q_minus, s.dq_minus, s.dX_plus
-    pose = ca.vertcat(q[6] - q[2], q[7] - q[2], dq[6] - dq[2], dq[7] - dq[2])
-    groups = [Group("held_pose_at_impact", pose, 0.0, 0.0, unit="rad, rad/s")]
-    if arms.held_epsilon is not None:
-        eps = arms.held_epsilon
-        rel = ca.vertcat(dXp[7] - dXp[3], dXp[8] - dXp[3])
-        groups.append(Group("held_rate_after_impact", rel, -eps, eps, unit="rad/s"))
-    return groups
+    n = s.q_minus.numel()
+    dq_plus = s.dX_plus[extended_coordinates(n)]
+    rules = arm_mode(mode).impact_rules(s.q_minus, s.dq_minus, dq_plus, arms)
+    return [_group(r) for r in rules]

@@ -29,12 +29,12 @@ from typing import Any
 import numpy as np
 
 from armswing.gait.result import GaitResult, StartOutcome
+from armswing.modes import arm_mode, mode_names
 
 __all__ = ["MAX_FILE_BYTES", "ResultFileError", "read_result_folder", "result_from_document"]
 
 #: larger result files are refused unread (a 51-instant result is ~100 kB)
 MAX_FILE_BYTES = 200 * 2**20
-_MODES_N = {"swing": 8, "held": 8, "bound": 6}
 
 
 class ResultFileError(ValueError):
@@ -156,10 +156,11 @@ def result_from_document(data: object, source: str = "<result>") -> GaitResult:
     """
     values = _fields(GaitResult, data, "", source)
     mode, n = values["mode"], values["n"]
-    if mode not in _MODES_N:
-        raise ResultFileError(source, "mode", "one of 'swing', 'held', 'bound'", describe(mode))
-    if n != _MODES_N[mode]:
-        raise ResultFileError(source, "n", f"{_MODES_N[mode]} for mode {mode!r}", describe(n))
+    if not isinstance(mode, str) or mode not in mode_names():
+        known = ", ".join(repr(m) for m in mode_names())
+        raise ResultFileError(source, "mode", f"one of {known}", describe(mode))
+    if n != arm_mode(mode).n:
+        raise ResultFileError(source, "n", f"{arm_mode(mode).n} for mode {mode!r}", describe(n))
     sizes = {"q_minus": n, "dq_minus": n, "q_int": n, "q_ini": n, "dq_ini": n}
     sizes.update(dX_plus=n + 3, impulse=3)
     for name, size in sizes.items():

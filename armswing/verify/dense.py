@@ -17,6 +17,8 @@ import numpy as np
 from armswing.config import Config
 from armswing.gait.validity import clearance_tolerance, verification_instants
 from armswing.model.biped import Biped
+from armswing.model.indices import LEG_JOINTS, SWING_FOOT, extended_coordinates
+from armswing.modes import arm_mode
 from armswing.verify.reference import Reference
 from armswing.verify.report import INF, Margin
 
@@ -56,6 +58,12 @@ def dense_instants(config: Config) -> int:
     """Instants of the dense grid: ``(grid.samples - 1) verify.dense_factor + 1``
     (the grid on which the optimizer judges the swing foot's clearance too)."""
     return verification_instants(config)
+
+
+#: families the re-check judges that the optimizer imposes by construction, not as
+#: constraint groups: the landing pose (the inverse geometry of ``q⁻``) and the step
+#: length (box bounds on ``d``); every other family is one of the optimizer's groups
+BY_CONSTRUCTION = ("landing_pose", "step_length")
 
 
 # ----------------------------------------------------------------- path constraints
@@ -166,13 +174,13 @@ def path_margins(s: DenseSamples, config: Config, biped: Biped) -> list[Margin]:
     out.append(
         worst_margin(
             "joint_velocity",
-            s.rates[:, :6],
+            s.rates[:, LEG_JOINTS],
             -lim.velocity_max,
             lim.velocity_max,
             "rad/s",
             tol,
             t,
-            joints[:6],
+            joints[LEG_JOINTS],
         )
     )
     for fam, bounds in (
@@ -182,10 +190,15 @@ def path_margins(s: DenseSamples, config: Config, biped: Biped) -> list[Margin]:
     ):
         vals = np.column_stack([an[f"{fam}1"], an[f"{fam}2"]])
         out.append(worst_margin(f"{fam}_range", vals, *bounds, "rad", tol, t, ["stance", "swing"]))
-    if config.mode == "swing":
-        rel = s.q[:, 6:8] - s.q[:, [2]]
-        th = config.arms.theta_max
-        out.append(worst_margin("arm_swing", rel, -th, th, "rad", tol, t, ["arm 1", "arm 2"]))
+    for rule in arm_mode(config.mode).path_rules(s.q.T, s.dq.T, s.tau.T, config.arms):
+        values, times = np.column_stack(rule.values), t
+        if rule.interior:
+            values, times = values[1:-1], t[1:-1]
+        out.append(
+            worst_margin(
+                rule.name, values, rule.lower, rule.upper, rule.unit, tol, times, list(rule.labels)
+            )
+        )
     return out
 
 
@@ -233,7 +246,7 @@ def contact_impact_margins(
 
 def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]:
     """Impact constraints of the reference, the knee flexion at ``T⁻``, the landing
-    descent (A7), the landing pose, the step length bounds and the held-mode rules."""
+    descent (A7), the landing pose, the step length bounds and the mode's impact rules."""
     lim, tol, T = config.limits, config.solver.feasibility_tol, ref.T
     imp = impact_quantities(biped, ref.q_minus, ref.dq_minus)
     out = contact_impact_margins(imp, config, biped, T)
@@ -266,7 +279,7 @@ def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]
             )
         )
     ankle2 = biped.positions(ref.q_minus)["A2"]
-    landing = [ankle2[0] - ref.d, ankle2[1] - biped.params.foot.height, ref.q_minus[5]]
+    landing = [ankle2[0] - ref.d, ankle2[1] - biped.params.foot.height, ref.q_minus[SWING_FOOT]]
     out.append(
         worst_margin("landing_pose", landing, 0.0, 0.0, "m, rad", tol, None, ["x", "y", "q6"])
     )
@@ -278,22 +291,21 @@ def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]
             tol,
         )
     )
-    if config.mode == "held":
-        q, dq = ref.q_minus, ref.dq_minus
-        pose = [q[6] - q[2], q[7] - q[2], dq[6] - dq[2], dq[7] - dq[2]]
-        labels = ["q7-q3", "q8-q3", "dq7-dq3", "dq8-dq3"]
+    dq_plus = imp.dX_plus[extended_coordinates(ref.n)]
+    rules = arm_mode(config.mode).impact_rules(ref.q_minus, ref.dq_minus, dq_plus, config.arms)
+    for rule in rules:
         out.append(
-            worst_margin("held_pose_at_impact", pose, 0.0, 0.0, "rad, rad/s", tol, None, labels)
-        )
-        eps = config.arms.held_epsilon
-        if eps is not None:
-            dXp = imp.dX_plus
-            rel = [dXp[7] - dXp[3], dXp[8] - dXp[3]]
-            out.append(
-                worst_margin(
-                    "held_rate_after_impact", rel, -eps, eps, "rad/s", tol, None, ["arm 1", "arm 2"]
-                )
+            worst_margin(
+                rule.name,
+                rule.values,
+                rule.lower,
+                rule.upper,
+                rule.unit,
+                tol,
+                None,
+                list(rule.labels),
             )
+        )
     for m in out:
         if m.time is None and m.name != "step_length":
             m.time = T
