@@ -38,10 +38,13 @@ __all__ = [
     "BUILTIN_MODES",
     "ArmGuess",
     "ArmMode",
+    "ImpactRules",
     "ModeRule",
+    "PathRules",
     "PlotStyle",
     "arm_mode",
     "mode_names",
+    "no_rules",
     "register_mode",
     "unregister_mode",
 ]
