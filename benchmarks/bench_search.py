@@ -28,13 +28,13 @@ from armswing.gait.problem import GaitProblem  # noqa: E402
 
 #: (label, overrides) of the cases, beside every arm mode
 CASES = [
-    ("V=0.25", {"speed": 0.25}),
-    ("V=0.55", {"speed": 0.55}),
-    ("V=0.85", {"speed": 0.85}),
-    ("V=1.15", {"speed": 1.15}),
     ("V=0.6 mu=0.5", {"speed": 0.6, "limits.friction": 0.5}),
     ("V=0.9 torque<=100", {"speed": 0.9, "limits.torque_max": 100.0}),
+    ("V=1.15", {"speed": 1.15}),
+    ("V=0.25", {"speed": 0.25}),
     ("V=0.7 theta<=45deg", {"speed": 0.7, "arms.theta_max": 0.7853981633974483}),
+    ("V=0.55", {"speed": 0.55}),
+    ("V=0.85", {"speed": 0.85}),
 ]
 PRESETS = ("quick", "thorough")
 #: a search "reaches" the reference when within this relative gap
@@ -80,6 +80,8 @@ def main(argv: list[str] | None = None) -> int:
                 cells.append(f"{p} {c if c is None else round(c, 4)} ({gap}, "
                              f"{runs[p]['wall_s']:.1f} s)")  # fmt: skip
             print(f"{label:<20} {mode:<6} " + "  ".join(cells), flush=True)
+            if args.json:  # after every case: an interrupted run keeps what it measured
+                args.json.write_text(json.dumps(rows, indent=1), encoding="utf-8")
     print()
     for p in PRESETS:
         reached = sum(
