@@ -85,12 +85,11 @@ class _Scene:
         self.d = float(result.step_length)
         self.T = float(result.period)
         self.frames = frames
-        n = self.n
         local = np.array([t for _, t in frames], dtype=float)
-        table = _interpolate(result, local)
-        self.q = table[:, :n]
-        self.R = table[:, 4 * n : 4 * n + 2]
-        self.zmp = table[:, 4 * n + 2]
+        parts = result.trajectory_layout.unpack(_interpolate(result, local))
+        self.q = parts["q"]
+        self.R = parts["grf"]
+        self.zmp = parts["zmp"]
         self.offsets = np.array([[k * self.d, 0.0] for k, _ in frames])
         self.segments = [
             biped_segments(self.biped, q, off) for q, off in zip(self.q, self.offsets, strict=True)

@@ -124,32 +124,26 @@ def biped_for(result: GaitResult) -> Biped:
 
 def trajectory_columns(result: GaitResult) -> dict[str, np.ndarray]:
     """The trajectory table by name: ``t`` (N,), ``q``, ``dq``, ``ddq``, ``tau`` (N, n),
-    ``R1x``, ``R1y``, ``zmp`` (N,).
+    ``R1x``, ``R1y``, ``zmp`` (N,), and every column of ``trajectory.csv`` by its own
+    name (``q1``, ``hip_y``, …; :mod:`armswing.gait.trajectory`).
 
     Raises
     ------
     ValueError
         When the trajectory is empty or has the wrong number of columns.
     """
-    n = result.n
     table = np.asarray(result.trajectory, dtype=float)
     t = np.asarray(result.trajectory_t, dtype=float).ravel()
     if table.ndim != 2 or table.shape[0] == 0:
         raise ValueError("the result has no trajectory (trajectory.csv missing or empty)")
-    if table.shape[1] != 4 * n + 3 or t.size != table.shape[0]:
-        raise ValueError(
-            f"trajectory has shape {table.shape} and {t.size} instants; "
-            f"expected (N, {4 * n + 3}) for n = {n}"
-        )
+    if t.size != table.shape[0]:
+        raise ValueError(f"trajectory has {table.shape[0]} rows and {t.size} instants")
+    layout = result.trajectory_layout
+    parts = layout.unpack(table)
     return {
+        **layout.columns(table),
         "t": t,
-        "q": table[:, 0:n],
-        "dq": table[:, n : 2 * n],
-        "ddq": table[:, 2 * n : 3 * n],
-        "tau": table[:, 3 * n : 4 * n],
-        "R1x": table[:, 4 * n],
-        "R1y": table[:, 4 * n + 1],
-        "zmp": table[:, 4 * n + 2],
+        **{k: parts[k] for k in ("q", "dq", "ddq", "tau")},
     }
 
 

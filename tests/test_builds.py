@@ -128,8 +128,8 @@ def test_friction_and_knee_limit_are_parameters_of_one_graph():
     g_own = np.array(fa(x, tr_a.parameters(0.8))[1]).ravel()
     assert np.max(np.abs(g_own - gb)) > 1e-3  # the parameters do change the constraints
     # and the numeric evaluation uses each problem's own values
-    fric_a = a.evaluate(x, 0.8)["violations"]["friction"]["violation"]
-    fric_b = b.evaluate(x, 0.8)["violations"]["friction"]["violation"]
+    fric_a = a.evaluate(x, 0.8).violations["friction"].violation
+    fric_b = b.evaluate(x, 0.8).violations["friction"].violation
     assert fric_b > fric_a
 
 

@@ -10,6 +10,7 @@ import math
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -18,6 +19,7 @@ from armswing import GaitProblem, load_config
 from armswing.animate import main as animate_main
 from armswing.gait.result import load_result
 from armswing.gait.result_file import ResultFileError, result_from_document
+from armswing.gait.trajectory import TrajectoryLayout
 from armswing.plots_cli import main as plot_main
 from armswing.sweep import InlineExecutor, load_sweep, run_sweep
 from armswing.sweep_cli import main as sweep_main
@@ -118,7 +120,7 @@ def test_malformed_result_json_is_one_line_for_every_reader(gait, tmp_path, caps
 def test_old_and_failed_results_still_load(gait, document, tmp_path):
     back = load_result(gait)
     assert back.success and back.criterion == document["criterion"]
-    assert back.trajectory.shape == (21, 4 * 6 + 3)
+    assert back.trajectory.shape == (21, 4 * 6 + 3 + 8)  # with the Cartesian columns
     data = copy.deepcopy(document)
     for start in data["starts"]:  # files written before the screening fields existed
         start.pop("stage", None)
@@ -127,6 +129,26 @@ def test_old_and_failed_results_still_load(gait, document, tmp_path):
     data.update(extra_key_of_a_newer_version=[1, 2])
     failed = result_from_document(data)
     assert math.isnan(failed.criterion) and math.isnan(failed.period)
+
+
+def test_a_trajectory_without_cartesian_columns_still_loads_plots_and_verifies(
+    gait, tmp_path, capsys
+):
+    """A result folder written before the Cartesian columns (4 n + 3 after t)."""
+    old = TrajectoryLayout(6, cartesian=False)
+    lines = (gait / "trajectory.csv").read_text().splitlines()
+    cut = [",".join(line.split(",")[: old.width + 1]) for line in lines]
+    assert cut[0].split(",") == old.header()
+    folder = copy_with(gait, tmp_path / "old", csv="\n".join(cut) + "\n")
+    back, new = load_result(folder), load_result(gait)
+    assert back.trajectory.shape == (21, old.width)
+    assert back.trajectory_layout == old
+    np.testing.assert_array_equal(back.sample("tau2"), new.sample("tau2"))
+    with pytest.raises(KeyError, match="predates the Cartesian"):
+        back.sample("hip_y")
+    assert verify_main([str(folder), "--no-simulation"]) == 0
+    assert plot_main([str(folder)]) == 0
+    capsys.readouterr()
 
 
 def incomplete_csvs(gait: Path) -> dict[str, str | None]:

@@ -15,14 +15,15 @@ import pytest
 
 from armswing import GaitProblem, load_config, load_result
 from armswing.config import ConfigError
+from armswing.gait.records import ScreenRecord
 from armswing.gait.solve import CONVERGED, refine_choice
 
 FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
 
 
-def record(criterion: float, x: list[float], status: str = "Solve_Succeeded") -> dict:
-    return {"x": np.asarray(x, float), "status": status, "criterion": criterion,
-            "samples": 11, "iterations": 10, "time_s": 0.1}  # fmt: skip
+def record(criterion: float, x: list[float], status: str = "Solve_Succeeded") -> ScreenRecord:
+    return ScreenRecord(x=np.asarray(x, float), status=status, criterion=criterion,
+                        samples=11, iterations=10, time_s=0.1)  # fmt: skip
 
 
 def test_refine_choice_keeps_the_best_distinct_converged_optima():
@@ -65,7 +66,7 @@ def test_screening_reaches_the_full_grid_optimum(screened_and_direct):
     np.testing.assert_allclose(screened.params, direct.params, atol=1e-4)
     # the reported gait is judged on the full problem, not the coarse one
     grid = problem.evaluate(screened.params, 0.8)
-    assert grid["criterion"] == pytest.approx(screened.criterion, rel=1e-12)
+    assert grid.criterion == pytest.approx(screened.criterion, rel=1e-12)
     assert screened.config["grid"]["samples"] == 21
 
 

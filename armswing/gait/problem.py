@@ -38,7 +38,9 @@ from armswing.gait.constraints import (
 )
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
+from armswing.gait.records import BoundaryValues, Evaluation, Violation
 from armswing.gait.samples import ImpactSample, PathSample
+from armswing.gait.trajectory import TrajectoryLayout
 from armswing.model.biped import Biped
 from armswing.model.geometry import max_reach
 
@@ -133,6 +135,7 @@ class GaitProblem:
         if self.biped.n != self.n:
             raise ValueError(f"mode {self.mode!r} needs n = {self.n}, the biped has {self.biped.n}")
         self.layout = DecisionLayout(self.n)
+        self.trajectory_layout = TrajectoryLayout(self.n)
         self.samples = int(config.grid.samples)
         self.weights = quadrature_weights(self.samples, config.grid.quadrature)
         self._user_path: list[UserConstraint] = []
@@ -155,10 +158,10 @@ class GaitProblem:
         self._boundary: ca.Function | None = None
         self._instant_p: ca.Function | None = None
         self._boundary_p: ca.Function | None = None
-        self._groups: list[GroupInfo] | None = None
         self._screening: GaitProblem | None = None
         self._plain: GaitProblem | None = None
         self._sole: ca.Function | None = None
+        self._cartesian: ca.Function | None = None
         self.solvers: dict = {}  # IPOPT solvers, compiled library, transcription (gait.solve)
 
     def screening_problem(self) -> GaitProblem | None:
@@ -312,7 +315,9 @@ class GaitProblem:
         """``(coeffs, T, s, d, V) → (g_all, g_interior, cost, cost_arms, row)`` at one instant,
         with the configuration's parameters.
 
-        ``row`` is the trajectory row ``q, dq, ddq, tau, R1, zmp``; ``cost`` is
+        ``row`` is the trajectory row without its Cartesian columns
+        (:class:`~armswing.gait.trajectory.TrajectoryLayout` with
+        ``cartesian=False``: q, dq, ddq, tau, R1, zmp); ``cost`` is
         ``ΓᵀΓ`` and ``cost_arms`` the shoulders' part of it.
         """
         if self._instant is None:
@@ -337,7 +342,9 @@ class GaitProblem:
             g_int = ca.vertcat(*[g.expr for g in groups if g.interior])
             cost = ca.sumsqr(smp.tau)
             cost_arms = ca.sumsqr(smp.tau[6:]) if n == 8 else ca.SX(0)
-            row = ca.vertcat(smp.q, smp.dq, smp.ddq, smp.tau, smp.grf, smp.zmp)
+            base = TrajectoryLayout(n, cartesian=False)
+            row = base.pack({"q": smp.q, "dq": smp.dq, "ddq": smp.ddq, "tau": smp.tau,
+                             "grf": smp.grf, "zmp": smp.zmp})  # fmt: skip
             self._instant_p = ca.Function(
                 "instant", [C, T, s, d, V, P], [g_all, g_int, cost, cost_arms, row],
                 ["coeffs", "T", "s", "d", "V", "P"],
@@ -391,6 +398,19 @@ class GaitProblem:
             heights = ca.vertcat(pts["heel2"][1], pts["toe2"][1])
             self._sole = ca.Function("sole", [C, s], [heights], ["coeffs", "s"], ["y"])
         return self._sole
+
+    def cartesian_function(self) -> ca.Function:
+        """``q → (hip, com, heel, toe)``: the hip, the whole-body centre of mass and
+        the swing heel and toe (each ``(2,)``, m), the Cartesian columns of the
+        trajectory row (:mod:`armswing.gait.trajectory`)."""
+        if self._cartesian is None:
+            q = ca.SX.sym("q", self.n)
+            pts = dict(zip(self.biped.point_names, self.biped.functions["positions"](q),
+                           strict=True))  # fmt: skip
+            outs = [pts["H"], self.biped.functions["com"](q), pts["heel2"], pts["toe2"]]
+            names = ["hip", "com", "heel", "toe"]
+            self._cartesian = ca.Function("cartesian", [q], outs, ["q"], names)
+        return self._cartesian
 
     def clearance_instants(self) -> np.ndarray:
         """Normalized instants between the constraint instants where the swing
@@ -521,13 +541,13 @@ class GaitProblem:
         return solve(self, **kwargs)
 
     # -------------------------------------------------------- numeric evaluation
-    def evaluate(self, x: Sequence[float], V: float, samples: int | None = None) -> dict:
+    def evaluate(self, x: Sequence[float], V: float, samples: int | None = None) -> Evaluation:
         """Numeric gait of decision vector ``x`` at speed ``V`` on ``samples`` instants.
 
-        Returns a dict with ``t``, ``rows`` (q, dq, ddq, tau, R1, zmp per instant),
-        ``criterion``/``criterion_arms`` by the problem's quadrature on that grid,
-        the boundary quantities, and ``violations``: per constraint family, the
-        largest violation and where (``instant`` index or ``None`` for the impact).
+        Returns an :class:`~armswing.gait.records.Evaluation`: the instants, the
+        trajectory rows, ``criterion``/``criterion_arms`` by the problem's quadrature on
+        that grid, the boundary quantities, and ``violations``: per constraint family,
+        the largest violation and where (``instant`` index or ``None`` for the impact).
         """
         x = np.asarray(x, dtype=float)
         N = samples or self.samples
@@ -538,7 +558,7 @@ class GaitProblem:
         out = mapped(C, T, s_grid.reshape(1, -1), d, V)
         g_all, g_int, cost, cost_arms, rows = (np.array(o, dtype=float) for o in out)
         w = quadrature_weights(N, self.config.grid.quadrature if N % 2 else "trapezoid")
-        violations = {}
+        violations: dict[str, Violation] = {}
         pos = 0
         for info in self._impact_infos:
             vals = b["g_impact"].ravel()[pos : pos + info.size]
@@ -555,19 +575,25 @@ class GaitProblem:
                 pa += info.size
                 offset = 0
             _record(violations, info, vals, offset)
-        return {
-            "t": s_grid * T,
-            "rows": rows.T,
-            "criterion": float(w @ cost.ravel()) * T / d,
-            "criterion_arms": float(w @ cost_arms.ravel()) * T / d,
-            "T": T,
-            "d": d,
-            "boundary": b,
-            "violations": violations,
-        }
+        boundary = BoundaryValues(**{**b, "T": T, "d": d})
+        base = TrajectoryLayout(self.n, cartesian=False).unpack(rows.T)
+        cartesian = self.cartesian_function().map(N)(q=base["q"].T)
+        cartesian = {k: np.array(v, dtype=float).T for k, v in cartesian.items()}
+        return Evaluation(
+            t=s_grid * T,
+            rows=self.trajectory_layout.pack({**base, **cartesian}),
+            criterion=float(w @ cost.ravel()) * T / d,
+            criterion_arms=float(w @ cost_arms.ravel()) * T / d,
+            T=T,
+            d=d,
+            boundary=boundary,
+            violations=violations,
+        )
 
 
-def _record(violations: dict, info: GroupInfo, vals: np.ndarray, offset: int | None) -> None:
+def _record(
+    violations: dict[str, Violation], info: GroupInfo, vals: np.ndarray, offset: int | None
+) -> None:
     """Keep the worst violation of a family (merging user families of one name)."""
     v = violation(vals, info.lower, info.upper)
     if v.size == 0:
@@ -576,5 +602,5 @@ def _record(violations: dict, info: GroupInfo, vals: np.ndarray, offset: int | N
     worst = float(v.ravel()[flat])
     where = None if offset is None else int(np.unravel_index(flat, v.shape)[-1]) + offset
     prev = violations.get(info.name)
-    if prev is None or worst > prev["violation"]:
-        violations[info.name] = {"violation": worst, "instant": where, "unit": info.unit}
+    if prev is None or worst > prev.violation:
+        violations[info.name] = Violation(worst, where, info.unit)

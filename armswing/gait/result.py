@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from armswing.gait.trajectory import TrajectoryLayout
 from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
 
 
@@ -110,13 +111,47 @@ class GaitResult:
 
         return result_from_document(data, source)
 
+    @property
+    def trajectory_layout(self) -> TrajectoryLayout:
+        """The columns of :attr:`trajectory` (:mod:`armswing.gait.trajectory`): the
+        current ones, or those of a result written before the Cartesian columns.
+
+        Raises
+        ------
+        ValueError
+            When the table has neither width.
+        """
+        table = np.asarray(self.trajectory)
+        if table.ndim != 2 or table.size == 0:
+            return TrajectoryLayout(self.n)
+        return TrajectoryLayout.for_width(self.n, table.shape[1])
+
+    def sample(self, name: str) -> np.ndarray:
+        """One named quantity along the stored trajectory, one value per instant.
+
+        ``name`` is ``"t"``, a column of ``trajectory.csv`` (``"q3"``, ``"tau1"``,
+        ``"hip_y"``, …) or a part of the row (``"q"``, ``"tau"``, ``"grf"``, …, each
+        ``(N, k)``; ``"zmp"`` is ``(N,)``).
+
+        Raises
+        ------
+        KeyError
+            For a name that is not in this result's trajectory (the Cartesian columns
+            are absent from results written before them).
+        """
+        if name == "t":
+            return np.asarray(self.trajectory_t, dtype=float).ravel()
+        layout = self.trajectory_layout
+        if name in layout.parts:
+            return layout.unpack(self.trajectory)[name]
+        if name not in layout.names() and name in TrajectoryLayout(self.n).names():
+            raise KeyError(f"{name!r}: this result's trajectory.csv predates the Cartesian "
+                           f"columns; re-run or verify it to have them")  # fmt: skip
+        return np.asarray(self.trajectory, dtype=float)[:, layout.index(name)]
+
     def csv_header(self) -> list[str]:
-        """Column names of ``trajectory.csv``."""
-        n = self.n
-        cols = ["t"]
-        for prefix in ("q", "dq", "ddq", "tau"):
-            cols += [f"{prefix}{i}" for i in range(1, n + 1)]
-        return [*cols, "R1x", "R1y", "zmp"]
+        """Column names of ``trajectory.csv`` (:meth:`TrajectoryLayout.header`)."""
+        return self.trajectory_layout.header()
 
     def csv_text(self) -> str:
         """``trajectory.csv``: a header row, then one row per optimized instant."""

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from armswing.gait.result import GaitResult, StartOutcome
+from armswing.gait.trajectory import TrajectoryLayout
 
 __all__ = ["MAX_FILE_BYTES", "ResultFileError", "read_result_folder", "result_from_document"]
 
@@ -234,7 +235,7 @@ def read_trajectory(path: Path, result: GaitResult) -> tuple[np.ndarray, np.ndar
     ResultFileError
         For a file that is not a table of numbers under ``result``'s header.
     """
-    empty = np.empty(0), np.empty((0, 4 * result.n + 3))
+    empty = np.empty(0), np.empty((0, TrajectoryLayout(result.n).width))
     if not path.exists():
         return empty
     raw = _read(path, "file")
@@ -248,10 +249,12 @@ def read_trajectory(path: Path, result: GaitResult) -> tuple[np.ndarray, np.ndar
     rows = list(csv.reader(io.StringIO(text)))
     if not rows:
         return empty
-    header = result.csv_header()
-    if rows[0] != header:
+    layout = TrajectoryLayout.for_header(result.n, rows[0])
+    if layout is None:  # neither the current header nor the one before the Cartesian columns
         got = _clip(",".join(rows[0]), 80)
-        raise ResultFileError(str(path), "header", f"{len(header)} columns t, q1, ...", got)
+        expected = f"{TrajectoryLayout(result.n).width + 1} columns t, q1, ..."
+        raise ResultFileError(str(path), "header", expected, got)
+    header = layout.header()
     table = np.empty((len(rows) - 1, len(header)))
     for i, row in enumerate(rows[1:], start=2):
         if len(row) != len(header):

@@ -22,7 +22,9 @@ from armswing import interrupts
 from armswing.gait import search
 from armswing.gait.compiled import lookup, ready_library
 from armswing.gait.guess import starting_points
+from armswing.gait.records import Candidate, Evaluation, IpoptRun, ScreenRecord
 from armswing.gait.result import GaitResult, StartOutcome
+from armswing.gait.trajectory import TrajectoryLayout
 from armswing.gait.validity import CONVERGED, assess
 
 
@@ -130,8 +132,8 @@ def _switch_when_ready(problem, log) -> None:
         log(f"the C library of the {problem.samples}-instant NLP is ready; using it from now on")
 
 
-def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, float, float]:
-    """One IPOPT run: ``(x, status, iterations, objective, seconds)``."""
+def _ipopt(solver, tr, x0: np.ndarray, V: float) -> IpoptRun:
+    """One IPOPT run from ``x0`` at speed ``V``."""
     # a recorded signal is raised before IPOPT starts as well as after it returns, so
     # that one swallowed while CasADi built the solver cannot start another IPOPT run
     interrupts.check()
@@ -143,7 +145,7 @@ def _ipopt(solver, tr, x0: np.ndarray, V: float) -> tuple[np.ndarray, str, int, 
     stats = solver.stats()
     x = np.array(sol["x"], dtype=float).ravel()
     status = str(stats.get("return_status", "unknown"))
-    return x, status, int(stats.get("iter_count", 0)), float(sol["f"]), elapsed
+    return IpoptRun(x, status, int(stats.get("iter_count", 0)), float(sol["f"]), elapsed)
 
 
 def solve(
@@ -221,7 +223,7 @@ def solve(
         if _is_optimum(origin):  # an optimum of a neighbouring problem: start as a refinement
             plain = problem.plain_problem() if origin.startswith("seed:") else None
             before = None if plain is None else run.pre_solve(plain, x0)
-            start = x0 if before is None or not np.all(np.isfinite(before["x"])) else before["x"]
+            start = x0 if before is None or not np.all(np.isfinite(before.x)) else before.x
             run.full(i, origin, start, before, options="refine")
     screen = problem.screening_problem() if cold else None
     if screen is None:
@@ -241,7 +243,7 @@ def solve(
 
     outcomes = [run.outcomes[i] for i in range(len(points))]
     result = _best_result(problem, V, outcomes, list(run.candidates.values()))
-    steps = {i: float(c[2]["d"]) for i, c in run.candidates.items()}
+    steps = {i: float(c.grid.d) for i, c in run.candidates.items()}
     result.optima = search.distinct_optima(outcomes, steps)
     result.search = {
         "preset": cfg.solver.search, "generated": k, "seeds": [o for _, o in seeds],
@@ -257,14 +259,16 @@ def _is_optimum(origin: str) -> bool:
     return origin == "warm" or origin.startswith("seed:")
 
 
-def refine_choice(screened: dict, count: int) -> tuple[list[int], dict[int, str]]:
+def refine_choice(
+    screened: dict[int, ScreenRecord], count: int
+) -> tuple[list[int], dict[int, str]]:
     """Which screened starts to refine: the ``count`` lowest criteria among the
     converged ones, one per distinct optimum.
 
     Parameters
     ----------
-    screened : dict
-        Start index -> screening record (``x``, ``status``, ``criterion``, …).
+    screened : dict of int to ScreenRecord
+        Start index -> screening record.
     count : int
         How many distinct optima to refine.
 
@@ -277,11 +281,11 @@ def refine_choice(screened: dict, count: int) -> tuple[list[int], dict[int, str]
     """
     converged = [
         i for i, r in screened.items()
-        if r["status"] in CONVERGED and math.isfinite(r["criterion"])
+        if r.status in CONVERGED and math.isfinite(r.criterion)
     ]  # fmt: skip
-    converged.sort(key=lambda i: (screened[i]["criterion"], i))
+    converged.sort(key=lambda i: (screened[i].criterion, i))
     reasons = {
-        i: f"not refined: screening ended with {r['status']}"
+        i: f"not refined: screening ended with {r.status}"
         for i, r in screened.items()
         if i not in converged
     }
@@ -297,10 +301,10 @@ def refine_choice(screened: dict, count: int) -> tuple[list[int], dict[int, str]
     return chosen, reasons
 
 
-def _same_optimum(a: dict, b: dict) -> bool:
-    close = np.max(np.abs(a["x"] - b["x"])) <= SAME_POINT
-    scale = max(1.0, abs(a["criterion"]), abs(b["criterion"]))
-    return bool(close and abs(a["criterion"] - b["criterion"]) <= SAME_CRITERION * scale)
+def _same_optimum(a: ScreenRecord, b: ScreenRecord) -> bool:
+    close = np.max(np.abs(a.x - b.x)) <= SAME_POINT
+    scale = max(1.0, abs(a.criterion), abs(b.criterion))
+    return bool(close and abs(a.criterion - b.criterion) <= SAME_CRITERION * scale)
 
 
 class _Runner:
@@ -309,72 +313,73 @@ class _Runner:
     def __init__(self, problem, V: float, log, progress) -> None:
         self.problem, self.V, self.log, self.progress = problem, V, log, progress
         self.outcomes: dict[int, StartOutcome] = {}
-        self.candidates: dict[int, tuple[np.ndarray, StartOutcome, dict, dict]] = {}
+        self.candidates: dict[int, Candidate] = {}
         self.dense = 10 * (problem.samples - 1) + 1
         self.screened = 0
 
-    def screen(self, screen, x0: np.ndarray) -> dict:
+    def screen(self, screen, x0: np.ndarray) -> ScreenRecord:
         """Solve on the screening grid from ``x0`` (and say so to ``log``)."""
         solver = nlp_solver(screen, self.log, "screen")
-        x, status, its, f, elapsed = _ipopt(solver, screen.solvers["transcription"], x0, self.V)
-        criterion = f if np.all(np.isfinite(x)) and math.isfinite(f) else math.nan
+        run = _ipopt(solver, screen.solvers["transcription"], x0, self.V)
+        record = ScreenRecord.of(run, screen.samples)
         if self.log is not None:
             # the generated starts are screened in order, after the warm ones are settled
             index, self.screened = len(self.outcomes) + self.screened, self.screened + 1
-            crit = "-" if math.isnan(criterion) else f"{criterion:.6g}"
-            self.log(f"  screened start {index} ({screen.samples} instants): {status}, "
-                     f"criterion {crit}, {its} it, {elapsed:.2f} s")  # fmt: skip
-        return {
-            "x": x, "samples": screen.samples, "status": status,
-            "criterion": criterion, "iterations": its, "time_s": elapsed,
-        }  # fmt: skip
+            crit = "-" if math.isnan(record.criterion) else f"{record.criterion:.6g}"
+            self.log(f"  screened start {index} ({screen.samples} instants): {run.status}, "
+                     f"criterion {crit}, {run.iterations} it, {run.time_s:.2f} s")  # fmt: skip
+        return record
 
-    def pre_solve(self, plain, x0: np.ndarray) -> dict:
-        """Solve a seed on :meth:`GaitProblem.plain_problem` first (a record shaped
-        like a screening's, so its iterations and time count with the start's)."""
+    def pre_solve(self, plain, x0: np.ndarray) -> ScreenRecord:
+        """Solve a seed on :meth:`GaitProblem.plain_problem` first (a record like a
+        screening's, so its iterations and time count with the start's)."""
         solver = nlp_solver(plain, self.log, "refine")
-        x, status, its, f, elapsed = _ipopt(solver, plain.solvers["transcription"], x0, self.V)
-        criterion = f if np.all(np.isfinite(x)) and math.isfinite(f) else math.nan
-        return {
-            "x": x, "samples": plain.samples, "status": status,
-            "criterion": criterion, "iterations": its, "time_s": elapsed,
-        }  # fmt: skip
+        run = _ipopt(solver, plain.solvers["transcription"], x0, self.V)
+        return ScreenRecord.of(run, plain.samples)
 
     def full(
-        self, i: int, origin: str, x0: np.ndarray, screened: dict | None = None, options="cold"
+        self,
+        i: int,
+        origin: str,
+        x0: np.ndarray,
+        screened: ScreenRecord | None = None,
+        options: str = "cold",
     ) -> None:
         """Solve on the full grid from the start's own point (``options``: the
         :func:`nlp_solver` stage; ``"refine"`` for a point that is an earlier optimum)."""
         self._settle(i, origin, x0, "full", screened, options)
 
-    def refine(self, i: int, origin: str, screened: dict) -> None:
+    def refine(self, i: int, origin: str, screened: ScreenRecord) -> None:
         """Solve on the full grid from the start's screened optimum."""
-        self._settle(i, origin, screened["x"], "refined", screened, "refine")
+        self._settle(i, origin, screened.x, "refined", screened, "refine")
 
-    def screened_only(self, i: int, origin: str, screened: dict, reason: str) -> None:
+    def screened_only(self, i: int, origin: str, screened: ScreenRecord, reason: str) -> None:
         """Record a start that stays on the screening grid."""
         self._record(StartOutcome(
             index=i, origin=origin, status=reason, criterion=None,
-            iterations=screened["iterations"], time_s=screened["time_s"],
-            max_violation=None, success=False, stage="screened", screen=_public(screened),
+            iterations=screened.iterations, time_s=screened.time_s,
+            max_violation=None, success=False, stage="screened", screen=screened.public(),
         ))  # fmt: skip
 
     def _settle(self, i, origin, x0, stage, screened, options: str) -> None:
         problem, V = self.problem, self.V
         solver = nlp_solver(problem, self.log, options)
-        x, status, its, _, elapsed = _ipopt(solver, problem.solvers["transcription"], x0, V)
-        criterion, worst, grid_eval, dense_eval = math.nan, math.inf, {}, {}
+        run = _ipopt(solver, problem.solvers["transcription"], x0, V)
+        x, status, its, elapsed = run.x, run.status, run.iterations, run.time_s
+        criterion, worst = math.nan, math.inf
+        grid_eval: Evaluation | None = None
+        dense_eval: Evaluation | None = None
         ok, reason = False, "non-finite values"
         if np.all(np.isfinite(x)):
             grid_eval, dense_eval = problem.evaluate(x, V), problem.evaluate(x, V, self.dense)
-            worst, criterion = _worst(dense_eval), grid_eval["criterion"]
+            worst, criterion = dense_eval.worst(), grid_eval.criterion
             verdict = assess(problem, x, V, status, dense_eval)
             ok, reason = verdict.success, verdict.reason
         finite = math.isfinite(criterion) and math.isfinite(worst)
         ok = ok and finite
         before_its, before_s = 0, 0.0
         if screened is not None:
-            before_its, before_s = screened["iterations"], screened["time_s"]
+            before_its, before_s = screened.iterations, screened.time_s
         previous = self.outcomes.get(i)
         if previous is not None:  # a start solved again in full after its refinement
             before_its, before_s = previous.iterations, previous.time_s
@@ -383,12 +388,12 @@ class _Runner:
             criterion=criterion if math.isfinite(criterion) else None,
             iterations=its + before_its, time_s=elapsed + before_s,
             max_violation=worst if math.isfinite(worst) else None, success=ok,
-            stage=stage, screen=None if screened is None else _public(screened),
+            stage=stage, screen=None if screened is None else screened.public(),
             reason=None if ok else reason,
         )  # fmt: skip
         self._record(outcome)
-        if finite:
-            self.candidates[i] = (x, outcome, grid_eval, dense_eval)
+        if finite and grid_eval is not None and dense_eval is not None:
+            self.candidates[i] = Candidate(x, outcome, grid_eval, dense_eval)
         else:
             self.candidates.pop(i, None)
 
@@ -398,63 +403,58 @@ class _Runner:
             self.progress(outcome)
 
 
-def _public(screened: dict) -> dict:
-    """The screening record as stored in the result (no decision vector)."""
-    criterion = screened["criterion"]
-    return {
-        "samples": int(screened["samples"]), "status": screened["status"],
-        "criterion": criterion if math.isfinite(criterion) else None,
-        "iterations": int(screened["iterations"]), "time_s": float(screened["time_s"]),
-    }  # fmt: skip
-
-
 def _best_result(problem, V: float, outcomes, candidates) -> GaitResult:
     total = sum(o.time_s for o in outcomes)
-    good = [c for c in candidates if c[1].success]
+    good = [c for c in candidates if c.outcome.success]
     if good:
-        x, best, grid, dense = min(good, key=lambda c: c[1].criterion)
+        pick = min(good, key=lambda c: c.outcome.criterion)
         message = f"best of {len(good)} feasible starts (of {len(outcomes)})"
     elif candidates:
-        x, best, grid, dense = min(candidates, key=lambda c: c[1].max_violation)
+        pick = min(candidates, key=lambda c: c.outcome.max_violation)
         message = (
             f"no start reached a feasible optimum (of {len(outcomes)}); "
             f"the least violating one is reported"
         )
     else:
         return _failed_result(problem, V, outcomes, total)
-    return assemble_result(problem, x, V, best, outcomes, total, message, grid, dense)
-
-
-def _worst(evaluation: dict) -> float:
-    """Largest violation of any constraint family in a :meth:`GaitProblem.evaluate` result."""
-    return max((v["violation"] for v in evaluation["violations"].values()), default=0.0)
+    return assemble_result(
+        problem, pick.x, V, pick.outcome, outcomes, total, message, pick.grid, pick.dense
+    )
 
 
 def assemble_result(
-    problem, x, V, best: StartOutcome, outcomes, total, message, grid: dict, dense: dict
+    problem,
+    x,
+    V,
+    best: StartOutcome,
+    outcomes,
+    total,
+    message,
+    grid: Evaluation,
+    dense: Evaluation,
 ) -> GaitResult:
     """A :class:`GaitResult` for decision vector ``x`` (best start ``best``), from its
     evaluations on the optimized grid and on the ten times denser one."""
-    b = grid["boundary"]
+    b = grid.boundary
     parts = problem.layout.unpack(np.asarray(x))
-    worst_grid, worst = _worst(grid), _worst(dense)
+    worst_grid, worst = grid.worst(), dense.worst()
 
     def flat(key: str) -> list[float]:
-        return np.asarray(b[key], dtype=float).ravel().tolist()
+        return np.asarray(getattr(b, key), dtype=float).ravel().tolist()
 
     return GaitResult(
-        mode=problem.mode, n=problem.n, speed=V, step_length=grid["d"], period=grid["T"],
-        criterion=grid["criterion"], criterion_arms=grid["criterion_arms"],
+        mode=problem.mode, n=problem.n, speed=V, step_length=grid.d, period=grid.T,
+        criterion=grid.criterion, criterion_arms=grid.criterion_arms,
         success=best.success, status=best.status, message=message,
         solve_time_s=best.time_s, iterations=best.iterations, solve_time_total_s=total,
         starts=outcomes, best_start=best.index, max_violation=worst,
-        max_violation_grid=worst_grid, violations=dense["violations"],
+        max_violation_grid=worst_grid, violations=dense.violations_dict(),
         params=np.asarray(x, dtype=float).tolist(),
         q_minus=flat("q_minus"), dq_minus=flat("dq_minus"),
         q_int=np.asarray(parts.q_mid, dtype=float).tolist(),
         q_ini=flat("q_ini"), dq_ini=flat("dq_ini"), dX_plus=flat("dX_plus"),
         impulse=flat("impulse"), config=_config_at(problem, V),
-        trajectory=grid["rows"], trajectory_t=grid["t"],
+        trajectory=grid.rows, trajectory_t=grid.t,
     )  # fmt: skip
 
 
@@ -469,7 +469,7 @@ def _failed_result(problem, V, outcomes, total) -> GaitResult:
         best_start=-1, max_violation=math.inf, max_violation_grid=math.inf, violations={},
         params=[], q_minus=[], dq_minus=[], q_int=[], q_ini=[], dq_ini=[], dX_plus=[],
         impulse=[], config=_config_at(problem, V),
-        trajectory=np.empty((0, 4 * n + 3)), trajectory_t=np.empty(0),
+        trajectory=np.empty((0, TrajectoryLayout(n).width)), trajectory_t=np.empty(0),
     )  # fmt: skip
 
 

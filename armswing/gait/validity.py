@@ -18,6 +18,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from armswing.gait.records import Evaluation
 
 #: IPOPT return statuses that mean "converged" (to tol or to the acceptable level)
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -62,7 +66,7 @@ def clearance_tolerance(config) -> float:
     return config.solver.feasibility_tol if tol is None else float(tol)
 
 
-def assess(problem, x, V: float, status: str, dense_eval: dict) -> Assessment:
+def assess(problem, x, V: float, status: str, dense_eval: Evaluation) -> Assessment:
     """Judge an optimum of ``problem`` (decision vector ``x`` at speed ``V``).
 
     Parameters
@@ -75,13 +79,12 @@ def assess(problem, x, V: float, status: str, dense_eval: dict) -> Assessment:
         Speed (m/s).
     status : str
         IPOPT's return status.
-    dense_eval : dict
+    dense_eval : Evaluation
         ``problem.evaluate(x, V, dense)`` on the ten times denser grid.
     """
     cfg = problem.config
-    violations = dense_eval.get("violations", {})
     family, worst = max(
-        ((k, v["violation"]) for k, v in violations.items()), key=lambda kv: kv[1],
+        ((k, v.violation) for k, v in dense_eval.violations.items()), key=lambda kv: kv[1],
         default=("", 0.0),
     )  # fmt: skip
     lowest, when = problem.lowest_sole(x, V, verification_instants(cfg))

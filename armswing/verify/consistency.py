@@ -13,6 +13,7 @@ import numpy as np
 from scipy.integrate import quad
 
 from armswing.gait.result import GaitResult
+from armswing.gait.trajectory import TrajectoryLayout
 from armswing.model.biped import Biped
 from armswing.verify.dense import impact_quantities
 from armswing.verify.reference import Reference, stored_vector
@@ -77,21 +78,15 @@ def record_check(ref: Reference, result: GaitResult, biped: Biped) -> list[Agree
         out.append(Agreement("record trajectory.csv", INF, EXACT_TOL, "", incomplete))
         return out
     if table.size:
-        if table.shape[1] < 4 * n:
-            out.append(
-                Agreement(
-                    "record trajectory.csv",
-                    INF,
-                    EXACT_TOL,
-                    "",
-                    f"expected at least {4 * n} columns after t",
-                )
-            )
+        try:
+            parts = TrajectoryLayout.for_width(n, table.shape[1]).unpack(table)
+        except ValueError as err:
+            out.append(Agreement("record trajectory.csv", INF, EXACT_TOL, "", str(err)))
             return out
         q, dq, ddq = ref.at(t)
         tau = np.array([biped.inverse_dynamics(*row) for row in zip(q, dq, ddq, strict=True)])
         mine = np.hstack([q, dq, ddq, tau])
-        theirs = table[:, : 4 * n]
+        theirs = np.hstack([parts["q"], parts["dq"], parts["ddq"], parts["tau"]])
         err = float(np.max(np.abs(mine - theirs) / (1.0 + np.abs(mine))))
         out.append(
             Agreement(

@@ -1,0 +1,150 @@
+"""Typed records of a numeric evaluation and of the IPOPT runs of a search.
+
+:class:`Evaluation` is what :meth:`GaitProblem.evaluate` returns;
+:class:`IpoptRun`, :class:`ScreenRecord` and :class:`Candidate` are what
+:mod:`armswing.gait.solve` passes between its steps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Violation:
+    """The worst violation of one constraint family.
+
+    Attributes
+    ----------
+    violation : float
+        By how much the family leaves its bounds (0 inside), in ``unit``.
+    instant : int or None
+        Index of the instant of the worst value; ``None`` for an impact family.
+    unit : str
+        Unit of the values.
+    """
+
+    violation: float
+    instant: int | None
+    unit: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The entry of ``violations`` in ``result.json``."""
+        return {"violation": self.violation, "instant": self.instant, "unit": self.unit}
+
+
+@dataclass(frozen=True)
+class BoundaryValues:
+    """The boundary quantities of a decision vector (numeric ``boundary_function``).
+
+    ``coeffs`` ``(n, 5)`` are the path coefficients; ``g_impact`` the impact
+    constraint values; the others as in :class:`~armswing.gait.samples.ImpactSample`.
+    """
+
+    coeffs: np.ndarray
+    T: float
+    d: float
+    g_impact: np.ndarray
+    q_minus: np.ndarray
+    dq_minus: np.ndarray
+    dX_plus: np.ndarray
+    impulse: np.ndarray
+    q_ini: np.ndarray
+    dq_ini: np.ndarray
+    takeoff: np.ndarray
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The numeric gait of one decision vector on a grid of instants.
+
+    Attributes
+    ----------
+    t : (N,) array
+        Instants (s).
+    rows : (N, width) array
+        The trajectory rows (:mod:`armswing.gait.trajectory`).
+    criterion, criterion_arms : float
+        ``(1/d) ∫ ΓᵀΓ dt`` and its shoulders' part by the problem's quadrature on
+        this grid (N²·m·s).
+    T, d : float
+        Period (s) and step length (m).
+    boundary : BoundaryValues
+        Impact and boundary quantities.
+    violations : dict of str to Violation
+        Per constraint family, the worst violation and where.
+    """
+
+    t: np.ndarray
+    rows: np.ndarray
+    criterion: float
+    criterion_arms: float
+    T: float
+    d: float
+    boundary: BoundaryValues
+    violations: dict[str, Violation] = field(default_factory=dict)
+
+    def worst(self) -> float:
+        """Largest violation of any family (0 without any)."""
+        return max((v.violation for v in self.violations.values()), default=0.0)
+
+    def violations_dict(self) -> dict[str, dict[str, Any]]:
+        """``violations`` as stored in ``result.json``."""
+        return {name: v.to_dict() for name, v in self.violations.items()}
+
+
+@dataclass(frozen=True)
+class IpoptRun:
+    """One IPOPT run: where it ended, how, and how long it took."""
+
+    x: np.ndarray
+    status: str
+    iterations: int
+    objective: float
+    time_s: float
+
+
+@dataclass(frozen=True)
+class ScreenRecord:
+    """A start solved on a coarser grid (the screening grid, or a seed's plain grid).
+
+    ``criterion`` is NaN when the run ended with non-finite values.
+    """
+
+    x: np.ndarray
+    samples: int
+    status: str
+    criterion: float
+    iterations: int
+    time_s: float
+
+    @classmethod
+    def of(cls, run: IpoptRun, samples: int) -> ScreenRecord:
+        """The record of ``run`` on a grid of ``samples`` instants."""
+        finite = bool(np.all(np.isfinite(run.x))) and math.isfinite(run.objective)
+        criterion = run.objective if finite else math.nan
+        return cls(run.x, samples, run.status, criterion, run.iterations, run.time_s)
+
+    def public(self) -> dict[str, Any]:
+        """The record as stored in ``result.json`` (``starts[i].screen``; no decision
+        vector)."""
+        return {
+            "samples": int(self.samples), "status": self.status,
+            "criterion": self.criterion if math.isfinite(self.criterion) else None,
+            "iterations": int(self.iterations), "time_s": float(self.time_s),
+        }  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A start solved on the full grid with finite values: its optimum, outcome and
+    its evaluations on the optimized grid and on the ten times denser one."""
+
+    x: np.ndarray
+    outcome: Any  # StartOutcome (armswing.gait.result)
+    grid: Evaluation
+    dense: Evaluation
