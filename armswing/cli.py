@@ -70,6 +70,8 @@ OPT_FILES = (
     "torques.png",
     "trunk_arms.png",
     "grf_zmp.png",
+    "leg_angles.png",
+    "criterion_joints.png",
 )
 
 

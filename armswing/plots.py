@@ -5,7 +5,9 @@
 - ``stick.png``: stick diagram of the step (figures 4, 6, 8),
 - ``torques.png``: joint torques versus time (figures 5, 7, 9),
 - ``trunk_arms.png``: trunk and arm angles versus time (figure 3; ``n = 8`` only),
-- ``grf_zmp.png``: ground reaction on the stance foot and the ZMP.
+- ``grf_zmp.png``: ground reaction on the stance foot and the ZMP,
+- ``leg_angles.png``: hip, knee and ankle angles of both legs versus time,
+- ``criterion_joints.png``: each joint's share of the criterion.
 
 Every figure is a :class:`matplotlib.figure.Figure` drawn with the Agg canvas, never
 pyplot, so nothing needs a display and no global state leaks. The lower-level helpers
@@ -37,9 +39,11 @@ __all__ = [
     "PART_COLORS",
     "biped_for",
     "biped_segments",
+    "criterion_joints_figure",
     "draw_biped",
     "gait_figures",
     "grf_zmp_figure",
+    "leg_angles_figure",
     "model_parameters",
     "part_colors",
     "stick_diagram",
@@ -479,6 +483,66 @@ def grf_zmp_figure(result: GaitResult) -> Figure:
     return fig
 
 
+#: the leg joints of :func:`leg_angles_figure`: (anatomical angle, title, limits key)
+LEG_JOINTS: tuple[tuple[str, str, str], ...] = (
+    ("hip", "hip flexion (femur − trunk)", "hip_range"),
+    ("knee", "knee flexion (femur − tibia)", "knee_range"),
+    ("ankle", "ankle dorsiflexion (foot − tibia)", "ankle_range"),
+)
+
+
+def leg_angles_figure(result: GaitResult, biped: Biped | None = None) -> Figure:
+    """Anatomical joint angles of both legs (deg) versus time: hip, knee and ankle,
+    stance leg solid, swing leg dashed, with the configured joint ranges dotted."""
+    biped = biped or biped_for(result)
+    cols = trajectory_columns(result)
+    t = cols["t"]
+    angles = [biped.anatomical_angles(q) for q in cols["q"]]
+    fig = _figure(7.6, 7.0)
+    axes = fig.subplots(len(LEG_JOINTS), 1, sharex=True)
+    limits = (result.config or {}).get("limits") or {}
+    for ax, (joint, title, key) in zip(axes, LEG_JOINTS, strict=True):
+        for leg, style in (("1", "-"), ("2", "--")):
+            values = np.degrees([a[f"{joint}{leg}"] for a in angles])
+            part = f"leg{leg}"
+            ax.plot(t, values, color=PART_COLORS[part], lw=1.8, ls=style, label=PART_LABELS[part])
+        bounds = limits.get(key) if isinstance(limits, Mapping) else None
+        if isinstance(bounds, Sequence) and len(bounds) == 2:
+            for bound in bounds:
+                ax.axhline(np.degrees(float(bound)), color="#888888", lw=0.8, ls=":")
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel("deg")
+    axes[-1].set_xlabel("t (s)")
+    fig.suptitle(f"Leg joint angles — {title_of(result)}", fontsize=10)
+    _finish_time_axes(axes, t)
+    return fig
+
+
+def criterion_joints_figure(result: GaitResult) -> Figure:
+    """Each joint's share of the criterion, ``(1/d) ∫ Γᵢ² dt`` (N²·m·s), as bars
+    labelled with their percentage of the total
+    (:func:`armswing.gait.criterion.criterion_shares`)."""
+    from armswing.gait.criterion import criterion_shares
+
+    shares = criterion_shares(result)
+    total = float(np.sum(shares))
+    n = len(shares)
+    fig = _figure(7.6, 4.2)
+    ax = fig.add_subplot()
+    labels = [f"Γ{j + 1}\n{JOINT_NAMES[j]}" for j in range(n)]
+    colors = [PART_COLORS["leg1"]] * 3 + [PART_COLORS["leg2"]] * 3 + [PART_COLORS["arm1"]] * 2
+    bars = ax.bar(range(n), shares, color=colors[:n])
+    for bar, value in zip(bars, shares, strict=True):
+        pct = 100.0 * value / total if total > 0 else 0.0
+        ax.annotate(f"{pct:.1f} %", (bar.get_x() + bar.get_width() / 2, bar.get_height()),
+                    ha="center", va="bottom", fontsize=8)  # fmt: skip
+    ax.set_xticks(range(n), labels, fontsize=7)
+    ax.set_ylabel("(1/d) ∫ Γᵢ² dt  (N²·m·s)")
+    ax.grid(True, axis="y", lw=0.3, alpha=0.5)
+    ax.set_title(f"Criterion by joint (sum {total:.4g} N²·m·s) — {title_of(result)}", fontsize=10)
+    return fig
+
+
 def _config_value(result: GaitResult, section: str, key: str) -> float | None:
     value = (result.config or {}).get(section, {})
     value = value.get(key) if isinstance(value, Mapping) else None
@@ -498,8 +562,9 @@ def _config_value(result: GaitResult, section: str, key: str) -> float | None:
 def gait_figures(result: GaitResult, folder: str | Path, dpi: int = 120) -> list[Path]:
     """Write the gait figures of ``result`` into ``folder`` (created if needed).
 
-    Writes ``stick.png``, ``torques.png``, ``trunk_arms.png`` (``n = 8`` only) and
-    ``grf_zmp.png``, and returns their paths in that order.
+    Writes ``stick.png``, ``torques.png``, ``trunk_arms.png`` (``n = 8`` only),
+    ``grf_zmp.png``, ``leg_angles.png`` and ``criterion_joints.png``, and returns
+    their paths in that order.
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -511,4 +576,14 @@ def gait_figures(result: GaitResult, folder: str | Path, dpi: int = 120) -> list
     if result.n == 8:
         figures.append(("trunk_arms.png", trunk_arms_figure(result)))
     figures.append(("grf_zmp.png", grf_zmp_figure(result)))
+    figures += extra_gait_figures(result, biped)
     return save_figures(figures, folder, dpi)
+
+
+def extra_gait_figures(result: GaitResult, biped: Biped | None = None) -> list[tuple[str, Figure]]:
+    """The figures after the paper's: ``leg_angles.png`` (:func:`leg_angles_figure`)
+    and ``criterion_joints.png`` (:func:`criterion_joints_figure`)."""
+    return [
+        ("leg_angles.png", leg_angles_figure(result, biped)),
+        ("criterion_joints.png", criterion_joints_figure(result)),
+    ]

@@ -12,9 +12,11 @@ import numpy as np
 import pytest
 
 from armswing import Biped, GaitProblem, load_config, load_result
+from armswing.gait.criterion import criterion_shares
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.polynomial import coefficients, evaluate
 from armswing.gait.problem import quadrature_weights
+from armswing.gait.trajectory import TrajectoryLayout
 
 FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}
 RESULT_KEYS = {
@@ -56,8 +58,70 @@ def test_result_file_has_the_documented_keys(solved):
     assert data["config"]["mode"] == data["mode"]
     assert data["config"]["grid"]["samples"] == 21
     header = (folder / "trajectory.csv").read_text().splitlines()[0].split(",")
-    assert header[:2] == ["t", "q1"] and header[-3:] == ["R1x", "R1y", "zmp"]
-    assert len(header) == 1 + 4 * n + 3
+    assert header == TrajectoryLayout(n).header()
+    assert header[:2] == ["t", "q1"] and header[4 * n + 1 : 4 * n + 4] == ["R1x", "R1y", "zmp"]
+    assert header[-8:] == ["hip_x", "hip_y", "com_x", "com_y", "swing_heel_x",
+                           "swing_heel_y", "swing_toe_x", "swing_toe_y"]  # fmt: skip
+    assert len(header) == 1 + 4 * n + 3 + 8
+
+
+def _by_hand(q: np.ndarray, params, n: int) -> dict[str, np.ndarray]:
+    """Hip, CoM and swing heel/toe of one configuration, from docs/model.md's
+    formulas written out here (link vectors u(θ) = (-sin θ, cos θ), masses summed)."""
+
+    def u(theta: float) -> np.ndarray:
+        return np.array([-math.sin(theta), math.cos(theta)])
+
+    def rot(phi: float, v) -> np.ndarray:
+        c, s = math.cos(phi), math.sin(phi)
+        return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+    tib, fem, foot = params.tibia, params.femur, params.foot
+    trunk = params.trunk if n == 8 else params.bound_trunk()
+    a1 = np.array([0.0, foot.height])
+    k1 = a1 + tib.length * u(q[0])
+    hip = k1 + fem.length * u(q[1])
+    k2 = hip - fem.length * u(q[3])
+    a2 = k2 - tib.length * u(q[4])
+    heel = a2 + rot(q[5], (-foot.heel, -foot.height))
+    toe = a2 + rot(q[5], (foot.toe, -foot.height))
+    masses = [  # (mass, centre): each link's from the joint nearest the trunk
+        (foot.mass, a1 + np.array([foot.com_x, foot.com_y - foot.height])),
+        (tib.mass, k1 - tib.com * u(q[0])),
+        (fem.mass, hip - fem.com * u(q[1])),
+        (trunk.mass, hip + trunk.com * u(q[2])),
+        (fem.mass, hip - fem.com * u(q[3])),
+        (tib.mass, k2 - tib.com * u(q[4])),
+        (foot.mass, a2 + rot(q[5], (foot.com_x, foot.com_y - foot.height))),
+    ]
+    if n == 8:
+        shoulder = hip + trunk.length * u(q[2])
+        masses += [(params.arm.mass, shoulder - params.arm.com * u(q[j])) for j in (6, 7)]
+    total = sum(m for m, _ in masses)
+    com = sum(m * c for m, c in masses) / total
+    return {"hip": hip, "com": com, "heel": heel, "toe": toe}
+
+
+def test_cartesian_columns_match_forward_kinematics_by_hand(solved):
+    """hip, CoM and swing heel/toe of trajectory.csv against an independent
+    computation from the joint angles, link lengths and masses, at a few instants."""
+    problem, _, folder = solved
+    loaded = load_result(folder)
+    params = problem.biped.params
+    q = loaded.sample("q")
+    for k in (0, 5, 10, len(q) - 1):
+        mine = _by_hand(q[k], params, loaded.n)
+        for part, prefix in (("hip", "hip"), ("com", "com"), ("heel", "swing_heel"),
+                             ("toe", "swing_toe")):  # fmt: skip
+            stored = [loaded.sample(f"{prefix}_x")[k], loaded.sample(f"{prefix}_y")[k]]
+            np.testing.assert_allclose(stored, mine[part], atol=1e-12, err_msg=f"{part} at {k}")
+    # the swing foot is flat on the ground at both ends of the step
+    ends = [0, len(q) - 1]
+    np.testing.assert_allclose(loaded.sample("swing_heel_y")[ends], 0.0, atol=1e-9)
+    np.testing.assert_allclose(loaded.sample("swing_toe_y")[ends], 0.0, atol=1e-9)
+    assert loaded.sample("swing_toe_x")[-1] - loaded.sample("swing_heel_x")[-1] == pytest.approx(
+        params.foot.length, abs=1e-9
+    )
 
 
 def test_start_is_the_impact_map_and_relabelling_of_the_end(solved):
@@ -85,8 +149,9 @@ def test_criterion_recomputed_from_the_csv(solved):
     loaded = load_result(folder)
     n, t, rows = loaded.n, loaded.trajectory_t, loaded.trajectory
     biped = Biped(n)
-    tau = np.array([biped.inverse_dynamics(r[:n], r[n : 2 * n], r[2 * n : 3 * n]) for r in rows])
-    np.testing.assert_allclose(tau, rows[:, 3 * n : 4 * n], atol=1e-8)
+    states = zip(loaded.sample("q"), loaded.sample("dq"), loaded.sample("ddq"), strict=True)
+    tau = np.array([biped.inverse_dynamics(*state) for state in states])
+    np.testing.assert_allclose(tau, loaded.sample("tau"), atol=1e-8)
     mid = len(t) // 2
     T = float(t[-1])
     assert t[mid] == pytest.approx(T / 2)
@@ -103,6 +168,30 @@ def test_criterion_recomputed_from_the_csv(solved):
     assert arms == pytest.approx(result.criterion_arms, rel=0.01, abs=1e-9)
 
 
+def test_criterion_by_joint_sums_to_the_criterion(solved):
+    """Each joint's share (1/d) ∫ Γᵢ² dt from trajectory.csv: the shares sum to the
+    stored criterion (same quadrature), the shoulders' to the arms' part, and each
+    share agrees with 40-node Gauss–Legendre along the polynomials (quadrature error)."""
+    problem, result, folder = solved
+    loaded = load_result(folder)
+    shares = criterion_shares(loaded)
+    assert shares.shape == (loaded.n,) and np.all(shares >= 0)
+    assert np.sum(shares) == pytest.approx(result.criterion, rel=1e-9)
+    assert np.sum(shares[6:]) == pytest.approx(result.criterion_arms, rel=1e-9, abs=1e-12)
+    parts = DecisionLayout(result.n).unpack(np.array(result.params))
+    coeffs = coefficients(
+        np.array(result.q_ini), np.array(result.dq_ini), np.asarray(parts.q_mid),
+        np.array(result.q_minus), np.array(result.dq_minus), result.period,
+    )  # fmt: skip
+    T = result.period
+    nodes, weights = np.polynomial.legendre.leggauss(40)
+    q, dq, ddq = evaluate(coeffs, T, 0.5 * T * (nodes + 1))
+    biped = problem.biped
+    tau = np.array([biped.inverse_dynamics(*state) for state in zip(q, dq, ddq, strict=True)])
+    gauss = 0.5 * T * weights @ tau**2 / result.step_length
+    np.testing.assert_allclose(shares, gauss, rtol=0.0, atol=0.01 * result.criterion)
+
+
 def test_polynomial_reconstruction_matches_csv(solved):
     problem, result, _ = solved
     parts = DecisionLayout(result.n).unpack(np.array(result.params))
@@ -111,10 +200,9 @@ def test_polynomial_reconstruction_matches_csv(solved):
         np.array(result.q_minus), np.array(result.dq_minus), result.period,
     )  # fmt: skip
     q, dq, ddq = evaluate(coeffs, result.period, result.trajectory_t)
-    n = result.n
-    np.testing.assert_allclose(q, result.trajectory[:, :n], atol=1e-9)
-    np.testing.assert_allclose(dq, result.trajectory[:, n : 2 * n], atol=1e-8)
-    np.testing.assert_allclose(ddq, result.trajectory[:, 2 * n : 3 * n], atol=1e-6)
+    np.testing.assert_allclose(q, result.sample("q"), atol=1e-9)
+    np.testing.assert_allclose(dq, result.sample("dq"), atol=1e-8)
+    np.testing.assert_allclose(ddq, result.sample("ddq"), atol=1e-6)
 
 
 def test_constraints_hold_at_the_optimized_instants(solved):
@@ -124,7 +212,7 @@ def test_constraints_hold_at_the_optimized_instants(solved):
     cfg, n = problem.config, result.n
     foot = cfg.model.foot
     rows = result.trajectory
-    tau, (Rx, Ry, zmp) = rows[:, 3 * n : 4 * n], rows[:, 4 * n :].T
+    tau, Rx, Ry, zmp = (result.sample(k) for k in ("tau", "R1x", "R1y", "zmp"))
     tol = 1e-6
     assert np.all(Ry > 0)
     assert np.all(np.abs(Rx) <= cfg.limits.friction * Ry + tol)

@@ -18,9 +18,17 @@ from PIL import Image
 
 from armswing.animate import animate, frame_times, main, still
 from armswing.config import config_from_dict
+from armswing.gait.criterion import criterion_shares
 from armswing.gait.result import GaitResult, StartOutcome, load_result
 from armswing.model.biped import Biped
-from armswing.plots import biped_for, draw_biped, gait_figures, stick_diagram
+from armswing.plots import (
+    biped_for,
+    criterion_joints_figure,
+    draw_biped,
+    gait_figures,
+    leg_angles_figure,
+    stick_diagram,
+)
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -101,7 +109,8 @@ def assert_png(path, min_size=(300, 200)):
 
 def test_gait_figures_n8(swing, tmp_path):
     paths = gait_figures(swing, tmp_path / "figs")
-    assert [p.name for p in paths] == ["stick.png", "torques.png", "trunk_arms.png", "grf_zmp.png"]
+    assert [p.name for p in paths] == ["stick.png", "torques.png", "trunk_arms.png", "grf_zmp.png",
+                                       "leg_angles.png", "criterion_joints.png"]  # fmt: skip
     for p in paths:
         assert p.parent == tmp_path / "figs"
         assert_png(p, (500, 400))
@@ -109,10 +118,33 @@ def test_gait_figures_n8(swing, tmp_path):
 
 def test_gait_figures_n6_has_no_trunk_arms(bound, tmp_path):
     paths = gait_figures(bound, tmp_path)
-    assert [p.name for p in paths] == ["stick.png", "torques.png", "grf_zmp.png"]
+    assert [p.name for p in paths] == ["stick.png", "torques.png", "grf_zmp.png",
+                                       "leg_angles.png", "criterion_joints.png"]  # fmt: skip
     for p in paths:
         assert_png(p, (500, 400))
     assert not (tmp_path / "trunk_arms.png").exists()
+
+
+def test_leg_angles_figure_draws_the_anatomical_angles(swing):
+    """Stance and swing hip, knee and ankle angles, from docs/model.md's formulas."""
+    q = swing.sample("q")
+    hip, knee, ankle = leg_angles_figure(swing).axes
+    expected = {
+        hip: (q[:, 1] - q[:, 2], q[:, 3] - q[:, 2]),
+        knee: (q[:, 1] - q[:, 0], q[:, 3] - q[:, 4]),
+        ankle: (-q[:, 0], q[:, 5] - q[:, 4]),
+    }
+    for ax, (stance, swing_leg) in expected.items():
+        np.testing.assert_allclose(ax.lines[0].get_ydata(), np.degrees(stance), atol=1e-9)
+        np.testing.assert_allclose(ax.lines[1].get_ydata(), np.degrees(swing_leg), atol=1e-9)
+
+
+def test_criterion_joints_figure_bars_are_the_shares(bound):
+    shares = criterion_shares(bound)
+    (ax,) = criterion_joints_figure(bound).axes
+    heights = [bar.get_height() for bar in ax.patches]
+    np.testing.assert_allclose(heights, shares, rtol=1e-12)
+    assert len(heights) == 6
 
 
 @pytest.mark.parametrize("offset", [(0.0, 0.0), (1.25, 0.0)])

@@ -1,0 +1,48 @@
+"""The criterion joint by joint: each joint's share of ``(1/d) ∫ ΓᵀΓ dt``.
+
+The shares use the optimizer's own quadrature on the stored instants
+(``grid.quadrature``; the trapezoidal rule on an even number of instants, as
+:meth:`GaitProblem.evaluate` does), so they sum to the stored criterion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from armswing.gait.problem import quadrature_weights
+from armswing.gait.result import GaitResult
+
+
+def joint_shares(tau: np.ndarray, period: float, step: float, rule: str) -> np.ndarray:
+    """``(1/d) ∫₀ᵀ Γᵢ² dt`` for each joint ``i`` (N²·m·s).
+
+    Parameters
+    ----------
+    tau : (N, n) array
+        Joint torques at ``N`` evenly spaced instants from 0 to ``T`` (N·m).
+    period, step : float
+        ``T`` (s) and ``d`` (m).
+    rule : str
+        ``"simpson"`` or ``"trapezoid"``; Simpson's rule on an even ``N`` falls back
+        to the trapezoidal rule.
+    """
+    tau = np.asarray(tau, dtype=float)
+    count = tau.shape[0]
+    weights = quadrature_weights(count, rule if count % 2 else "trapezoid")
+    return (weights @ tau**2) * float(period) / float(step)
+
+
+def criterion_shares(result: GaitResult) -> np.ndarray:
+    """Each joint's share of ``result``'s criterion, from its stored trajectory.
+
+    Raises
+    ------
+    ValueError
+        When the result has no trajectory.
+    """
+    tau = result.sample("tau")
+    if tau.shape[0] < 2:
+        raise ValueError("the result has no trajectory (trajectory.csv missing or empty)")
+    grid = (result.config or {}).get("grid") or {}
+    rule = grid.get("quadrature", "simpson") if isinstance(grid, dict) else "simpson"
+    return joint_shares(tau, result.period, result.step_length, str(rule))
