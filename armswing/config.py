@@ -27,6 +27,7 @@ from yaml.constructor import ConstructorError
 from yaml.error import MarkedYAMLError
 from yaml.reader import ReaderError
 
+from armswing.constraints_config import ConstraintSpec, check_constraint_names, check_constraints
 from armswing.model.parameters import BipedParameters
 
 __all__ = [
@@ -445,7 +446,7 @@ class _Section:
 
 
 def _plain(value: object) -> Any:
-    if isinstance(value, _Section | BipedParameters):
+    if isinstance(value, _Section | BipedParameters | ConstraintSpec):
         return value.to_dict()
     if isinstance(value, tuple):
         return [_plain(v) for v in value]
@@ -716,6 +717,9 @@ class Config(_Section):
     """Simulation check settings."""
     output: Output = field(default_factory=Output)
     """Output settings."""
+    constraints: tuple[ConstraintSpec, ...] = ()
+    """User constraints (docs/usage.md, "User constraints"), each an expression over
+    the named samples with bounds (:mod:`armswing.constraints_config`)."""
 
     _KEY: ClassVar[str] = ""
     _CHECKS: ClassVar[dict[str, Check]] = {
@@ -729,6 +733,7 @@ class Config(_Section):
         "solver": _section(Solver),
         "verify": _section(Verify),
         "output": _section(Output),
+        "constraints": check_constraints,
     }
     _CHECK_TEXT: ClassVar[dict[str, str]] = {
         "mode": "one of 'swing', 'held', 'bound' (required)",
@@ -736,6 +741,7 @@ class Config(_Section):
     }
 
     def _check_together(self) -> None:
+        check_constraint_names(self.constraints, self.n, "constraints")
         screen = self.solver.screen_samples
         if (
             screen is not None

@@ -69,6 +69,7 @@ class UserConstraint:
     lower: float
     upper: float
     interior: bool = False
+    unit: str = ""
 
 
 def path_groups(s: PathSample, limits, foot) -> list[Group]:

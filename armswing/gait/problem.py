@@ -41,6 +41,7 @@ from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_group
 from armswing.gait.records import BoundaryValues, Evaluation, Violation
 from armswing.gait.samples import ImpactSample, PathSample
 from armswing.gait.trajectory import TrajectoryLayout
+from armswing.gait.user_constraints import apply_to
 from armswing.model.biped import Biped
 from armswing.model.geometry import max_reach
 
@@ -142,6 +143,7 @@ class GaitProblem:
         self._user_impact: list[UserConstraint] = []
         self._inverse_geometry = self.biped.reach_limited_geometry_function()
         self._reset()
+        apply_to(self, getattr(config, "constraints", ()))  # the configuration's own
 
     def parameter_values(self) -> np.ndarray:
         """Values of :data:`PARAMETERS` from the configuration: the friction
@@ -208,15 +210,16 @@ class GaitProblem:
         upper: float = math.inf,
         name: str | None = None,
         interior: bool = False,
+        unit: str = "",
     ) -> None:
         """Add ``lower ≤ fn(sample) ≤ upper`` at every constraint instant.
 
         ``fn`` receives a :class:`~armswing.gait.samples.PathSample` of CasADi
         expressions (t, q, dq, ddq, tau, grf, zmp, points, joints, com, hip, heel,
         toe …) and returns a scalar or vector expression. ``interior=True`` skips
-        the first and last instants.
+        the first and last instants; ``unit`` labels its values in reports.
         """
-        self._user_path.append(self._user(fn, lower, upper, name, "path", interior))
+        self._user_path.append(self._user(fn, lower, upper, name, "path", interior, unit))
 
     def add_impact_constraint(
         self,
@@ -224,15 +227,16 @@ class GaitProblem:
         lower: float = -math.inf,
         upper: float = math.inf,
         name: str | None = None,
+        unit: str = "",
     ) -> None:
         """Add ``lower ≤ fn(impact) ≤ upper`` once, at the impact.
 
         ``fn`` receives an :class:`~armswing.gait.samples.ImpactSample` (q_minus,
         dq_minus, dX_plus, impulse, takeoff, q_ini, dq_ini, d, T, V, hip).
         """
-        self._user_impact.append(self._user(fn, lower, upper, name, "impact", False))
+        self._user_impact.append(self._user(fn, lower, upper, name, "impact", False, unit))
 
-    def _user(self, fn, lower, upper, name, kind, interior) -> UserConstraint:
+    def _user(self, fn, lower, upper, name, kind, interior, unit) -> UserConstraint:
         if not callable(fn):
             raise TypeError(f"a {kind} constraint needs a callable, got {type(fn).__name__}")
         lower, upper = float(lower), float(upper)
@@ -240,7 +244,7 @@ class GaitProblem:
             raise ValueError(f"constraint {name!r}: lower bound {lower} exceeds upper {upper}")
         index = len(self._user_path if kind == "path" else self._user_impact)
         self._reset()
-        return UserConstraint(name or f"user_{kind}_{index}", fn, lower, upper, interior)
+        return UserConstraint(name or f"user_{kind}_{index}", fn, lower, upper, interior, unit)
 
     # -------------------------------------------------------- symbolic pieces
     def impact_sample(self, x, V, P=None) -> tuple[ImpactSample, ca.SX]:
@@ -298,7 +302,9 @@ class GaitProblem:
         groups += mode_path_groups(self.mode, s, cfg.arms)
         for uc in self._user_path:
             expr = ca.vec(ca.SX(uc.fn(s)))
-            groups.append(Group(uc.name, expr, uc.lower, uc.upper, interior=uc.interior))
+            groups.append(
+                Group(uc.name, expr, uc.lower, uc.upper, interior=uc.interior, unit=uc.unit)
+            )
         return groups
 
     def _impact_groups(self, s: ImpactSample, P) -> list[Group]:
@@ -308,7 +314,8 @@ class GaitProblem:
         groups = impact_groups(s, self._limits(P), p.foot, reach)
         groups += mode_impact_groups(self.mode, s, cfg.arms)
         for uc in self._user_impact:
-            groups.append(Group(uc.name, ca.vec(ca.SX(uc.fn(s))), uc.lower, uc.upper))
+            expr = ca.vec(ca.SX(uc.fn(s)))
+            groups.append(Group(uc.name, expr, uc.lower, uc.upper, unit=uc.unit))
         return groups
 
     def instant_function(self) -> ca.Function:

@@ -308,6 +308,9 @@ def dense_check(ref: Reference, config: Config, biped: Biped) -> tuple[list[Marg
 
     Returns the margins and the number of instants.
     """
+    from armswing.verify.user import user_margins
+
     count = dense_instants(config)
     samples = dense_samples(ref, biped, count)
-    return path_margins(samples, config, biped) + impact_margins(ref, config, biped), count
+    margins = path_margins(samples, config, biped) + impact_margins(ref, config, biped)
+    return margins + user_margins(ref, samples, config, biped), count

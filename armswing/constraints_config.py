@@ -1,0 +1,188 @@
+"""The ``constraints:`` section of a configuration: user constraints as data.
+
+A list of entries such as::
+
+    constraints:
+      - name: hip_high
+        kind: path            # or impact
+        expr: "hip_y - 0.75"  # over the named samples (docs/usage.md, "User constraints")
+        lower: 0.0
+        upper: null
+        unit: m
+
+They enter the NLP through :mod:`armswing.gait.user_constraints`. Errors name the
+entry and the key, e.g. ``constraints[0].expr``.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any, Literal
+
+#: a constraint's name: a word (it names a family in reports and in result.json)
+_NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
+KINDS: tuple[str, ...] = ("path", "impact")
+MAX_CONSTRAINTS = 100
+
+
+@dataclass(frozen=True)
+class ConstraintSpec:
+    """One user constraint ``lower ≤ expr ≤ upper``.
+
+    Attributes
+    ----------
+    name : str
+        A word (letters, digits, ``_``), unique among the user constraints.
+    kind : str
+        ``"path"`` (at every constraint instant) or ``"impact"`` (once, at ``T⁻``).
+    expr : str
+        The expression (:mod:`armswing.gait.expression`) over the named samples.
+    lower, upper : float or None
+        Bounds; ``None`` (YAML null) for none; at least one is given.
+    unit : str
+        Unit of the expression's values, for reports.
+    interior : bool
+        Path constraints only: skip the first and last instants.
+    """
+
+    name: str
+    kind: Literal["path", "impact"]
+    expr: str
+    lower: float | None = None
+    upper: float | None = None
+    unit: str = ""
+    interior: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        """The entry as written in YAML and in ``result.json``'s ``config``."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def check_constraints(value: object, key: str) -> tuple[ConstraintSpec, ...]:
+    """The ``constraints`` list, each entry checked (names in expressions are checked
+    against the mode by :func:`check_constraint_names`).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``constraints[i].field``.
+    """
+    from armswing.config import ConfigError
+
+    if value is None:
+        return ()
+    if isinstance(value, tuple) and all(isinstance(v, ConstraintSpec) for v in value):
+        return value
+    if not isinstance(value, list | tuple) or len(value) > MAX_CONSTRAINTS:
+        raise ConfigError(
+            "<init>", key, f"a list of at most {MAX_CONSTRAINTS} constraints", _describe(value)
+        )
+    out: list[ConstraintSpec] = []
+    for i, entry in enumerate(value):
+        spec = _entry(entry, f"{key}[{i}]")
+        if any(s.name == spec.name for s in out):
+            raise ConfigError("<init>", f"{key}[{i}].name", "a name not used by another "
+                              "constraint", repr(spec.name))  # fmt: skip
+        out.append(spec)
+    return tuple(out)
+
+
+def check_constraint_names(specs: tuple[ConstraintSpec, ...], n: int, key: str) -> None:
+    """Each expression parses and uses only the names of its kind for ``n`` coordinates.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``constraints[i].expr``.
+    """
+    from armswing.config import ConfigError
+    from armswing.gait.expression import ExpressionError
+    from armswing.gait.user_constraints import compile_spec
+
+    for i, spec in enumerate(specs):
+        try:
+            compile_spec(spec, n)
+        except ExpressionError as err:
+            article = "an" if spec.kind == "impact" else "a"
+            expected = f"{article} {spec.kind} constraint expression: {err.expected}"
+            if "unknown name" in err.got:
+                expected += f" (mode with n = {n})"
+            raise ConfigError("<init>", f"{key}[{i}].expr", expected, err.got) from None
+
+
+def _entry(entry: object, key: str) -> ConstraintSpec:
+    from armswing.config import ConfigError
+
+    if isinstance(entry, ConstraintSpec):
+        return entry
+    allowed = [f.name for f in fields(ConstraintSpec)]
+    if not isinstance(entry, Mapping):
+        raise ConfigError("<init>", key, "a mapping with keys " + ", ".join(allowed),
+                          _describe(entry))  # fmt: skip
+    for name in entry:
+        if name not in allowed:
+            raise ConfigError("<init>", f"{key}.{name}" if isinstance(name, str) else key,
+                              "one of the keys " + ", ".join(allowed),
+                              f"unknown key {str(name)[:40]!r}")  # fmt: skip
+    for name in ("name", "kind", "expr"):
+        if name not in entry:
+            raise ConfigError("<init>", f"{key}.{name}", "a value (the key is required)",
+                              "nothing")  # fmt: skip
+    name = entry["name"]
+    if not isinstance(name, str) or _NAME_RE.fullmatch(name) is None:
+        raise ConfigError("<init>", f"{key}.name", "a word of letters, digits and '_' "
+                          "starting with a letter (at most 64)", _describe(name))  # fmt: skip
+    kind = entry["kind"]
+    if kind not in KINDS:
+        raise ConfigError("<init>", f"{key}.kind", "one of 'path', 'impact'", _describe(kind))
+    expr = entry["expr"]
+    if not isinstance(expr, str):
+        raise ConfigError("<init>", f"{key}.expr", "an expression as a string, such as "
+                          "'hip_y - 0.75'", _describe(expr))  # fmt: skip
+    from armswing.gait.expression import ExpressionError, parse
+
+    try:
+        parse(expr)
+    except ExpressionError as err:
+        raise ConfigError("<init>", f"{key}.expr", err.expected, err.got) from None
+    bounds = [_bound(entry.get(b), f"{key}.{b}") for b in ("lower", "upper")]
+    lower, upper = bounds
+    if lower is None and upper is None:
+        raise ConfigError("<init>", f"{key}.lower", "a number in lower or upper (or both)",
+                          "null for both")  # fmt: skip
+    if lower is not None and upper is not None and lower > upper:
+        raise ConfigError("<init>", f"{key}.upper", f"a number >= lower ({lower!r})",
+                          repr(upper))  # fmt: skip
+    unit = entry.get("unit", "")
+    if unit is None:
+        unit = ""
+    if not isinstance(unit, str) or len(unit) > 32:
+        raise ConfigError("<init>", f"{key}.unit", "a string of at most 32 characters",
+                          _describe(unit))  # fmt: skip
+    interior = entry.get("interior", False)
+    if not isinstance(interior, bool):
+        raise ConfigError("<init>", f"{key}.interior", "true or false", _describe(interior))
+    if interior and kind == "impact":
+        raise ConfigError("<init>", f"{key}.interior", "false for an impact constraint", "true")
+    return ConstraintSpec(name, kind, expr, lower, upper, unit, interior)
+
+
+def _bound(value: object, key: str) -> float | None:
+    from armswing.config import ConfigError
+
+    if value is None:
+        return None
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if not ok or not math.isfinite(float(value)):  # type: ignore[arg-type]
+        raise ConfigError("<init>", key, "a finite number, or null", _describe(value))
+    return float(value)  # type: ignore[arg-type]
+
+
+def _describe(value: object) -> str:
+    from armswing.config import _describe as describe
+
+    return describe(value)

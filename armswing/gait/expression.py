@@ -1,0 +1,262 @@
+"""A small, safe arithmetic language for constraints written in a configuration.
+
+An expression is made of names, numbers, ``+ - * / **``, unary minus, parentheses
+and the functions of :data:`FUNCTIONS`; ``pi`` is a constant. Nothing else is
+accepted: no attribute access, no indexing, no Python evaluation. :func:`parse`
+turns text into an :class:`Expression`, which :meth:`Expression.evaluate` computes
+over CasADi expressions (inside the NLP) or numpy arrays (the dense re-check)::
+
+    >>> parse("hip_y - 0.75").evaluate({"hip_y": 0.8}, "numpy")
+    0.050000000000000044
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+#: function name -> number of arguments
+FUNCTIONS: dict[str, int] = {
+    "sin": 1, "cos": 1, "tan": 1, "asin": 1, "acos": 1, "atan": 1, "atan2": 2,
+    "sinh": 1, "cosh": 1, "tanh": 1, "exp": 1, "log": 1, "sqrt": 1, "abs": 1,
+    "min": 2, "max": 2,
+}  # fmt: skip
+CONSTANTS: dict[str, float] = {"pi": math.pi}
+#: longest expression text, deepest nesting (far beyond any constraint)
+MAX_LENGTH, MAX_DEPTH = 1000, 40
+
+_TOKEN = re.compile(
+    r"\s*(?:(?P<number>(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
+    r"|(?P<name>[A-Za-z_][A-Za-z0-9_]*)|(?P<op>\*\*|[-+*/(),]))"
+)
+_NUMPY = {
+    "sin": "sin", "cos": "cos", "tan": "tan", "asin": "arcsin", "acos": "arccos",
+    "atan": "arctan", "atan2": "arctan2", "sinh": "sinh", "cosh": "cosh", "tanh": "tanh",
+    "exp": "exp", "log": "log", "sqrt": "sqrt", "abs": "abs", "min": "minimum",
+    "max": "maximum",
+}  # fmt: skip
+_CASADI = {**_NUMPY, "asin": "asin", "acos": "acos", "atan": "atan", "atan2": "atan2",
+           "abs": "fabs", "min": "fmin", "max": "fmax"}  # fmt: skip
+
+
+class ExpressionError(ValueError):
+    """An expression that cannot be parsed or names something unknown.
+
+    Attributes
+    ----------
+    expected : str
+        What a valid expression looks like at the fault.
+    got : str
+        What was found there.
+    """
+
+    def __init__(self, expected: str, got: str) -> None:
+        self.expected, self.got = expected, got
+        super().__init__(f"expected {expected}, got {got}")
+
+
+@dataclass(frozen=True)
+class Expression:
+    """A parsed expression: its text, its syntax tree and the names it uses."""
+
+    text: str
+    tree: tuple
+    names: frozenset[str]
+
+    def evaluate(self, values: Mapping[str, Any], backend: str = "casadi") -> Any:
+        """The expression's value with each name replaced by ``values[name]``.
+
+        ``backend`` is ``"casadi"`` (CasADi symbols) or ``"numpy"`` (numbers or
+        arrays, evaluated elementwise).
+        """
+        if backend == "casadi":
+            import casadi as ca
+
+            funcs = {k: getattr(ca, v) for k, v in _CASADI.items()}
+        else:
+            import numpy as np
+
+            funcs = {k: getattr(np, v) for k, v in _NUMPY.items()}
+        return _eval(self.tree, values, funcs)
+
+
+def _eval(node: tuple, values: Mapping[str, Any], funcs: Mapping[str, Any]) -> Any:
+    kind = node[0]
+    if kind == "num":
+        return node[1]
+    if kind == "name":
+        return values[node[1]]
+    if kind == "neg":
+        return -_eval(node[1], values, funcs)
+    if kind == "call":
+        return funcs[node[1]](*(_eval(a, values, funcs) for a in node[2]))
+    a, b = _eval(node[2], values, funcs), _eval(node[3], values, funcs)
+    op = node[1]
+    if op == "+":
+        return a + b
+    if op == "-":
+        return a - b
+    if op == "*":
+        return a * b
+    if op == "/":
+        return a / b
+    return a**b
+
+
+def parse(text: object, names: Iterable[str] | None = None) -> Expression:
+    """Parse ``text``; with ``names``, every name it uses must be one of them.
+
+    Raises
+    ------
+    ExpressionError
+        For text that is not an expression of this language, or an unknown name.
+    """
+    if not isinstance(text, str) or not text.strip():
+        raise ExpressionError("an expression such as 'hip_y - 0.75'", _show(text))
+    if len(text) > MAX_LENGTH:
+        raise ExpressionError(f"an expression of at most {MAX_LENGTH} characters",
+                              f"{len(text)} characters")  # fmt: skip
+    parser = _Parser(text)
+    tree = parser.expression(0)
+    if parser.peek() is not None:
+        parser.fail("an operator or the end of the expression")
+    used = frozenset(parser.used)
+    if names is not None:
+        allowed = list(names)
+        for name in sorted(used):
+            if name not in allowed:
+                from difflib import get_close_matches
+
+                close = get_close_matches(name, allowed, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise ExpressionError(
+                    "names among " + _listing(allowed), f"unknown name {name!r}{hint}"
+                )
+    return Expression(text, tree, used)
+
+
+def _listing(names: list[str]) -> str:
+    if len(names) <= 12:
+        return ", ".join(names)
+    return ", ".join(names[:10]) + f", … ({len(names)} names; docs/usage.md)"
+
+
+def _show(value: object) -> str:
+    if isinstance(value, str):
+        return repr(value[:60]) + ("..." if len(value) > 60 else "")
+    return "nothing" if value is None else f"a value of type {type(value).__name__}"
+
+
+class _Parser:
+    """Recursive descent: sum of products of (signed) powers of atoms."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+        self.tokens: list[tuple[str, str, int]] = []
+        self.used: set[str] = set()
+        pos = 0
+        while pos < len(text):
+            if text[pos:].strip() == "":
+                break
+            m = _TOKEN.match(text, pos)
+            if m is None:
+                where = len(text[pos:]) - len(text[pos:].lstrip()) + pos
+                raise ExpressionError(
+                    "names, numbers, + - * / **, parentheses and functions " + ", ".join(FUNCTIONS),
+                    f"{text[where]!r} at character {where + 1}",
+                )
+            kind = m.lastgroup or ""
+            self.tokens.append((kind, m.group(kind), m.start(kind)))
+            pos = m.end()
+        self.i = 0
+
+    def peek(self) -> tuple[str, str, int] | None:
+        return self.tokens[self.i] if self.i < len(self.tokens) else None
+
+    def take(self) -> tuple[str, str, int]:
+        token = self.peek()
+        if token is None:
+            self.fail("more of the expression")
+        self.i += 1
+        return token  # type: ignore[return-value]
+
+    def fail(self, expected: str) -> None:
+        token = self.peek()
+        got = "the end" if token is None else f"{token[1]!r} at character {token[2] + 1}"
+        raise ExpressionError(expected, got)
+
+    def accept(self, op: str) -> bool:
+        token = self.peek()
+        if token is not None and token[0] == "op" and token[1] == op:
+            self.i += 1
+            return True
+        return False
+
+    def expression(self, depth: int) -> tuple:
+        if depth > MAX_DEPTH:
+            raise ExpressionError(f"at most {MAX_DEPTH} nested levels", "deeper nesting")
+        node = self.term(depth)
+        while (token := self.peek()) is not None and token[1] in ("+", "-"):
+            self.i += 1
+            node = ("bin", token[1], node, self.term(depth))
+        return node
+
+    def term(self, depth: int) -> tuple:
+        node = self.unary(depth)
+        while (token := self.peek()) is not None and token[1] in ("*", "/"):
+            self.i += 1
+            node = ("bin", token[1], node, self.unary(depth))
+        return node
+
+    def unary(self, depth: int) -> tuple:
+        if depth > MAX_DEPTH:
+            raise ExpressionError(f"at most {MAX_DEPTH} nested levels", "deeper nesting")
+        if self.accept("-"):
+            return ("neg", self.unary(depth + 1))
+        if self.accept("+"):
+            return self.unary(depth + 1)
+        base = self.atom(depth)
+        if self.accept("**"):  # right-associative, binds tighter than a unary minus before it
+            return ("bin", "**", base, self.unary(depth + 1))
+        return base
+
+    def atom(self, depth: int) -> tuple:
+        token = self.peek()
+        if token is None:
+            self.fail("a name, a number or '('")
+        kind, value, _ = token  # type: ignore[misc]
+        if kind == "number":
+            self.i += 1
+            return ("num", float(value))
+        if kind == "name":
+            self.i += 1
+            if value in FUNCTIONS:
+                return self.call(value, depth)
+            if value in CONSTANTS:
+                return ("num", CONSTANTS[value])
+            self.used.add(value)
+            return ("name", value)
+        if self.accept("("):
+            node = self.expression(depth + 1)
+            if not self.accept(")"):
+                self.fail("')'")
+            return node
+        self.fail("a name, a number or '('")
+        raise AssertionError  # unreachable: fail raises
+
+    def call(self, name: str, depth: int) -> tuple:
+        if not self.accept("("):
+            self.fail(f"'(' after the function {name}")
+        args = [self.expression(depth + 1)]
+        while self.accept(","):
+            args.append(self.expression(depth + 1))
+        if not self.accept(")"):
+            self.fail("')' or ','")
+        if len(args) != FUNCTIONS[name]:
+            count = FUNCTIONS[name]
+            raise ExpressionError(f"{count} argument{'s' * (count > 1)} to {name}",
+                                  f"{len(args)}")  # fmt: skip
+        return ("call", name, args)
