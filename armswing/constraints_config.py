@@ -16,8 +16,6 @@ entry and the key, e.g. ``constraints[0].expr``.
 
 from __future__ import annotations
 
-import math
-import numbers
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
@@ -99,6 +97,8 @@ def check_constraint_names(specs: tuple[ConstraintSpec, ...], n: int, key: str) 
     ConfigError
         Naming ``constraints[i].expr``.
     """
+    if not specs:
+        return
     from armswing.config import ConfigError
     from armswing.gait.expression import ExpressionError
     from armswing.gait.user_constraints import compile_spec
@@ -172,14 +172,14 @@ def _entry(entry: object, key: str) -> ConstraintSpec:
 
 
 def _bound(value: object, key: str) -> float | None:
-    from armswing.config import ConfigError
+    from armswing.config import ConfigError, _finite
 
     if value is None:
         return None
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
-    if not ok or not math.isfinite(float(value)):  # type: ignore[arg-type]
+    number = _finite(value)
+    if number is None:
         raise ConfigError("<init>", key, "a finite number, or null", _describe(value))
-    return float(value)  # type: ignore[arg-type]
+    return number
 
 
 def _describe(value: object) -> str:

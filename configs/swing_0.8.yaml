@@ -89,3 +89,7 @@ verify:                      # closed-loop simulation check of the optimized gai
 output:
   folder: results            # relative folder; the run goes to results/<name>
   plots: true                # write plots
+
+# user constraints, lower <= expr <= upper (docs/usage.md, "User constraints"), e.g.
+#   - {name: hip_high, kind: path, expr: "hip_y - 0.75", lower: 0.0, upper: null, unit: m}
+constraints: []

@@ -135,7 +135,7 @@ def test_a_trajectory_without_cartesian_columns_still_loads_plots_and_verifies(
     gait, tmp_path, capsys
 ):
     """A result folder written before the Cartesian columns (4 n + 3 after t)."""
-    old = TrajectoryLayout(6, cartesian=False)
+    old = TrajectoryLayout.base(6)
     lines = (gait / "trajectory.csv").read_text().splitlines()
     cut = [",".join(line.split(",")[: old.width + 1]) for line in lines]
     assert cut[0].split(",") == old.header()

@@ -34,11 +34,10 @@ from armswing.gait.constraints import (
     UserConstraint,
     impact_groups,
     path_groups,
-    violation,
 )
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
-from armswing.gait.records import BoundaryValues, Evaluation, Violation
+from armswing.gait.records import BoundaryValues, Evaluation, Violation, keep_worst
 from armswing.gait.samples import ImpactSample, PathSample
 from armswing.gait.trajectory import TrajectoryLayout
 from armswing.gait.user_constraints import apply_to
@@ -324,7 +323,7 @@ class GaitProblem:
 
         ``row`` is the trajectory row without its Cartesian columns
         (:class:`~armswing.gait.trajectory.TrajectoryLayout` with
-        ``cartesian=False``: q, dq, ddq, tau, R1, zmp); ``cost`` is
+        ``.base(n)``: q, dq, ddq, tau, R1, zmp); ``cost`` is
         ``ΓᵀΓ`` and ``cost_arms`` the shoulders' part of it.
         """
         if self._instant is None:
@@ -349,7 +348,7 @@ class GaitProblem:
             g_int = ca.vertcat(*[g.expr for g in groups if g.interior])
             cost = ca.sumsqr(smp.tau)
             cost_arms = ca.sumsqr(smp.tau[6:]) if n == 8 else ca.SX(0)
-            base = TrajectoryLayout(n, cartesian=False)
+            base = TrajectoryLayout.base(n)
             row = base.pack({"q": smp.q, "dq": smp.dq, "ddq": smp.ddq, "tau": smp.tau,
                              "grf": smp.grf, "zmp": smp.zmp})  # fmt: skip
             self._instant_p = ca.Function(
@@ -570,7 +569,7 @@ class GaitProblem:
         for info in self._impact_infos:
             vals = b["g_impact"].ravel()[pos : pos + info.size]
             pos += info.size
-            _record(violations, info, vals, None)
+            keep_worst(violations, info, vals, None)
         pa = pi = 0
         for info in self._path_infos:
             if info.interior:
@@ -581,9 +580,9 @@ class GaitProblem:
                 vals = g_all[pa : pa + info.size, :]
                 pa += info.size
                 offset = 0
-            _record(violations, info, vals, offset)
+            keep_worst(violations, info, vals, offset)
         boundary = BoundaryValues(**{**b, "T": T, "d": d})
-        base = TrajectoryLayout(self.n, cartesian=False).unpack(rows.T)
+        base = TrajectoryLayout.base(self.n).unpack(rows.T)
         cartesian = self.cartesian_function().map(N)(q=base["q"].T)
         cartesian = {k: np.array(v, dtype=float).T for k, v in cartesian.items()}
         return Evaluation(
@@ -596,18 +595,3 @@ class GaitProblem:
             boundary=boundary,
             violations=violations,
         )
-
-
-def _record(
-    violations: dict[str, Violation], info: GroupInfo, vals: np.ndarray, offset: int | None
-) -> None:
-    """Keep the worst violation of a family (merging user families of one name)."""
-    v = violation(vals, info.lower, info.upper)
-    if v.size == 0:
-        return
-    flat = int(np.argmax(v))
-    worst = float(v.ravel()[flat])
-    where = None if offset is None else int(np.unravel_index(flat, v.shape)[-1]) + offset
-    prev = violations.get(info.name)
-    if prev is None or worst > prev.violation:
-        violations[info.name] = Violation(worst, where, info.unit)

@@ -37,6 +37,26 @@ class Violation:
         return {"violation": self.violation, "instant": self.instant, "unit": self.unit}
 
 
+def keep_worst(
+    violations: dict[str, Violation], family: Any, values: np.ndarray, offset: int | None
+) -> None:
+    """Record in ``violations`` the worst violation of ``values`` for ``family`` (with
+    ``name``, ``lower``, ``upper``, ``unit``), unless one of that name is worse (user
+    families of one name merge); ``offset``: index of the first instant of
+    ``values``' last axis, ``None`` for an impact family."""
+    from armswing.gait.constraints import violation
+
+    v = violation(values, family.lower, family.upper)
+    if v.size == 0:
+        return
+    flat = int(np.argmax(v))
+    worst = float(v.ravel()[flat])
+    where = None if offset is None else int(np.unravel_index(flat, v.shape)[-1]) + offset
+    prev = violations.get(family.name)
+    if prev is None or worst > prev.violation:
+        violations[family.name] = Violation(worst, where, family.unit)
+
+
 @dataclass(frozen=True)
 class BoundaryValues:
     """The boundary quantities of a decision vector (numeric ``boundary_function``).

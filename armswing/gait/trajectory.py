@@ -19,8 +19,10 @@ columns                     count   meaning
 ==========================  ======  ===================================================
 
 Positions are in the frame of docs/model.md: ``x`` forward from the stance ankle,
-``y`` up from the ground. Result files written before the Cartesian columns existed
-have the first ``4 n + 3`` columns only (:meth:`TrajectoryLayout.for_width`).
+``y`` up from the ground. Parts are only ever appended: a result file written before
+a part existed has the leading parts only (those before the Cartesian columns have
+the first ``4 n + 3`` columns), and is read with the layout of its own width
+(:meth:`TrajectoryLayout.for_width`, :meth:`TrajectoryLayout.for_header`).
 """
 
 from __future__ import annotations
@@ -31,8 +33,8 @@ from typing import Any
 
 import numpy as np
 
-#: the parts of a row, in order, and the suffixes of their columns
-#: (``None``: one column per coordinate, ``q1 … qn``)
+#: the parts of a row, in order, and the suffixes of their columns (``None``: one
+#: column per coordinate, ``q1 … qn``); a new part goes at the end
 PARTS: tuple[tuple[str, tuple[str, ...] | None], ...] = (
     ("q", None),
     ("dq", None),
@@ -53,19 +55,30 @@ CARTESIAN_PARTS: tuple[str, ...] = ("hip", "com", "heel", "toe")
 
 @dataclass(frozen=True)
 class TrajectoryLayout:
-    """Columns of the trajectory row for ``n`` coordinates.
+    """Columns of the trajectory row for ``n`` coordinates: the first ``count`` parts
+    of :data:`PARTS` (all of them by default).
 
-    ``cartesian=False`` is the row of result files written before the Cartesian
-    columns (and of the optimizer's per-instant kernel, which does not need them).
+    :meth:`base` is the row of result files written before the Cartesian columns
+    (and of the optimizer's per-instant kernel, which does not need them).
     """
 
     n: int
-    cartesian: bool = True
+    count: int = len(PARTS)
+
+    @classmethod
+    def base(cls, n: int) -> TrajectoryLayout:
+        """The row without the Cartesian columns: :data:`BASE_PARTS`."""
+        return cls(n, len(BASE_PARTS))
+
+    @classmethod
+    def known(cls, n: int) -> list[TrajectoryLayout]:
+        """Every layout a result file may have, the current one first."""
+        return [cls(n, k) for k in range(len(PARTS), len(BASE_PARTS) - 1, -1)]
 
     @property
     def parts(self) -> tuple[str, ...]:
         """The parts of the row, in order."""
-        return BASE_PARTS + (CARTESIAN_PARTS if self.cartesian else ())
+        return tuple(name for name, _ in PARTS[: self.count])
 
     def part_names(self, part: str) -> list[str]:
         """Column names of one part (``q`` → ``q1 … qn``, ``grf`` → ``R1x, R1y``)."""
@@ -150,24 +163,23 @@ class TrajectoryLayout:
 
     @classmethod
     def for_width(cls, n: int, width: int) -> TrajectoryLayout:
-        """The layout of a table with ``width`` columns: the current one, or the one
-        before the Cartesian columns.
+        """The layout of a table with ``width`` columns (one of :meth:`known`).
 
         Raises
         ------
         ValueError
             For any other width.
         """
-        for layout in (cls(n), cls(n, cartesian=False)):
+        for layout in cls.known(n):
             if layout.width == width:
                 return layout
-        now, old = cls(n).width, cls(n, cartesian=False).width
+        now, old = cls(n).width, cls.base(n).width
         raise ValueError(f"trajectory of {width} columns; expected {now} (or {old}) for n = {n}")
 
     @classmethod
     def for_header(cls, n: int, header: Sequence[str]) -> TrajectoryLayout | None:
         """The layout whose :meth:`header` is ``header``, or ``None``."""
-        for layout in (cls(n), cls(n, cartesian=False)):
+        for layout in cls.known(n):
             if list(header) == layout.header():
                 return layout
         return None

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from armswing.gait.expression import Expression, parse
-from armswing.gait.trajectory import TrajectoryLayout
+from armswing.gait.trajectory import CARTESIAN_PARTS, TrajectoryLayout
 
 #: the step's scalars every constraint may use
 STEP_NAMES: tuple[str, ...] = ("d", "T", "V")
@@ -41,7 +41,7 @@ def impact_names(n: int) -> list[str]:
     """Names an impact constraint may use."""
     layout = TrajectoryLayout(n)
     names = layout.part_names("q") + layout.part_names("dq")
-    for part in ("hip", "com", "heel", "toe"):
+    for part in CARTESIAN_PARTS:
         names += layout.part_names(part)
     return [*names, *IMPULSE_NAMES, *STEP_NAMES]
 
