@@ -215,7 +215,8 @@ def test_a_fourth_mode_passes_the_dense_recheck(passive_gait, tmp_path, capsys):
 def test_a_fourth_mode_passes_the_plots(passive_gait, tmp_path):
     result, _ = passive_gait
     paths = gait_figures(result, tmp_path / "figures")
-    assert [p.name for p in paths] == ["stick.png", "torques.png", "trunk_arms.png", "grf_zmp.png"]
+    names = ["stick.png", "torques.png", "trunk_arms.png", "grf_zmp.png"]
+    assert [p.name for p in paths] == [*names, "leg_angles.png", "criterion_joints.png"]
     assert all(p.stat().st_size > 1000 for p in paths)
     # no θ_max band: the passive mode puts no bound on the shoulder angle
     shoulder_panel = trunk_arms_figure(result).axes[1]

@@ -7,6 +7,7 @@ from dataclasses import MISSING, fields
 from typing import Any, ClassVar
 
 from armswing.config.checks import Check, _check_key
+from armswing.config.constraints import ConstraintSpec
 from armswing.config.errors import _INIT, ConfigError, _fail, _join
 from armswing.model.parameters import BipedParameters
 
@@ -62,7 +63,7 @@ class _Section:
 
 
 def _plain(value: object) -> Any:
-    if isinstance(value, _Section | BipedParameters):
+    if isinstance(value, _Section | BipedParameters | ConstraintSpec):
         return value.to_dict()
     if isinstance(value, tuple):
         return [_plain(v) for v in value]

@@ -8,6 +8,7 @@ from typing import ClassVar
 
 from armswing.config.base import _Section, _section
 from armswing.config.checks import Check, _model, _name, _number
+from armswing.config.constraints import ConstraintSpec, check_constraint_names, check_constraints
 from armswing.config.errors import _INIT, ConfigError, _fail
 from armswing.config.sections import Arms, Grid, Limits, Output, Solver, Verify
 from armswing.model.parameters import BipedParameters
@@ -58,6 +59,9 @@ class Config(_Section):
     """Simulation check settings."""
     output: Output = field(default_factory=Output)
     """Output settings."""
+    constraints: tuple[ConstraintSpec, ...] = ()
+    """User constraints (docs/usage.md, "User constraints"), each an expression over
+    the named samples with bounds (:mod:`armswing.config.constraints`)."""
 
     _KEY: ClassVar[str] = ""
     _CHECKS: ClassVar[dict[str, Check]] = {
@@ -71,6 +75,7 @@ class Config(_Section):
         "solver": _section(Solver),
         "verify": _section(Verify),
         "output": _section(Output),
+        "constraints": check_constraints,
     }
     _CHECK_TEXT: ClassVar[dict[str, str | Callable[[], str]]] = {
         "mode": lambda: _modes_text() + " (required)",
@@ -78,6 +83,7 @@ class Config(_Section):
     }
 
     def _check_together(self) -> None:
+        check_constraint_names(self.constraints, self.n, "constraints")
         screen = self.solver.screen_samples
         if (
             screen is not None

@@ -34,11 +34,13 @@ from armswing.gait.constraints import (
     UserConstraint,
     impact_groups,
     path_groups,
-    violation,
 )
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
+from armswing.gait.records import BoundaryValues, Evaluation, Violation, keep_worst
 from armswing.gait.samples import ImpactSample, PathSample
+from armswing.gait.trajectory import TrajectoryLayout
+from armswing.gait.user_constraints import apply_to
 from armswing.model.biped import Biped
 from armswing.model.geometry import max_reach
 
@@ -133,12 +135,14 @@ class GaitProblem:
         if self.biped.n != self.n:
             raise ValueError(f"mode {self.mode!r} needs n = {self.n}, the biped has {self.biped.n}")
         self.layout = DecisionLayout(self.n)
+        self.trajectory_layout = TrajectoryLayout(self.n)
         self.samples = int(config.grid.samples)
         self.weights = quadrature_weights(self.samples, config.grid.quadrature)
         self._user_path: list[UserConstraint] = []
         self._user_impact: list[UserConstraint] = []
         self._inverse_geometry = self.biped.reach_limited_geometry_function()
         self._reset()
+        apply_to(self, getattr(config, "constraints", ()))  # the configuration's own
 
     def parameter_values(self) -> np.ndarray:
         """Values of :data:`PARAMETERS` from the configuration: the friction
@@ -155,10 +159,10 @@ class GaitProblem:
         self._boundary: ca.Function | None = None
         self._instant_p: ca.Function | None = None
         self._boundary_p: ca.Function | None = None
-        self._groups: list[GroupInfo] | None = None
         self._screening: GaitProblem | None = None
         self._plain: GaitProblem | None = None
         self._sole: ca.Function | None = None
+        self._cartesian: ca.Function | None = None
         self.solvers: dict = {}  # IPOPT solvers, compiled library, transcription (gait.solve)
 
     def screening_problem(self) -> GaitProblem | None:
@@ -205,15 +209,16 @@ class GaitProblem:
         upper: float = math.inf,
         name: str | None = None,
         interior: bool = False,
+        unit: str = "",
     ) -> None:
         """Add ``lower ≤ fn(sample) ≤ upper`` at every constraint instant.
 
         ``fn`` receives a :class:`~armswing.gait.samples.PathSample` of CasADi
         expressions (t, q, dq, ddq, tau, grf, zmp, points, joints, com, hip, heel,
         toe …) and returns a scalar or vector expression. ``interior=True`` skips
-        the first and last instants.
+        the first and last instants; ``unit`` labels its values in reports.
         """
-        self._user_path.append(self._user(fn, lower, upper, name, "path", interior))
+        self._user_path.append(self._user(fn, lower, upper, name, "path", interior, unit))
 
     def add_impact_constraint(
         self,
@@ -221,15 +226,16 @@ class GaitProblem:
         lower: float = -math.inf,
         upper: float = math.inf,
         name: str | None = None,
+        unit: str = "",
     ) -> None:
         """Add ``lower ≤ fn(impact) ≤ upper`` once, at the impact.
 
         ``fn`` receives an :class:`~armswing.gait.samples.ImpactSample` (q_minus,
         dq_minus, dX_plus, impulse, takeoff, q_ini, dq_ini, d, T, V, hip).
         """
-        self._user_impact.append(self._user(fn, lower, upper, name, "impact", False))
+        self._user_impact.append(self._user(fn, lower, upper, name, "impact", False, unit))
 
-    def _user(self, fn, lower, upper, name, kind, interior) -> UserConstraint:
+    def _user(self, fn, lower, upper, name, kind, interior, unit) -> UserConstraint:
         if not callable(fn):
             raise TypeError(f"a {kind} constraint needs a callable, got {type(fn).__name__}")
         lower, upper = float(lower), float(upper)
@@ -237,7 +243,7 @@ class GaitProblem:
             raise ValueError(f"constraint {name!r}: lower bound {lower} exceeds upper {upper}")
         index = len(self._user_path if kind == "path" else self._user_impact)
         self._reset()
-        return UserConstraint(name or f"user_{kind}_{index}", fn, lower, upper, interior)
+        return UserConstraint(name or f"user_{kind}_{index}", fn, lower, upper, interior, unit)
 
     # -------------------------------------------------------- symbolic pieces
     def impact_sample(self, x, V, P=None) -> tuple[ImpactSample, ca.SX]:
@@ -295,7 +301,9 @@ class GaitProblem:
         groups += mode_path_groups(self.mode, s, cfg.arms)
         for uc in self._user_path:
             expr = ca.vec(ca.SX(uc.fn(s)))
-            groups.append(Group(uc.name, expr, uc.lower, uc.upper, interior=uc.interior))
+            groups.append(
+                Group(uc.name, expr, uc.lower, uc.upper, interior=uc.interior, unit=uc.unit)
+            )
         return groups
 
     def _impact_groups(self, s: ImpactSample, P) -> list[Group]:
@@ -305,14 +313,17 @@ class GaitProblem:
         groups = impact_groups(s, self._limits(P), p.foot, reach)
         groups += mode_impact_groups(self.mode, s, cfg.arms)
         for uc in self._user_impact:
-            groups.append(Group(uc.name, ca.vec(ca.SX(uc.fn(s))), uc.lower, uc.upper))
+            expr = ca.vec(ca.SX(uc.fn(s)))
+            groups.append(Group(uc.name, expr, uc.lower, uc.upper, unit=uc.unit))
         return groups
 
     def instant_function(self) -> ca.Function:
         """``(coeffs, T, s, d, V) → (g_all, g_interior, cost, cost_arms, row)`` at one instant,
         with the configuration's parameters.
 
-        ``row`` is the trajectory row ``q, dq, ddq, tau, R1, zmp``; ``cost`` is
+        ``row`` is the trajectory row without its Cartesian columns
+        (:class:`~armswing.gait.trajectory.TrajectoryLayout` with
+        ``.base(n)``: q, dq, ddq, tau, R1, zmp); ``cost`` is
         ``ΓᵀΓ`` and ``cost_arms`` the shoulders' part of it.
         """
         if self._instant is None:
@@ -337,7 +348,9 @@ class GaitProblem:
             g_int = ca.vertcat(*[g.expr for g in groups if g.interior])
             cost = ca.sumsqr(smp.tau)
             cost_arms = ca.sumsqr(smp.tau[6:]) if n == 8 else ca.SX(0)
-            row = ca.vertcat(smp.q, smp.dq, smp.ddq, smp.tau, smp.grf, smp.zmp)
+            base = TrajectoryLayout.base(n)
+            row = base.pack({"q": smp.q, "dq": smp.dq, "ddq": smp.ddq, "tau": smp.tau,
+                             "grf": smp.grf, "zmp": smp.zmp})  # fmt: skip
             self._instant_p = ca.Function(
                 "instant", [C, T, s, d, V, P], [g_all, g_int, cost, cost_arms, row],
                 ["coeffs", "T", "s", "d", "V", "P"],
@@ -391,6 +404,19 @@ class GaitProblem:
             heights = ca.vertcat(pts["heel2"][1], pts["toe2"][1])
             self._sole = ca.Function("sole", [C, s], [heights], ["coeffs", "s"], ["y"])
         return self._sole
+
+    def cartesian_function(self) -> ca.Function:
+        """``q → (hip, com, heel, toe)``: the hip, the whole-body centre of mass and
+        the swing heel and toe (each ``(2,)``, m), the Cartesian columns of the
+        trajectory row (:mod:`armswing.gait.trajectory`)."""
+        if self._cartesian is None:
+            q = ca.SX.sym("q", self.n)
+            pts = dict(zip(self.biped.point_names, self.biped.functions["positions"](q),
+                           strict=True))  # fmt: skip
+            outs = [pts["H"], self.biped.functions["com"](q), pts["heel2"], pts["toe2"]]
+            names = ["hip", "com", "heel", "toe"]
+            self._cartesian = ca.Function("cartesian", [q], outs, ["q"], names)
+        return self._cartesian
 
     def clearance_instants(self) -> np.ndarray:
         """Normalized instants between the constraint instants where the swing
@@ -521,13 +547,13 @@ class GaitProblem:
         return solve(self, **kwargs)
 
     # -------------------------------------------------------- numeric evaluation
-    def evaluate(self, x: Sequence[float], V: float, samples: int | None = None) -> dict:
+    def evaluate(self, x: Sequence[float], V: float, samples: int | None = None) -> Evaluation:
         """Numeric gait of decision vector ``x`` at speed ``V`` on ``samples`` instants.
 
-        Returns a dict with ``t``, ``rows`` (q, dq, ddq, tau, R1, zmp per instant),
-        ``criterion``/``criterion_arms`` by the problem's quadrature on that grid,
-        the boundary quantities, and ``violations``: per constraint family, the
-        largest violation and where (``instant`` index or ``None`` for the impact).
+        Returns an :class:`~armswing.gait.records.Evaluation`: the instants, the
+        trajectory rows, ``criterion``/``criterion_arms`` by the problem's quadrature on
+        that grid, the boundary quantities, and ``violations``: per constraint family,
+        the largest violation and where (``instant`` index or ``None`` for the impact).
         """
         x = np.asarray(x, dtype=float)
         N = samples or self.samples
@@ -538,12 +564,12 @@ class GaitProblem:
         out = mapped(C, T, s_grid.reshape(1, -1), d, V)
         g_all, g_int, cost, cost_arms, rows = (np.array(o, dtype=float) for o in out)
         w = quadrature_weights(N, self.config.grid.quadrature if N % 2 else "trapezoid")
-        violations = {}
+        violations: dict[str, Violation] = {}
         pos = 0
         for info in self._impact_infos:
             vals = b["g_impact"].ravel()[pos : pos + info.size]
             pos += info.size
-            _record(violations, info, vals, None)
+            keep_worst(violations, info, vals, None)
         pa = pi = 0
         for info in self._path_infos:
             if info.interior:
@@ -554,27 +580,18 @@ class GaitProblem:
                 vals = g_all[pa : pa + info.size, :]
                 pa += info.size
                 offset = 0
-            _record(violations, info, vals, offset)
-        return {
-            "t": s_grid * T,
-            "rows": rows.T,
-            "criterion": float(w @ cost.ravel()) * T / d,
-            "criterion_arms": float(w @ cost_arms.ravel()) * T / d,
-            "T": T,
-            "d": d,
-            "boundary": b,
-            "violations": violations,
-        }
-
-
-def _record(violations: dict, info: GroupInfo, vals: np.ndarray, offset: int | None) -> None:
-    """Keep the worst violation of a family (merging user families of one name)."""
-    v = violation(vals, info.lower, info.upper)
-    if v.size == 0:
-        return
-    flat = int(np.argmax(v))
-    worst = float(v.ravel()[flat])
-    where = None if offset is None else int(np.unravel_index(flat, v.shape)[-1]) + offset
-    prev = violations.get(info.name)
-    if prev is None or worst > prev["violation"]:
-        violations[info.name] = {"violation": worst, "instant": where, "unit": info.unit}
+            keep_worst(violations, info, vals, offset)
+        boundary = BoundaryValues(**{**b, "T": T, "d": d})
+        base = TrajectoryLayout.base(self.n).unpack(rows.T)
+        cartesian = self.cartesian_function().map(N)(q=base["q"].T)
+        cartesian = {k: np.array(v, dtype=float).T for k, v in cartesian.items()}
+        return Evaluation(
+            t=s_grid * T,
+            rows=self.trajectory_layout.pack({**base, **cartesian}),
+            criterion=float(w @ cost.ravel()) * T / d,
+            criterion_arms=float(w @ cost_arms.ravel()) * T / d,
+            T=T,
+            d=d,
+            boundary=boundary,
+            violations=violations,
+        )
