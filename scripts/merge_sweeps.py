@@ -13,18 +13,15 @@ preferred to a cheaper one that fails some, or has no report; the row's
 ``rechecked`` column says which (true, false, or empty without a report). ``OUT``
 is written complete or not at all; ``scripts/make_reproduction.py --paper OUT``
 reads it like any sweep folder.
+
+A thin wrapper: the merge is :mod:`armswing.sweep.merge`, the command line
+:mod:`armswing.merge_cli`.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import math
-import shutil
 import sys
-from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 try:
@@ -32,137 +29,10 @@ try:
 except ImportError:  # run from a checkout without installing the package
     sys.path.insert(0, str(ROOT))
 
-from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text  # noqa: E402
-from armswing.sweep import SweepError, case_counts, load_summary, summary_csv  # noqa: E402
+from armswing.merge_cli import main  # noqa: E402
+from armswing.sweep.merge import NOT_REQUIRED, best_rows, merge, rechecked  # noqa: E402
 
-
-def _criterion(row: dict[str, Any]) -> float:
-    value = row.get("criterion")
-    ok = row.get("success") and isinstance(value, int | float) and math.isfinite(value)
-    return float(value) if ok else math.inf
-
-
-#: verification checks that may fail in a re-checked gait (stability of the tracking
-#: controller's return map, reported apart by armswing-verify)
-NOT_REQUIRED = ("return_map",)
-
-
-def rechecked(folder: Path, case_id: str) -> bool | None:
-    """Whether the case's ``verify.json`` passes every required check (None: no report)."""
-    path = Path(folder) / "cases" / case_id / "verify.json"
-    if not path.is_file():
-        return None
-    try:
-        report = json.loads(path.read_text("utf-8"))
-    except (OSError, ValueError, RecursionError) as err:
-        reason = " ".join(str(err).split())[:100]
-        raise SweepError(f"{path}: unreadable report ({reason})") from None
-    failures = report.get("failures") if isinstance(report, dict) else None
-    if not isinstance(failures, list) or not all(isinstance(f, str) for f in failures):
-        raise SweepError(f"{path}: expected a verify report with a list of failures")
-    return not [f for f in failures if f not in NOT_REQUIRED]
-
-
-def best_rows(
-    summaries: Sequence[dict[str, Any]],
-    names: Sequence[str],
-    checked: Sequence[dict[str, bool | None]] | None = None,
-) -> list[dict[str, Any]]:
-    """Per case (in the first summary's order), the best row of all summaries, with
-    ``search`` set to the name of the summary it came from. With ``checked`` (per
-    summary, case id -> re-checked or None), re-checked gaits come first and the
-    row gains ``rechecked``.
-
-    Raises
-    ------
-    SweepError
-        When the summaries do not hold the same cases.
-    """
-    ids = [[r["case_id"] for r in s["cases"]] for s in summaries]
-    for name, other in zip(names[1:], ids[1:], strict=True):
-        if set(other) != set(ids[0]):
-            missing = sorted(set(ids[0]) ^ set(other))[:3]
-            raise SweepError(f"{name} holds other cases than {names[0]} (e.g. {missing})")
-    by_id = [{r["case_id"]: r for r in s["cases"]} for s in summaries]
-    merged = []
-    for case_id in ids[0]:
-        candidates = [
-            (table[case_id], name, None if checked is None else checked[k].get(case_id))
-            for k, (table, name) in enumerate(zip(by_id, names, strict=True))
-        ]
-        # ties: the first folder
-        row, name, ok = min(candidates, key=lambda c: (c[2] is not True, _criterion(c[0])))
-        extra = {"search": name} if checked is None else {"search": name, "rechecked": ok}
-        merged.append({**row, **extra})
-    return merged
-
-
-def merge(out: Path, folders: Sequence[Path], force: bool = False, verified: bool = False) -> Path:
-    """Write the best-of folder ``out`` from the sweep ``folders`` (``verified``:
-    prefer gaits that ``armswing-verify`` re-checked)."""
-    summaries = [load_summary(f) for f in folders]
-    names = [f.name for f in folders]
-    checked = None
-    if verified:
-        checked = [
-            {r["case_id"]: rechecked(f, str(r["case_id"])) for r in s["cases"]}
-            for f, s in zip(folders, summaries, strict=True)
-        ]
-    rows = best_rows(summaries, names, checked)
-    first = summaries[0]
-    columns = [*first.get("columns", []), "search", *(["rechecked"] if verified else [])]
-    source = {name: str(f) for name, f in zip(names, folders, strict=True)}
-    document = {
-        **{k: first.get(k) for k in ("axes", "extra_axes", "continuation")},
-        "name": f"best of {', '.join(names)}",
-        "source": "; ".join(str(s.get("source")) for s in summaries),
-        "searches": source,
-        "complete": all(s.get("complete") for s in summaries),
-        "counts": case_counts(rows),
-        "columns": columns,
-        "cases": rows,
-    }
-
-    def fill(tmp: Path) -> None:
-        for row in rows:
-            case = source[row["search"]]
-            src = Path(case) / "cases" / str(row["case_id"])
-            if src.is_dir():
-                shutil.copytree(src, tmp / "cases" / str(row["case_id"]))
-        atomic_write_json(tmp / "summary.json", document)
-        atomic_write_text(tmp / "summary.csv", summary_csv(rows, columns))
-
-    return atomic_write_folder(out, fill, force=force)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("out", type=Path, help="folder to write")
-    ap.add_argument("folders", type=Path, nargs="+", help="sweep folders of the same cases")
-    ap.add_argument("--force", action="store_true", help="replace an existing OUT")
-    ap.add_argument(
-        "--verified",
-        action="store_true",
-        help="prefer gaits whose verify.json passes every check but the return map",
-    )
-    args = ap.parse_args(argv)
-    try:
-        out = merge(args.out, args.folders, args.force, args.verified)
-    except (SweepError, FileExistsError) as err:
-        print(f"merge_sweeps: error: {err}", file=sys.stderr)
-        return 2
-    except OSError as err:
-        reason = err.strerror or err
-        print(f"merge_sweeps: error: cannot write {args.out}: {reason}", file=sys.stderr)
-        return 2
-    summary = load_summary(out)
-    picked = {}
-    for row in summary["cases"]:
-        picked[row["search"]] = picked.get(row["search"], 0) + 1
-    counts = ", ".join(f"{n} from {name}" for name, n in picked.items())
-    print(f"wrote {out}: {summary['counts']['cases']} cases ({counts})")
-    return 0
-
+__all__ = ["NOT_REQUIRED", "best_rows", "main", "merge", "rechecked"]
 
 if __name__ == "__main__":
     sys.exit(main())

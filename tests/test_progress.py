@@ -28,9 +28,9 @@ def test_every_screened_start_is_reported_in_order_with_its_own_numbers():
 
 
 def test_a_sweep_worker_prints_compile_notices_only(capsys):
-    from armswing.sweep import _compile_notice
+    from armswing.sweep.worker import compile_notice
 
-    log = _compile_notice("swing-0.8")
+    log = compile_notice("swing-0.8")
     log("compiling the C library of the 51-instant NLP in the background for the next run")
     log("  screened start 0 (11 instants): Solve_Succeeded, criterion 1, 10 it, 0.1 s")
     out = capsys.readouterr()
