@@ -1,4 +1,4 @@
-"""Animated GIF and still PNG of an optimized gait; the ``armswing-animate`` command.
+"""Animated GIF and still PNG of an optimized gait.
 
 The gait is periodic and symmetric, so step ``k`` (0-based) is the optimized step
 drawn with its origin shifted by ``k d`` (``d`` the step length) and, on odd steps,
@@ -7,19 +7,11 @@ colour while the roles alternate. Each frame shows the ground, the robot, the wh
 body's centre of mass, the ZMP on the ground and the ground reaction on the stance
 foot (an arrow from the ZMP, :data:`FORCE_SCALE` m per N), with a time/step label.
 
-Usage::
-
-    armswing-animate RESULT_DIR [--steps K] [--out gait.gif] [--fps F] [--still PNG]
-
-Exit codes: 0 written (the paths are printed), 2 bad input (one line on stderr,
-``armswing-animate: error: ...``).
+The command ``armswing-animate`` is :mod:`armswing.animate_cli`.
 """
 
 from __future__ import annotations
 
-import argparse
-import math
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -31,8 +23,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch
 
-from armswing.cli_common import EXIT_OK, OneLineParser, fail, positive_float, positive_int
-from armswing.gait.result import GaitResult, load_result
+from armswing.gait.result import GaitResult
 from armswing.model.biped import Biped
 from armswing.plots import (
     PART_COLORS,
@@ -286,59 +277,8 @@ def still(result: GaitResult, out: str | Path = "gait.png") -> Path:
 _write_still = still  # `animate` has a parameter named `still`
 
 
-# --------------------------------------------------------------------------- CLI
-
-
-def parser() -> argparse.ArgumentParser:
-    """Arguments of ``armswing-animate``."""
-    ap = OneLineParser(
-        prog=PROG,
-        description="Animated GIF (and a still PNG) of an optimized gait's result folder.",
-    )
-    ap.add_argument("result_dir", metavar="RESULT_DIR", help="result folder (result.json, ...)")
-    ap.add_argument("--steps", type=positive_int, default=2, help="steps to show (default 2)")
-    ap.add_argument("--out", help="GIF file (default RESULT_DIR/gait.gif)")
-    ap.add_argument("--fps", type=positive_float, default=30.0, help="frame rate (default 30)")
-    ap.add_argument("--still", help="still PNG at mid-step (default RESULT_DIR/gait.png)")
-    ap.add_argument("--no-still", action="store_true", help="do not write the still PNG")
-    return ap
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    """``armswing-animate RESULT_DIR [--steps K] [--out GIF] [--fps F] [--still PNG]``."""
-    try:
-        args = parser().parse_args(argv)
-    except SystemExit as exc:  # a usage error (2, its line printed) or --help (0)
-        return int(exc.code or 0)
-    folder = Path(args.result_dir)
-    if not folder.exists():
-        return fail(PROG, f"{folder}: no such folder")
-    if not folder.is_dir():
-        return fail(PROG, f"{folder}: not a folder")
-    if not (folder / "result.json").is_file():
-        return fail(PROG, f"{folder}: no result.json (not a result folder)")
-    try:
-        result = load_result(folder)
-        trajectory_columns(result)
-    except (OSError, ValueError, TypeError, KeyError) as exc:
-        return fail(PROG, f"{folder}: cannot read the result: {exc}")
-    frames = args.steps * max(2, result.period * args.fps) if result.period > 0 else math.inf
-    if not frames <= MAX_FRAMES:
-        return fail(PROG, f"{folder}: {args.steps} steps of {result.period:.4g} s at {args.fps:g} "
-                    f"frames/s is more than {MAX_FRAMES} frames")  # fmt: skip
-    gif = Path(args.out) if args.out else folder / "gait.gif"
-    png = None if args.no_still else Path(args.still) if args.still else folder / "gait.png"
-    try:
-        animate(result, steps=args.steps, out=gif, fps=args.fps)
-        if png is not None:
-            still(result, png)
-    except (OSError, ValueError) as exc:
-        return fail(PROG, str(exc))
-    print(gif)
-    if png is not None:
-        print(png)
-    return EXIT_OK
+    """The ``armswing-animate`` command (:func:`armswing.animate_cli.main`)."""
+    from armswing.animate_cli import main as cli_main
 
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    return cli_main(argv)

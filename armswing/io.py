@@ -44,6 +44,23 @@ def atomic_write_json(path: str | os.PathLike, data: object) -> None:
     atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 
+class FolderExistsError(FileExistsError):
+    """A folder to be written that exists already (``force=True`` replaces it).
+
+    Attributes
+    ----------
+    folder : Path
+        The existing folder.
+    """
+
+    def __init__(self, folder: str | os.PathLike) -> None:
+        self.folder = Path(folder)
+        super().__init__(f"{self.folder} exists (force=True replaces it)")
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (type(self), (self.folder,))
+
+
 def atomic_write_folder(
     folder: str | os.PathLike, fill: Callable[[Path], None], force: bool = False
 ) -> Path:
@@ -54,12 +71,12 @@ def atomic_write_folder(
 
     Raises
     ------
-    FileExistsError
+    FolderExistsError
         When ``folder`` exists and ``force`` is false.
     """
     folder = Path(folder)
     if folder.exists() and not force:
-        raise FileExistsError(f"{folder} exists (use --force to overwrite)")
+        raise FolderExistsError(folder)
     folder.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     try:

@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from armswing.io import FolderExistsError
 from armswing.sweep.errors import SweepError
 from armswing.sweep.merge import merge
 from armswing.sweep.summary import load_summary
@@ -33,7 +34,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         out = merge(args.out, args.folders, args.force, args.verified)
-    except (SweepError, FileExistsError) as err:
+    except FolderExistsError as err:
+        print(f"merge_sweeps: error: {err.folder} exists; --force replaces it", file=sys.stderr)
+        return 2
+    except SweepError as err:
         print(f"merge_sweeps: error: {err}", file=sys.stderr)
         return 2
     except OSError as err:

@@ -27,6 +27,8 @@ from armswing.cli_common import (
 )
 
 PROG = "armswing-sweep"
+#: the option of each remedy a SweepError names (``run_sweep``'s argument)
+FLAGS = {"force": "--force", "resume": "--resume", "out": "--out"}
 EXIT_FAILED = EXIT_NO_OPTIMUM  # some case failed or was not run
 
 
@@ -212,7 +214,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         outcome = run_sweep(plan, out, executor=executor, workers=workers, resume=args.resume,
                             force=args.force, progress=progress)  # fmt: skip
     except SweepError as exc:
-        return fail(PROG, str(exc))
+        return fail(PROG, exc.describe(FLAGS.__getitem__))
     except OSError as exc:  # a full disk, a folder that became unwritable
         where = exc.filename or out
         return fail(PROG, f"cannot write {where}: {exc.strerror or exc}; --resume continues")

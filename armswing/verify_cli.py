@@ -267,7 +267,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             require_mujoco()
         except EngineUnavailableError as exc:
-            return fail(PROG, str(exc))
+            return fail(PROG, f"--engine mujoco: {exc}")
 
     from armswing.gait.result import load_result
     from armswing.gait.result_file import ResultFileError

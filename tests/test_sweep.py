@@ -204,8 +204,10 @@ def test_existing_folder_needs_resume_or_force(tmp_path):
         run_sweep(plan, folder, force=True, executor=InlineExecutor(), runner=fake_runner)
     (folder / "notes.txt").unlink()
     run_sweep(plan, folder, executor=InlineExecutor(), runner=fake_runner)
-    with pytest.raises(SweepError, match="--resume"):
+    with pytest.raises(SweepError, match="resume=True to continue it") as raised:
         run_sweep(plan, folder, executor=InlineExecutor(), runner=fake_runner)
+    assert "--" not in str(raised.value)  # library errors name arguments, not CLI flags
+    assert raised.value.remedies == {"resume": "continue it", "force": "start over"}
     run_sweep(plan, folder, force=True, executor=InlineExecutor(), runner=fake_runner)
 
 

@@ -1,7 +1,7 @@
 """Reading result files back, checked: ``result.json`` and ``trajectory.csv``.
 
 Every reader (``armswing-verify``, ``armswing-plot``, ``armswing-animate``, a
-sweep's ``--resume``, ``scripts/merge_sweeps.py``) goes through
+resumed sweep, :mod:`armswing.sweep.merge`) goes through
 :func:`read_result_folder` or :func:`result_from_document`: a malformed file gives
 one :class:`ResultFileError` naming the file, the key and what was expected, its
 message bounded in length, never a ``TypeError`` from deep inside.

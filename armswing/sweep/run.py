@@ -190,7 +190,7 @@ class _Loop:
 
 def _prepare_folder(out: Path, plan: SweepPlan, resume: bool, force: bool) -> None:
     if resume and force:
-        raise SweepError("--resume and --force exclude each other")
+        raise SweepError("resume and force exclude each other")
     try:
         check_output_path(out, whole=False)
     except OutputFolderError as err:
@@ -200,9 +200,9 @@ def _prepare_folder(out: Path, plan: SweepPlan, resume: bool, force: bool) -> No
     used = out.is_dir() and any(out.iterdir())
     sweep_folder = (out / "sweep.json").is_file() or (out / "cases").is_dir()
     if used and not sweep_folder:
-        raise SweepError(f"{out} is not empty and holds no sweep; choose another --out")
+        raise SweepError(f"{out} is not empty and holds no sweep", {"out": "choose another"})
     if used and not (resume or force):
-        raise SweepError(f"{out} exists; use --resume to continue it or --force to start over")
+        raise SweepError(f"{out} exists", {"resume": "continue it", "force": "start over"})
     if used and force:
         for name in ("cases", "errors", "figures"):
             shutil.rmtree(out / name, ignore_errors=True)

@@ -119,7 +119,8 @@ class SweepRun:
                 result = result_from_document(data, str(path))
                 meta = read_case_meta(folder, case.case_id, case.values)
             except ResultFileError as err:
-                raise SweepError(f"{err}; remove that case folder or use --force") from None
+                remedy = {"force": "start over"}
+                raise SweepError(f"{err}; remove that case folder", remedy) from None
             check_same_config(path, data.get("config") or {}, case.config)
             i = case.index
             self.rows[i] = self._row(case, case_row(result, meta))
@@ -301,8 +302,8 @@ def check_same_config(path: Path, stored: Mapping[str, Any], config: Config) -> 
     difference = _first_difference(planned, found, "")
     if difference is not None:
         raise SweepError(
-            f"{path} was computed with other settings ({difference}); "
-            "use --force to start over or --out for another folder"
+            f"{path} was computed with other settings ({difference})",
+            {"force": "start over", "out": "use another folder"},
         )
 
 

@@ -1,4 +1,4 @@
-"""The gait replayed in MuJoCo, an engine this project did not write (``--engine mujoco``).
+"""The gait replayed in MuJoCo, an engine this project did not write.
 
 The exported MJCF (:mod:`armswing.export.mjcf`) walks on a floor with real,
 soft contacts and Coulomb friction ``limits.friction``, under the feed-forward
@@ -71,7 +71,9 @@ def require_mujoco():
     try:
         import mujoco
     except ImportError:
-        raise EngineUnavailableError(f"--engine mujoco needs the mujoco package: {EXTRA}") from None
+        raise EngineUnavailableError(
+            f"the MuJoCo engine needs the mujoco package: {EXTRA}"
+        ) from None
     return mujoco
 
 
