@@ -1,14 +1,12 @@
 """armswing: optimal walking gaits of a planar biped with and without arm swing."""
 
-import os
+from armswing.threads import limit_openmp_threads
 
-# IPOPT's bundled MUMPS/BLAS threads spin on a small machine and fight between
-# parallel workers; one thread each is faster (set before casadi loads them).
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+limit_openmp_threads()  # before casadi loads MUMPS (armswing.threads says why)
 
-from armswing.config import Config, ConfigError, load_config
-from armswing.gait import GaitProblem, GaitResult, load_result, solve
-from armswing.model import Biped, BipedParameters
+from armswing.config import Config, ConfigError, load_config  # noqa: E402
+from armswing.gait import GaitProblem, GaitResult, load_result, solve  # noqa: E402
+from armswing.model import Biped, BipedParameters  # noqa: E402
 
 __all__ = [
     "Biped",

@@ -10,7 +10,6 @@ Ctrl-C, 143 by SIGTERM (nothing written).
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from armswing.cli_common import (
     positive_float,
     positive_int,
 )
+from armswing.threads import limit_openmp_threads
 
 PROG = "armswing"  # the prefix of armswing-opt's own error lines
 
@@ -127,7 +127,7 @@ class _WriteError(Exception):
 
 def opt_main(argv: list[str] | None = None) -> int:
     """Entry point of ``armswing-opt``."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    limit_openmp_threads()
     args = opt_parser().parse_args(argv)
     from armswing.config import ConfigError, load_config
 

@@ -9,7 +9,6 @@ are kept; ``--resume`` continues).
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -25,6 +24,7 @@ from armswing.cli_common import (
     fail,
     positive_int,
 )
+from armswing.threads import limit_openmp_threads
 
 PROG = "armswing-sweep"
 #: the option of each remedy a SweepError names (``run_sweep``'s argument)
@@ -172,7 +172,7 @@ def dask_executor(scheduler: str | None, workers: int) -> tuple[Executor, Callab
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``armswing-sweep``."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    limit_openmp_threads()
     try:
         args = sweep_parser().parse_args(argv)
     except SystemExit as stop:  # argparse: usage error (2) or --help (0)

@@ -41,3 +41,21 @@ def test_no_library_module_names_a_cli_flag():
             for match in pattern.finditer(line):
                 found.append(f"{path.relative_to(PACKAGE.parent)}:{number}: {match.group(1)}")
     assert not found, "library code names CLI flags:\n" + "\n".join(found)
+
+
+def test_one_module_sets_the_openmp_thread_count():
+    """``OMP_NUM_THREADS`` has one owner, :mod:`armswing.threads`; the rest call it."""
+    owners = sorted(
+        str(path.relative_to(PACKAGE.parent))
+        for path in PACKAGE.rglob("*.py")
+        if "OMP_NUM_THREADS" in path.read_text("utf-8")
+    )
+    assert owners == ["armswing/threads.py"]
+
+
+def test_limit_openmp_threads_keeps_a_users_count_unless_forced():
+    from armswing.threads import limit_openmp_threads
+
+    assert limit_openmp_threads({})["OMP_NUM_THREADS"] == "1"
+    assert limit_openmp_threads({"OMP_NUM_THREADS": "4"})["OMP_NUM_THREADS"] == "4"
+    assert limit_openmp_threads({"OMP_NUM_THREADS": "4"}, force=True)["OMP_NUM_THREADS"] == "1"

@@ -45,6 +45,8 @@ from pathlib import Path
 
 import casadi as ca
 
+from armswing.threads import limit_openmp_threads
+
 #: C compiler flags; -O1 halves the Hessian's time against -O0 for 3x the compile time
 CFLAGS = ("-O1", "-fPIC", "-shared")
 
@@ -345,7 +347,7 @@ def start_background(fn: ca.Function, key: str, compiler: str) -> subprocess.Pop
     try:
         fn.save(job)
         cmd = [sys.executable, "-m", "armswing.gait.compiled", job, key, compiler]
-        env = {**os.environ, "OMP_NUM_THREADS": "1"}
+        env = limit_openmp_threads(dict(os.environ), force=True)
         return subprocess.Popen(
             cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL, start_new_session=True, close_fds=True, env=env,

@@ -16,6 +16,8 @@ from concurrent.futures import (
 )
 from typing import Any
 
+from armswing.threads import limit_openmp_threads
+
 
 def default_workers() -> int:
     """The number of cores this process may use."""
@@ -29,7 +31,7 @@ def init_worker(parent: int | None = None) -> None:
     """Process-pool initializer: one OpenMP thread, Ctrl-C left to the parent, and no
     life after the sweep: the worker ends at once when the process ``parent`` (the
     sweep's) is gone, killed or not, so it never writes a case for a dead sweep."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    limit_openmp_threads()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if parent is not None:

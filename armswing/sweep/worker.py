@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import sys
 from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
@@ -22,6 +21,7 @@ from armswing.io import (
 )
 from armswing.sweep.summary import case_row
 from armswing.sweep.values import jsonable
+from armswing.threads import limit_openmp_threads
 
 _RELATIVE_GAIN = 1e-6  # a warm start must beat the incumbent by this fraction to count
 
@@ -43,7 +43,7 @@ def cached_problem(config: Config) -> Any:
     if key in _PROBLEMS:
         _PROBLEMS.move_to_end(key)
         return _PROBLEMS[key]
-    os.environ.setdefault("OMP_NUM_THREADS", "1")  # before casadi loads MUMPS
+    limit_openmp_threads()  # before casadi loads MUMPS
     from armswing.gait.problem import GaitProblem
 
     problem = GaitProblem(config)
