@@ -155,7 +155,6 @@ class GaitProblem:
         self._boundary: ca.Function | None = None
         self._instant_p: ca.Function | None = None
         self._boundary_p: ca.Function | None = None
-        self._groups: list[GroupInfo] | None = None
         self._screening: GaitProblem | None = None
         self._plain: GaitProblem | None = None
         self._sole: ca.Function | None = None

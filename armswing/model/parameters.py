@@ -152,18 +152,3 @@ class BipedParameters:
             + 2 * (a.inertia + a.mass * (arm_com_height - com) ** 2)
         )
         return Link(mass=mass, length=t.length, com=com, inertia=inertia)
-
-    def summary(self) -> str:
-        """Human-readable table of the model (used by ``make run`` before solving)."""
-        rows = [
-            ("foot", self.foot.mass, self.foot.length, self.foot.com_x, self.foot.inertia),
-            ("tibia", *asdict(self.tibia).values()),
-            ("femur", *asdict(self.femur).values()),
-            ("trunk", *asdict(self.trunk).values()),
-            ("arm", *asdict(self.arm).values()),
-            ("trunk+arms (bound)", *asdict(self.bound_trunk()).values()),
-        ]
-        lines = [f"{'link':<20}{'mass kg':>10}{'length m':>10}{'com m':>10}{'inertia':>10}"]
-        lines += [f"{r[0]:<20}{r[1]:>10.4f}{r[2]:>10.4f}{r[3]:>10.5f}{r[4]:>10.5f}" for r in rows]
-        lines.append(f"total mass {self.total_mass:.3f} kg")
-        return "\n".join(lines)
