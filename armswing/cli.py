@@ -46,7 +46,10 @@ def opt_parser() -> argparse.ArgumentParser:
                     help="search preset (solver.search), overrides")  # fmt: skip
     ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
                     help="draw the gait figures (default: output.plots)")  # fmt: skip
-    ap.add_argument("--force", action="store_true", help="overwrite an existing result folder")
+    ap.add_argument("--init-from", metavar="RESULT_DIR",
+                    help="also start from an earlier result folder's gait (same mode)")  # fmt: skip
+    ap.add_argument("--force", action="store_true",
+                    help="replace the files armswing-opt wrote in an existing folder")  # fmt: skip
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
     return ap
 
@@ -82,8 +85,9 @@ def _folder_message(exc) -> str:
     return str(exc)
 
 
-def _solve_and_write(config, claim, plots: bool, quiet: bool):
-    """Solve, then write the claimed folder (figures included) complete or not at all."""
+def _solve_and_write(config, claim, plots: bool, quiet: bool, init=None):
+    """Solve, then write the claimed folder (figures included) complete or not at all;
+    ``init`` (a decision vector, optional) is tried as a seed start."""
     from armswing.gait.problem import GaitProblem
     from armswing.gait.search import generated_starts
     from armswing.gait.solve import solve
@@ -104,7 +108,10 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool):
     def log(line: str) -> None:
         print(line, flush=True)
 
-    result = solve(problem, progress=report, log=None if quiet else log)
+    from armswing.gait.start_from import ORIGIN
+
+    seeds = [] if init is None else [(init, ORIGIN)]
+    result = solve(problem, progress=report, log=None if quiet else log, seeds=seeds)
 
     def fill(tmp: Path) -> None:
         atomic_write_json(tmp / "result.json", result.to_dict())
@@ -119,6 +126,17 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool):
     except OSError as exc:  # a full disk, a folder gone: only the writing is reported so
         raise _WriteError(exc.strerror or str(exc)) from exc
     return result
+
+
+def _previous_params(folder: str, config) -> list[float]:
+    """The decision vector of the result in ``folder``, checked against ``config``'s
+    problem (ResultFileError otherwise), read before any folder is claimed."""
+    from armswing.gait.layout import DecisionLayout
+    from armswing.gait.modes import coordinates
+    from armswing.gait.start_from import previous_params
+
+    n = coordinates(config.mode)
+    return previous_params(folder, config.mode, n, DecisionLayout(n).size)
 
 
 class _WriteError(Exception):
@@ -147,6 +165,12 @@ def opt_main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         return fail(PROG, str(exc))
     folder = result_folder(config, args.out, "speed" in overrides or "mode" in overrides)
+    init = None
+    if args.init_from is not None:
+        try:
+            init = _previous_params(args.init_from, config)
+        except ValueError as exc:  # ResultFileError: the file, the key, what was expected
+            return fail(PROG, f"--init-from: {exc}")
     plots = config.output.plots if args.plots is None else args.plots
 
     from armswing.interrupts import Interrupted, stopping_on_signals
@@ -160,7 +184,7 @@ def opt_main(argv: list[str] | None = None) -> int:
         except Interrupted as stop:
             return fail(PROG, "interrupted; nothing was written", 128 + stop.signum)
         try:
-            result = _solve_and_write(config, claim, plots, args.quiet)
+            result = _solve_and_write(config, claim, plots, args.quiet, init)
         except KeyboardInterrupt as stop:
             code = 128 + stop.signum if isinstance(stop, Interrupted) else EXIT_INTERRUPTED
             if claim.committed:  # the signal came during the final renames
