@@ -1,4 +1,4 @@
-"""A previous result's gait as a start of a new search (``armswing-opt --init-from``).
+"""A previous result's gait as a start of a new search (armswing-opt's seed from an earlier run).
 
 The decision vector of an earlier ``result.json``, read with the checked reader
 (:mod:`armswing.gait.result_file`), is handed to :func:`armswing.gait.solve.solve`
