@@ -18,11 +18,12 @@ from armswing.sweep.merge import merge
 from armswing.sweep.summary import load_summary
 
 PROG = "merge_sweeps"
+DESCRIPTION = "The best of several searches of one sweep, per case."
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``scripts/merge_sweeps.py``; returns the exit code."""
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0].split(": ", 1)[1])
+    ap = argparse.ArgumentParser(prog=PROG, description=DESCRIPTION)
     ap.add_argument("out", type=Path, help="folder to write")
     ap.add_argument("folders", type=Path, nargs="+", help="sweep folders of the same cases")
     ap.add_argument("--force", action="store_true", help="replace an existing OUT")
