@@ -1,7 +1,7 @@
 """Arm modes: one frozen :class:`ArmMode` record per mode, in one registry.
 
 Everything that depends on the arm mode reads its record here: the configuration's
-choices (``mode``), the command line's ``--mode``, the number of coordinates, the
+choices (``mode``), armswing-opt's mode option, the number of coordinates, the
 constraint families the optimizer adds (:mod:`armswing.gait.modes`) and the dense
 re-check judges (:mod:`armswing.verify.dense`), the starting gaits
 (:mod:`armswing.gait.guess`) and the figures' styles. The paper's three modes

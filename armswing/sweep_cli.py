@@ -9,7 +9,6 @@ are kept; ``--resume`` continues).
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -25,8 +24,11 @@ from armswing.cli_common import (
     fail,
     positive_int,
 )
+from armswing.threads import limit_openmp_threads
 
 PROG = "armswing-sweep"
+#: the option of each remedy a SweepError names (``run_sweep``'s argument)
+FLAGS = {"force": "--force", "resume": "--resume", "out": "--out"}
 EXIT_FAILED = EXIT_NO_OPTIMUM  # some case failed or was not run
 
 
@@ -170,7 +172,7 @@ def dask_executor(scheduler: str | None, workers: int) -> tuple[Executor, Callab
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``armswing-sweep``."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    limit_openmp_threads()
     try:
         args = sweep_parser().parse_args(argv)
     except SystemExit as stop:  # argparse: usage error (2) or --help (0)
@@ -212,7 +214,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         outcome = run_sweep(plan, out, executor=executor, workers=workers, resume=args.resume,
                             force=args.force, progress=progress)  # fmt: skip
     except SweepError as exc:
-        return fail(PROG, str(exc))
+        return fail(PROG, exc.describe(FLAGS.__getitem__))
     except OSError as exc:  # a full disk, a folder that became unwritable
         where = exc.filename or out
         return fail(PROG, f"cannot write {where}: {exc.strerror or exc}; --resume continues")
