@@ -1,6 +1,6 @@
 """How often each search preset reaches the best gait, and at what cost.
 
-    python benchmarks/bench_search.py [--build sx] [--json FILE] [--cases K]
+    python benchmarks/bench_search.py [--build sx] [--json FILE [--resume]] [--cases K]
 
 Cases off the paper's grid (speeds 0.25, 0.55, 0.85, 1.15 m/s; friction 0.5;
 torque limit 100 N·m; θ_max 45°), every arm mode. Each case is solved with the
@@ -64,10 +64,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--build", default="sx", choices=["sx", "map", "compiled"])
     ap.add_argument("--json", type=Path, help="write the raw numbers here")
     ap.add_argument("--cases", type=int, default=len(CASES), help="first K cases only")
+    ap.add_argument("--resume", action="store_true", help="keep the cases already in --json")
     args = ap.parse_args(argv)
     rows = []
+    if args.resume and args.json and args.json.exists():
+        rows = json.loads(args.json.read_text(encoding="utf-8"))
+    done = {(r["case"], r["mode"]) for r in rows}
     for label, overrides in CASES[: args.cases]:
         for mode in ("swing", "held", "bound"):
+            if (label, mode) in done:
+                continue
             runs = {p: run(mode, overrides, p, args.build) for p in PRESETS}
             found = [r["criterion"] for r in runs.values() if r["criterion"] is not None]
             best = min(found) if found else None

@@ -8,7 +8,9 @@ intro: |
   compiled build, and the *thorough* search (`configs/sweep_paper.yaml`,
   docs/usage.md "The search"): per case 32 generated starts (the nominal gait, gaits
   drawn by a Latin hypercube over their physical features, random perturbations),
-  each screened on 11 instants, the 4 best distinct ones refined on 51; then the
+  each screened on 11 instants (starting with a small barrier parameter, without which
+  the low-speed and low held optima were never reached from a generated start), the 4
+  best distinct ones refined on 51; then the
   continuation warm starts along the speed axis (forward, then backward); then the
   cross-mode pass, in which every case starts again from the other two modes'
   optima at its speed. Every gait meets the physical-validity rules of docs/model.md
@@ -18,7 +20,11 @@ intro: |
   foot rise through the ground just before landing, and its two searches (8 starts,
   with and without screening) disagreed in 6 cases. Against the best gaits those
   searches found, the A7 rules cost 0.02–0.10 % of the criterion wherever the same
-  optimum was found again. Which optimum a search lands in matters at a few speeds,
+  optimum was found again, and 0.77 % at held 0.7 m/s: the previous edition's 463.29
+  there is our 466.86's basin without A7 (re-solved from ours with the landing-descent
+  rule and the clearance sub-grid off, the optimizer returns to 463.294, whose sole
+  dips below the ground between the instants), so no search of this project has found
+  a valid gait below ours in any of the 33 cases. Which optimum a search lands in matters at a few speeds,
   and each claim below says whether its verdict depends on it. `armswing-verify` was
   run on the gaits whose optimum changed: the low-speed ones pass every check; the
   new held optima at 0.8–1.2 m/s (27–39 % below the previous edition's) meet every
