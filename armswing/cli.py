@@ -19,10 +19,12 @@ from armswing.cli_common import (
     EXIT_NO_OPTIMUM,
     EXIT_OK,
     OneLineParser,
+    add_set_option,
     fail,
     nonnegative_int,
     positive_float,
     positive_int,
+    set_overrides,
 )
 
 PROG = "armswing"  # the prefix of armswing-opt's own error lines
@@ -46,6 +48,10 @@ def opt_parser() -> argparse.ArgumentParser:
                     help="search preset (solver.search), overrides")  # fmt: skip
     ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
                     help="draw the gait figures (default: output.plots)")  # fmt: skip
+    ap.add_argument("--ladder", action="store_true", default=None,
+                    help="solve up the ladder of path families, quartic first "
+                         "(paths.ladder)")  # fmt: skip
+    add_set_option(ap)
     ap.add_argument("--force", action="store_true", help="overwrite an existing result folder")
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
     return ap
@@ -104,7 +110,17 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool):
     def log(line: str) -> None:
         print(line, flush=True)
 
-    result = solve(problem, progress=report, log=None if quiet else log)
+    if config.paths.ladder:
+        from armswing.gait.ladder import solve_ladder
+
+        def rung(knots: int, r) -> None:
+            if not quiet:
+                print(f"  ladder K = {knots}: {r.status}, criterion {r.criterion:.6g}, "
+                      f"{r.solve_time_total_s:.2f} s", flush=True)  # fmt: skip
+
+        result = solve_ladder(config, progress=report, log=None if quiet else log, rung=rung)[-1]
+    else:
+        result = solve(problem, progress=report, log=None if quiet else log)
 
     def fill(tmp: Path) -> None:
         atomic_write_json(tmp / "result.json", result.to_dict())
@@ -142,11 +158,15 @@ def opt_main(argv: list[str] | None = None) -> int:
         overrides["solver.seed"] = args.seed
     if args.search is not None:
         overrides["solver.search"] = args.search
+    if args.ladder:
+        overrides["paths.ladder"] = True
+    overrides.update(set_overrides(args.sets))
     try:
         config = load_config(args.config, overrides)
     except ConfigError as exc:
         return fail(PROG, str(exc))
-    folder = result_folder(config, args.out, "speed" in overrides or "mode" in overrides)
+    renamed = any(k in overrides for k in ("speed", "mode"))
+    folder = result_folder(config, args.out, renamed)
     plots = config.output.plots if args.plots is None else args.plots
 
     from armswing.interrupts import Interrupted, stopping_on_signals

@@ -8,8 +8,10 @@ Every tool (``armswing-opt``, ``armswing-sweep``, ``armswing-verify``,
 from __future__ import annotations
 
 import argparse
+import re
 import sys
-from typing import NoReturn
+from collections.abc import Mapping, Sequence
+from typing import Any, NoReturn
 
 __all__ = [
     "EXIT_BAD_INPUT",
@@ -18,10 +20,14 @@ __all__ = [
     "EXIT_NO_OPTIMUM",
     "EXIT_OK",
     "OneLineParser",
+    "add_set_option",
     "fail",
     "nonnegative_int",
     "positive_float",
     "positive_int",
+    "set_overrides",
+    "setting",
+    "with_result_overrides",
 ]
 
 EXIT_OK, EXIT_FAILED_CHECK, EXIT_BAD_INPUT, EXIT_NO_OPTIMUM, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -73,3 +79,66 @@ def _int_at_least(text: str, low: int) -> int:
     if value < low:
         raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {text!r}")
     return value
+
+
+_NUMBER = re.compile(r"^[-+]?(?:\d[\d_]*)?(?:\.\d*)?(?:[eE][-+]?\d+)?$")
+
+
+def setting(text: str) -> tuple[str, object]:
+    """argparse type of ``--set``: ``KEY=VALUE``, the value read as YAML (``1e-8`` a number).
+
+    The key is a dotted path of the configuration (``paths.knots``); the value is
+    checked with the rest of the configuration, as if written in the file.
+    """
+    import yaml
+
+    key, eq, raw = text.partition("=")
+    key = key.strip()
+    if not eq or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE (e.g. paths.knots=4), got {text!r}")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError:
+        raise argparse.ArgumentTypeError(f"{key}: the value {raw!r} is not valid YAML") from None
+    if isinstance(value, str) and _NUMBER.match(value) and any(c.isdigit() for c in value):
+        value = float(value)  # YAML 1.1 reads 1e-8 as a string; the file reader does not
+    return key, value
+
+
+def add_set_option(ap: argparse.ArgumentParser, what: str = "the configuration") -> None:
+    """Add the repeatable ``--set KEY=VALUE`` option (into ``args.sets``)."""
+    ap.add_argument(
+        "--set",
+        dest="sets",
+        action="append",
+        default=[],
+        type=setting,
+        metavar="KEY=VALUE",
+        help=f"set a dotted key of {what}, e.g. --set paths.knots=4 (repeatable; "
+        "checked like the file)",
+    )
+
+
+def set_overrides(pairs: Sequence[tuple[str, object]]) -> dict[str, object]:
+    """The ``--set`` pairs as an overrides mapping (a later pair wins)."""
+    return dict(pairs)
+
+
+def with_result_overrides(result: Any, pairs: Sequence[tuple[str, object]]) -> Any:
+    """``result`` with ``--set`` pairs applied to its stored configuration, validated.
+
+    Raises
+    ------
+    armswing.config.ConfigError
+        On an unknown key or an invalid value (source ``--set``).
+    """
+    if not pairs:
+        return result
+    from armswing.config import config_from_dict, with_dotted
+
+    data: Mapping[str, Any] = result.config
+    for key, value in pairs:
+        data = with_dotted(data, key, value, "--set")
+    config_from_dict(data, "--set", str(data.get("name", "config")))
+    result.config = dict(data)
+    return result

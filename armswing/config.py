@@ -641,6 +641,49 @@ class Solver(_Section):
 
 
 @dataclass(frozen=True, kw_only=True)
+class Paths(_Section):
+    """The family of joint paths (docs/parametrization.md, :mod:`armswing.gait.paths`)."""
+
+    family: str | None = None
+    """``"quartic"`` (the paper's 4th-order polynomials) or ``"bspline"`` (the
+    quartic plus B-spline corrections that keep its five boundary values). None
+    (YAML null, the default): the quartic when ``knots`` is 0 and ``degree`` 4,
+    else ``"bspline"``."""
+    knots: int = 0
+    """Evenly spaced interior knots ``K`` of the B-spline corrections; 0 to 63."""
+    degree: int = 4
+    """Degree of the B-spline corrections; 4 to 7 (``K + degree - 4`` corrections
+    per joint)."""
+    span_intervals: int = 6
+    """At least this many grid intervals per knot span: ``grid.samples`` is raised
+    to ``span_intervals (K + 1) + 1`` (made odd) when it is smaller; 1 to 100."""
+    ladder: bool = False
+    """Solve up the ladder: the quartic first, then K = 1, 3, 7, … (each knot set
+    holding the previous one) and finally ``knots``, each from the previous optimum."""
+
+    _KEY: ClassVar[str] = "paths"
+    _CHECKS: ClassVar[dict[str, Check]] = {
+        "family": lambda v, k: None if v is None else _choice(("quartic", "bspline"))(v, k),
+        "knots": _integer(0, 63),
+        "degree": _integer(4, 7),
+        "span_intervals": _integer(1, 100),
+        "ladder": _boolean,
+    }
+
+    def _check_together(self) -> None:
+        plain = self.knots == 0 and self.degree == 4
+        if self.family is None:
+            object.__setattr__(self, "family", "quartic" if plain else "bspline")
+        elif self.family == "quartic" and not plain:
+            raise ConfigError(
+                _INIT,
+                "paths.family",
+                "'bspline' or null (the quartic has no knots and degree 4)",
+                f"'quartic' with knots {self.knots}, degree {self.degree}",
+            )
+
+
+@dataclass(frozen=True, kw_only=True)
 class Verify(_Section):
     """Closed-loop simulation check of an optimized gait."""
 
@@ -714,6 +757,8 @@ class Config(_Section):
     """IPOPT and multi-start settings."""
     verify: Verify = field(default_factory=Verify)
     """Simulation check settings."""
+    paths: Paths = field(default_factory=Paths)
+    """Family of joint paths (the paper's quartic by default)."""
     output: Output = field(default_factory=Output)
     """Output settings."""
 
@@ -728,6 +773,7 @@ class Config(_Section):
         "grid": _section(Grid),
         "solver": _section(Solver),
         "verify": _section(Verify),
+        "paths": _section(Paths),
         "output": _section(Output),
     }
     _CHECK_TEXT: ClassVar[dict[str, str]] = {

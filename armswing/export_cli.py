@@ -56,12 +56,13 @@ def export_text(result, fmt: str, steps: int | None = None) -> str:
     if fmt == "mjcf":
         return mjcf_text(trunk_tree(config))
     from armswing.export.gait import gait_table, step_samples
+    from armswing.gait.paths import family_of
     from armswing.model.biped import Biped
     from armswing.verify.dense import dense_instants
     from armswing.verify.reference import reference_from_result
 
     biped = Biped(config.n, config.model)
-    ref = reference_from_result(result, biped)
+    ref = reference_from_result(result, biped, family_of(config))
     samples = step_samples(ref, biped, dense_instants(config))
     return gait_table(samples, biped, steps or config.verify.steps).csv_text()
 

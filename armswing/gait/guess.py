@@ -93,7 +93,7 @@ def gait_from_features(problem, speed: float, f: GaitFeatures) -> np.ndarray:
     mid_arms = {"swing": [trunk, trunk], "held": [trunk + a, trunk - a], "bound": []}
     q_mid = np.array([q1, q2, trunk, q4, q5, 0.0, *mid_arms[problem.mode]])
 
-    x = np.empty(layout.size)
+    x = np.zeros(layout.size)
     idx = layout.unpack(np.arange(layout.size))
     x[idx.d], x[idx.hip], x[idx.trunk] = d, hip, trunk
     x[idx.arms] = arms
@@ -135,7 +135,7 @@ def perturbation_scale(layout) -> np.ndarray:
 
     m for ``d`` and the hip, rad for the angles, rad/s for the rates.
     """
-    scale = np.empty(layout.size)
+    scale = np.zeros(layout.size)
     idx = layout.unpack(np.arange(layout.size))
     scale[idx.d], scale[idx.hip], scale[idx.trunk] = 1.0, 0.5, 1.0
     scale[idx.arms] = 3.0

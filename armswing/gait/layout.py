@@ -11,8 +11,14 @@ index   name                        meaning
 3       ``trunk``                   trunk angle ``q3⁻`` (rad)
 4, 5    ``arms`` (n = 8 only)       arm angles ``q7⁻, q8⁻`` (rad)
 next n  ``dq_minus``                joint velocities just before impact ``q̇⁻`` (rad/s)
-last n  ``q_mid``                   configuration at mid-step ``q(T/2)`` (rad)
+next n  ``q_mid``                   configuration at mid-step ``q(T/2)`` (rad)
+n E     ``extra`` (E > 0 only)      the path family's corrections, joint by joint:
+                                    joint 1's ``E`` coefficients, then joint 2's … (rad)
 ======  ==========================  =====================================================
+
+``E`` is the number of correction coefficients per joint of the path family
+(:mod:`armswing.gait.paths`): 0 for the paper's quartic, so its vectors (and every
+result file written before path families existed) keep their ``3 n - 2`` entries.
 
 The legs' angles just before impact follow from ``d`` and ``hip`` by inverse
 geometry (both feet flat, knees forward).
@@ -22,6 +28,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any
+
+import casadi as ca
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -34,18 +43,22 @@ class DecisionParts:
     arms: Any
     dq_minus: Any
     q_mid: Any
+    extra: Any = None
+    """``n E`` correction coefficients, joint by joint (empty for E = 0)."""
 
 
 @dataclass(frozen=True)
 class DecisionLayout:
-    """Order of the decision vector for ``n`` coordinates."""
+    """Order of the decision vector for ``n`` coordinates and ``extra`` path
+    corrections per joint."""
 
     n: int
+    extra: int = 0
 
     @property
     def size(self) -> int:
-        """``3 n - 2``."""
-        return 3 * self.n - 2
+        """``3 n - 2 + n E``."""
+        return 3 * self.n - 2 + self.n * self.extra
 
     @property
     def n_pose(self) -> int:
@@ -58,6 +71,7 @@ class DecisionLayout:
         labels += ["q7_minus", "q8_minus"] if self.n == 8 else []
         labels += [f"dq{i}_minus" for i in range(1, self.n + 1)]
         labels += [f"q{i}_mid" for i in range(1, self.n + 1)]
+        labels += [f"a{i}_{j}" for i in range(1, self.n + 1) for j in range(1, self.extra + 1)]
         return labels
 
     def unpack(self, x: Any) -> DecisionParts:
@@ -70,4 +84,19 @@ class DecisionLayout:
             arms=x[4:k],
             dq_minus=x[k : k + n],
             q_mid=x[k + n : k + 2 * n],
+            extra=x[k + 2 * n : k + 2 * n + n * self.extra],
         )
+
+    def extra_matrix(self, x: Any) -> Any:
+        """The corrections of ``x`` as an ``(n, E)`` matrix (numpy or CasADi)."""
+        a = self.unpack(x).extra
+        if isinstance(a, ca.SX | ca.MX):
+            return ca.reshape(a, self.extra, self.n).T
+        return np.asarray(a, dtype=float).reshape(self.n, self.extra)
+
+    def with_extra(self, x: Any, extra: int, values: Any = None) -> np.ndarray:
+        """``x`` (numeric, this layout) laid out for ``extra`` corrections per joint,
+        the corrections set to ``values`` (``(n, extra)``; zeros by default)."""
+        base = np.asarray(x, dtype=float)[: 3 * self.n - 2]
+        a = np.zeros((self.n, extra)) if values is None else np.asarray(values, dtype=float)
+        return np.concatenate([base, a.reshape(-1)])

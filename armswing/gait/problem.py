@@ -9,7 +9,10 @@ A :class:`GaitProblem` turns a :class:`~armswing.config.Config` into an NLP:
   the other limits enter only the bounds;
 - ``q⁻`` by inverse geometry, ``Ẋ⁺, I2`` by the impact map, ``q_ini, q̇_ini`` by
   relabelling, all symbolic inside the NLP;
-- 4th-order paths through ``q_ini, q̇_ini, q_mid, q⁻, q̇⁻``;
+- paths through ``q_ini, q̇_ini, q_mid, q⁻, q̇⁻``: the paper's 4th-order
+  polynomials, or a richer family of the ``paths`` section (:mod:`armswing.gait.paths`:
+  the instants then receive the path's values and derivatives, a sparse linear
+  function of the coefficients);
 - criterion ``(1/d) ∫ ΓᵀΓ dt`` by the configured quadrature on the instants;
 - path constraints at every instant, impact constraints once, mode rules, and the
   user's own constraints (:meth:`add_path_constraint`, :meth:`add_impact_constraint`).
@@ -38,6 +41,7 @@ from armswing.gait.constraints import (
 )
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
+from armswing.gait.paths import family_of, sampled_config
 from armswing.gait.samples import ImpactSample, PathSample
 from armswing.model.biped import Biped
 from armswing.model.geometry import max_reach
@@ -123,16 +127,24 @@ class GaitProblem:
         Mode, speed, model, limits, grid and solver settings.
     biped : Biped, optional
         A model to reuse; built from ``config`` by default.
+    scale_samples : bool
+        Raise ``grid.samples`` to ``paths.span_intervals`` intervals per knot span
+        (:func:`armswing.gait.paths.sampled_config`; ``self.config`` then says so).
     """
 
-    def __init__(self, config, biped: Biped | None = None) -> None:
+    def __init__(self, config, biped: Biped | None = None, scale_samples: bool = True) -> None:
+        self.family = family_of(config)
+        if scale_samples:
+            config = sampled_config(config, self.family)
         self.config = config
         self.mode = config.mode
         self.n = coordinates(self.mode)
         self.biped = biped if biped is not None else Biped(self.n, config.model)
         if self.biped.n != self.n:
             raise ValueError(f"mode {self.mode!r} needs n = {self.n}, the biped has {self.biped.n}")
-        self.layout = DecisionLayout(self.n)
+        self.layout = DecisionLayout(self.n, self.family.extra)
+        # the quartic keeps its original graph (coefficients and s into each instant)
+        self._jets = self.family.name != "quartic"
         self.samples = int(config.grid.samples)
         self.weights = quadrature_weights(self.samples, config.grid.quadrature)
         self._user_path: list[UserConstraint] = []
@@ -172,7 +184,9 @@ class GaitProblem:
             # the screening grid's optima are only starting points: clearance at its
             # instants only (the refinement enforces the full grid's)
             grid = dataclasses.replace(self.config.grid, samples=samples, clearance_factor=1)
-            coarse = GaitProblem(dataclasses.replace(self.config, grid=grid), self.biped)
+            coarse = GaitProblem(
+                dataclasses.replace(self.config, grid=grid), self.biped, scale_samples=False
+            )
             coarse._user_path = list(self._user_path)
             coarse._user_impact = list(self._user_impact)
             self._screening = coarse
@@ -259,18 +273,32 @@ class GaitProblem:
             dX_plus=dX_plus, impulse=impulse, takeoff=takeoff, q_ini=q_ini, dq_ini=dq_ini,
             landing_velocity=fns["swing_sole_velocity"](q_minus, dq_minus),
         )  # fmt: skip
-        coeffs = polynomial.coefficients(q_ini, dq_ini, parts.q_mid, q_minus, dq_minus, T)
+        if self._jets:
+            coeffs = self.family.coefficients(
+                q_ini, dq_ini, parts.q_mid, q_minus, dq_minus, T, self.layout.extra_matrix(x)
+            )
+        else:
+            coeffs = polynomial.coefficients(q_ini, dq_ini, parts.q_mid, q_minus, dq_minus, T)
         return sample, coeffs
 
     def path_sample(self, coeffs, T, s, d, V) -> PathSample:
-        """Quantities at normalized time ``s`` of the step with path ``coeffs``."""
-        fns = self.biped.functions
+        """Quantities at normalized time ``s`` of the step with quartic path ``coeffs``."""
         powers = ca.vertcat(*[s**k for k in range(5)])
         d_powers = ca.vertcat(0, 1, 2 * s, 3 * s**2, 4 * s**3)
         dd_powers = ca.vertcat(0, 0, 2, 6 * s, 12 * s**2)
         q = coeffs @ powers
         dq = coeffs @ d_powers / T
         ddq = coeffs @ dd_powers / T**2
+        return self.sample_at(q, dq, ddq, T, s, d, V)
+
+    def jet_sample(self, jet, T, s, d, V) -> PathSample:
+        """Quantities at normalized time ``s`` from the path's ``jet`` ``(n, 3)``:
+        ``q``, ``dq/ds`` and ``d²q/ds²`` there (any path family)."""
+        return self.sample_at(jet[:, 0], jet[:, 1] / T, jet[:, 2] / T**2, T, s, d, V)
+
+    def sample_at(self, q, dq, ddq, T, s, d, V) -> PathSample:
+        """Quantities at normalized time ``s`` with the joint state ``q, q̇, q̈``."""
+        fns = self.biped.functions
         tau, grf, zmp = fns["stance_dynamics"](q, dq, ddq)
         pts = fns["positions"](q)
         points = dict(zip(self.biped.point_names, pts, strict=True))
@@ -325,13 +353,20 @@ class GaitProblem:
         return self._instant
 
     def _instant_parametric(self) -> ca.Function:
-        """``(coeffs, T, s, d, V, P) → (g_all, g_interior, cost, cost_arms, row)``."""
+        """``(coeffs, T, s, d, V, P) → (g_all, g_interior, cost, cost_arms, row)``;
+        for a family other than the quartic the first input is the path's jet
+        ``(n, 3)`` at the instant (:meth:`instant_path`)."""
         if self._instant_p is None:
             n = self.n
-            C, T, s = ca.SX.sym("coeffs", n, 5), ca.SX.sym("T"), ca.SX.sym("s")
+            T, s = ca.SX.sym("T"), ca.SX.sym("s")
             d, V = ca.SX.sym("d"), ca.SX.sym("V")
             P = ca.SX.sym("P", len(PARAMETERS))
-            smp = self.path_sample(C, T, s, d, V)
+            if self._jets:
+                C = ca.SX.sym("coeffs", n, 3)
+                smp = self.jet_sample(C, T, s, d, V)
+            else:
+                C = ca.SX.sym("coeffs", n, 5)
+                smp = self.path_sample(C, T, s, d, V)
             groups = self._path_groups(smp, P)
             g_all = ca.vertcat(*[g.expr for g in groups if not g.interior])
             g_int = ca.vertcat(*[g.expr for g in groups if g.interior])
@@ -381,11 +416,30 @@ class GaitProblem:
             )
         return self._boundary_p
 
+    def instant_path(self, coeffs, s: np.ndarray):
+        """The first input of the mapped :meth:`instant_function` at instants ``s``:
+        the coefficients themselves (quartic), or the jets ``(n, 3 N)``."""
+        return self.family.jets(coeffs, s) if self._jets else coeffs
+
+    def sole_path(self, coeffs, s: np.ndarray):
+        """The first input of the mapped :meth:`sole_function` at instants ``s``:
+        the coefficients (quartic), or the configurations ``(n, N)``."""
+        if not self._jets:
+            return coeffs
+        jets = self.family.jets(coeffs, s)
+        return jets[:, 0::3] if isinstance(jets, np.ndarray) else jets[:, range(0, 3 * len(s), 3)]
+
     def sole_function(self) -> ca.Function:
-        """``(coeffs, s) → (y_heel2, y_toe2)``: the swing sole's heel and toe heights (m)."""
+        """``(coeffs, s) → (y_heel2, y_toe2)``: the swing sole's heel and toe heights (m);
+        for a family other than the quartic the first input is ``q`` ``(n, 1)``."""
         if self._sole is None:
-            C, s = ca.SX.sym("coeffs", self.n, 5), ca.SX.sym("s")
-            q = C @ ca.vertcat(*[s**k for k in range(5)])
+            s = ca.SX.sym("s")
+            if self._jets:
+                C = ca.SX.sym("coeffs", self.n, 1)
+                q = C
+            else:
+                C = ca.SX.sym("coeffs", self.n, 5)
+                q = C @ ca.vertcat(*[s**k for k in range(5)])
             pts = dict(zip(self.biped.point_names, self.biped.functions["positions"](q),
                            strict=True))  # fmt: skip
             heights = ca.vertcat(pts["heel2"][1], pts["toe2"][1])
@@ -424,7 +478,9 @@ class GaitProblem:
         """
         coeffs = self.boundary_function()(x=np.asarray(x, dtype=float), V=V)["coeffs"]
         grid = np.linspace(0.0, 1.0, count)[1:-1]
-        sole = self.sole_function().map(grid.size)(coeffs, grid.reshape(1, -1))
+        sole = self.sole_function().map(grid.size)(
+            self.sole_path(np.array(coeffs), grid), grid.reshape(1, -1)
+        )
         heights = np.min(np.array(sole), axis=0)
         heights = np.where(np.isnan(heights), -math.inf, heights)
         k = int(np.argmin(heights))
@@ -462,7 +518,8 @@ class GaitProblem:
         C, T, d = b["coeffs"], b["T"], b["d"]
         N = self.samples
         s_row = np.linspace(0.0, 1.0, N).reshape(1, -1)
-        g_all, g_int, cost, _, _ = instant.map(N, "serial")(C, T, s_row, d, V, P)
+        path = self.instant_path(C, s_row.ravel())
+        g_all, g_int, cost, _, _ = instant.map(N, "serial")(path, T, s_row, d, V, P)
         f = ca.mtimes(cost, ca.DM(self.weights)) * T / d
 
         def bounds(infos: list[GroupInfo]) -> tuple[np.ndarray, np.ndarray]:
@@ -476,7 +533,9 @@ class GaitProblem:
         between = self.clearance_instants()
         sole = ca.DM(0, 1)
         if between.size:
-            sole = self.sole_function().map(between.size, "serial")(C, between.reshape(1, -1))
+            sole = self.sole_function().map(between.size, "serial")(
+                self.sole_path(C, between), between.reshape(1, -1)
+            )
         g = ca.vertcat(b["g_impact"], ca.vec(g_all), ca.vec(g_int[:, 1 : N - 1]), ca.vec(sole))
         clear_lo, clear_hi = np.zeros(2 * between.size), np.full(2 * between.size, np.inf)
         lbg = np.concatenate([imp_lo, np.tile(all_lo, N), np.tile(int_lo, N - 2), clear_lo])
@@ -506,6 +565,7 @@ class GaitProblem:
             "arms": (-math.pi, math.pi),
             "dq_minus": (-30.0, 30.0),
             "q_mid": (-math.pi, math.pi),
+            "extra": (-math.pi, math.pi),
         }
         idx = np.arange(self.layout.size)
         parts = self.layout.unpack(idx)
@@ -535,7 +595,7 @@ class GaitProblem:
         C, T, d = b["coeffs"], b["T"].item(), b["d"].item()
         s_grid = np.linspace(0.0, 1.0, N)
         mapped = self.instant_function().map(N)
-        out = mapped(C, T, s_grid.reshape(1, -1), d, V)
+        out = mapped(self.instant_path(C, s_grid), T, s_grid.reshape(1, -1), d, V)
         g_all, g_int, cost, cost_arms, rows = (np.array(o, dtype=float) for o in out)
         w = quadrature_weights(N, self.config.grid.quadrature if N % 2 else "trapezoid")
         violations = {}

@@ -85,6 +85,10 @@ class GaitResult:
     """How the search was made: ``preset``, ``generated`` starts, cross-mode
     ``seeds``, ``warm`` starts, ``distinct_optima``, ``best_share`` (share of the
     starts whose full-grid optimum is the best one)."""
+    paths: dict[str, Any] = field(default_factory=dict)
+    """The path family (``family``, ``knots``, ``degree``, ``extra`` corrections per
+    joint) and ``coefficients``, the ``(n, 5 + extra)`` path coefficients in
+    ``s = t / T`` (:mod:`armswing.gait.paths`); empty in older result files."""
     trajectory: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 0)))
     trajectory_t: np.ndarray = field(repr=False, default_factory=lambda: np.empty(0))
 

@@ -87,7 +87,8 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
     """
     x = np.asarray(params, dtype=float)
     n_from, n_to = coordinates(source_mode), coordinates(target_mode)
-    src, dst = DecisionLayout(n_from), DecisionLayout(n_to)
+    extra = max(x.size - (3 * n_from - 2), 0) // n_from  # path corrections per joint
+    src, dst = DecisionLayout(n_from, extra), DecisionLayout(n_to, extra)
     if x.shape != (src.size,):
         raise ValueError(f"a {source_mode} decision vector has {src.size} entries, got {x.size}")
     if n_from == n_to:
@@ -103,6 +104,8 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
     else:  # arms merged into the trunk
         out[q.dq_minus] = p.dq_minus[:6]
         out[q.q_mid] = p.q_mid[:6]
+    a = src.extra_matrix(x)  # the corrections: the arms' follow the trunk's
+    out[q.extra] = (np.vstack([a, a[2], a[2]]) if n_to == 8 else a[:6]).ravel()
     return out
 
 

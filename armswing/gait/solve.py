@@ -454,6 +454,8 @@ def assemble_result(
         q_int=np.asarray(parts.q_mid, dtype=float).tolist(),
         q_ini=flat("q_ini"), dq_ini=flat("dq_ini"), dX_plus=flat("dX_plus"),
         impulse=flat("impulse"), config=_config_at(problem, V),
+        paths={**problem.family.to_dict(),
+               "coefficients": np.asarray(b["coeffs"], dtype=float).tolist()},
         trajectory=grid["rows"], trajectory_t=grid["t"],
     )  # fmt: skip
 

@@ -158,6 +158,8 @@ def verify(
     VerifyInputError
         When the result cannot be verified at all.
     """
+    from armswing.gait.paths import family_of
+
     say = progress or (lambda _msg: None)
     config = result_config(result)
     steps = config.verify.steps if steps is None else int(steps)
@@ -166,7 +168,7 @@ def verify(
     timings: dict[str, float] = {}
     clock = time.perf_counter()
     biped = Biped(config.n, config.model)
-    ref = reference_from_result(result, biped)
+    ref = reference_from_result(result, biped, family_of(config))
     say("dense re-check")
     dense, count = dense_check(ref, config, biped)
     cyc = cyclicity_check(ref, biped)

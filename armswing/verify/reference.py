@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from armswing.config import Config, ConfigError, config_from_dict
-from armswing.gait import polynomial
 from armswing.gait.layout import DecisionLayout
+from armswing.gait.paths import QUARTIC, PathFamily, family_of
 from armswing.gait.result import GaitResult
 from armswing.model.biped import Biped
 
@@ -34,8 +34,8 @@ class Reference:
         Number of coordinates.
     d, V, T : float
         Step length (m), speed (m/s), period ``d / V`` (s).
-    coeffs : (n, 5) array
-        Path coefficients in ``s = t / T``.
+    coeffs : (n, 5 + E) array
+        Path coefficients in ``s = t / T`` (of ``family``).
     q_ini, dq_ini : (n,) arrays
         The stored start of the step (rad, rad/s).
     q_minus, dq_minus : (n,) arrays
@@ -44,6 +44,8 @@ class Reference:
         Mid-step configuration (rad).
     geometry_error : str or None
         Why the inverse geometry failed (the stored ``q_minus`` is used then).
+    family : PathFamily
+        The path family of ``coeffs`` (the quartic by default).
     """
 
     n: int
@@ -57,11 +59,12 @@ class Reference:
     dq_minus: np.ndarray
     q_mid: np.ndarray
     geometry_error: str | None = None
+    family: PathFamily = QUARTIC
 
     def at(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``q, q̇, q̈`` ``(len(t), n)`` at times ``t``, clamped to ``[0, T]``."""
         t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.T)
-        return polynomial.evaluate(self.coeffs, self.T, t)
+        return self.family.evaluate(self.coeffs, self.T, t)
 
     @property
     def x_star(self) -> np.ndarray:
@@ -100,12 +103,15 @@ def result_config(result: GaitResult) -> Config:
     return config
 
 
-def reference_from_result(result: GaitResult, biped: Biped) -> Reference:
+def reference_from_result(
+    result: GaitResult, biped: Biped, family: PathFamily | None = None
+) -> Reference:
     """The step polynomials from the decision vector and the stored start.
 
     ``d``, ``q̇⁻``, ``q_mid`` and, by inverse geometry, ``q⁻`` come from
     ``result.params``; the start ``(q_ini, q̇_ini)`` is the stored one, so that the
-    cyclicity check compares it with the impact map.
+    cyclicity check compares it with the impact map. ``family`` is the path family
+    of the result's configuration (read from ``result.config`` when omitted).
 
     Raises
     ------
@@ -113,7 +119,9 @@ def reference_from_result(result: GaitResult, biped: Biped) -> Reference:
         When a vector has the wrong length or a non-finite entry, or the speed is not > 0.
     """
     n = biped.n
-    layout = DecisionLayout(n)
+    if family is None:
+        family = family_of(result_config(result))
+    layout = DecisionLayout(n, family.extra)
     x = stored_vector(result.params, layout.size, "params")
     parts = layout.unpack(x)
     V = float(result.speed)
@@ -132,5 +140,6 @@ def reference_from_result(result: GaitResult, biped: Biped) -> Reference:
     except ValueError as exc:
         error, q_minus = str(exc), stored_q_minus
     dq_minus, q_mid = np.asarray(parts.dq_minus), np.asarray(parts.q_mid)
-    coeffs = polynomial.coefficients(q_ini, dq_ini, q_mid, q_minus, dq_minus, T)
-    return Reference(n, d, V, T, coeffs, q_ini, dq_ini, q_minus, dq_minus, q_mid, error)
+    extra = layout.extra_matrix(x) if family.extra else None
+    coeffs = family.coefficients(q_ini, dq_ini, q_mid, q_minus, dq_minus, T, extra)
+    return Reference(n, d, V, T, coeffs, q_ini, dq_ini, q_minus, dq_minus, q_mid, error, family)

@@ -91,9 +91,10 @@ class HybridSimulator:
         q, dq = x[:n], x[n:]
         s = ca.fmin(ca.fmax(t / ref.T, 0), 1)
         C = ca.DM(ref.coeffs)
-        q_r = C @ ca.vertcat(*[s**k for k in range(5)])
-        dq_r = C @ ca.vertcat(0, 1, 2 * s, 3 * s**2, 4 * s**3) / ref.T
-        ddq_r = C @ ca.vertcat(0, 0, 2, 6 * s, 12 * s**2) / ref.T**2
+        b0, b1, b2 = ref.family.basis_symbolic(s)
+        q_r = C @ b0
+        dq_r = C @ b1 / ref.T
+        ddq_r = C @ b2 / ref.T**2
         tau_ff = fns["inverse_dynamics"](q_r, dq_r, ddq_r)
         tau_ct = fns["inverse_dynamics"](q, dq, ddq_r + kd * (dq_r - dq) + kp * (q_r - q))
         tau = w * tau_ct + (1 - w) * tau_ff
