@@ -654,7 +654,7 @@ class Paths(_Section):
     degree: int = 4
     """Degree of the B-spline corrections; 4 to 7 (``K + degree - 4`` corrections
     per joint)."""
-    span_intervals: int = 6
+    span_intervals: int = 8
     """At least this many grid intervals per knot span: ``grid.samples`` is raised
     to ``span_intervals (K + 1) + 1`` (made odd) when it is smaller; 1 to 100."""
     ladder: bool = False

@@ -95,6 +95,10 @@ def _rung_record(knots: int, result, problem, seconds: float) -> dict[str, Any]:
     }
 
 
+def _log(line: str) -> None:
+    print(f"  {line}", flush=True)
+
+
 def _save(data: dict, path: Path) -> None:
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
@@ -112,8 +116,7 @@ def _commit() -> str:
 
 def compute(args: argparse.Namespace) -> int:
     from armswing.config import apply_overrides, load_config
-    from armswing.gait.ladder import ladder_knots, rung_config, warm_start
-    from armswing.gait.problem import GaitProblem
+    from armswing.gait.ladder import Rungs, ladder_knots
     from armswing.gait.solve import solve
 
     modes = args.modes.split(",")
@@ -146,7 +149,8 @@ def compute(args: argparse.Namespace) -> int:
             case = {"mode": mode, "speed": v, "rungs": [], "finished": False}
             data["cases"].append(case)
             cases[v] = case
-        quartic = GaitProblem(rung_config(base, 0))
+        rungs = Rungs(base)
+        quartic = rungs.problem(0)
         prev: dict[float, tuple[Any, Any]] = {}
         for v in todo:
             clock = time.perf_counter()
@@ -158,16 +162,10 @@ def compute(args: argparse.Namespace) -> int:
             _save(data, path)
         open_speeds = [v for v in todo if prev[v][0].success]
         for knots in ladder_knots(args.max_knots):
-            if not open_speeds:
-                break
-            problem = GaitProblem(rung_config(base, knots))
             for v in list(open_speeds):
                 last, last_problem = prev[v]
-                x_prev = np.asarray(last.params, dtype=float)
-                coeffs = last_problem.boundary_function()(x=x_prev, V=v)["coeffs"]
-                x0 = warm_start(x_prev, last_problem.family, coeffs, problem)
                 clock = time.perf_counter()
-                result = solve(problem, speed=v, starts=0, initial_guesses=[x0])
+                result, problem = rungs.climb(knots, v, last, last_problem, log=_log)
                 rec = _rung_record(knots, result, problem, time.perf_counter() - clock)
                 cases[v]["rungs"].append(rec)
                 drop = 100.0 * (last.criterion - result.criterion) / last.criterion
@@ -177,6 +175,7 @@ def compute(args: argparse.Namespace) -> int:
                     open_speeds.remove(v)
                     cases[v]["finished"] = True
                     cases[v]["stopped"] = f"K = {knots} found no feasible optimum"
+                    _save(data, path)
                     continue
                 prev[v] = (result, problem)
                 cases[v]["converged"] = _gait_record(result, problem)
@@ -313,9 +312,12 @@ def report(args: argparse.Namespace) -> int:
         "previous optimum is represented exactly and the criterion cannot rise from "
         "one rung to the next unless IPOPT leaves its start's basin. A case has "
         f"converged when one refinement lowers the criterion by less than "
-        f"{meta['converged_pct']:g} %. The grid has at least 6 intervals per knot span "
+        f"{meta['converged_pct']:g} %. The grid has at least 8 intervals per knot span "
         "(`paths.span_intervals`), so the samples (and the 20x denser re-check) grow "
-        "with K.",
+        "with K; a rung whose optimum breaks a rule only between the instants (on the "
+        "denser grid, or the swing sole below the ground) is solved again from there "
+        "on a grid twice as fine (twice at most; the instants column of the last "
+        "table says where each rung ended).",
         "",
         f"Computed at commit `{meta['commit']}`, {meta['started']} to "
         f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`, on a "
