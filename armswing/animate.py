@@ -31,7 +31,15 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch
 
-from armswing.cli_common import EXIT_OK, OneLineParser, fail, positive_float, positive_int
+from armswing.cli_common import (
+    EXIT_OK,
+    OneLineParser,
+    add_set_option,
+    fail,
+    positive_float,
+    positive_int,
+    with_result_overrides,
+)
 from armswing.gait.result import GaitResult, load_result
 from armswing.model.biped import Biped
 from armswing.plots import (
@@ -301,6 +309,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--fps", type=positive_float, default=30.0, help="frame rate (default 30)")
     ap.add_argument("--still", help="still PNG at mid-step (default RESULT_DIR/gait.png)")
     ap.add_argument("--no-still", action="store_true", help="do not write the still PNG")
+    add_set_option(ap, "the result's configuration (the model drawn)")
     return ap
 
 
@@ -317,9 +326,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(PROG, f"{folder}: not a folder")
     if not (folder / "result.json").is_file():
         return fail(PROG, f"{folder}: no result.json (not a result folder)")
+    from armswing.config import ConfigError
+
     try:
-        result = load_result(folder)
+        result = with_result_overrides(load_result(folder), args.sets)
         trajectory_columns(result)
+    except ConfigError as exc:
+        return fail(PROG, str(exc))
     except (OSError, ValueError, TypeError, KeyError) as exc:
         return fail(PROG, f"{folder}: cannot read the result: {exc}")
     frames = args.steps * max(2, result.period * args.fps) if result.period > 0 else math.inf

@@ -672,9 +672,7 @@ class Paths(_Section):
 
     def _check_together(self) -> None:
         plain = self.knots == 0 and self.degree == 4
-        if self.family is None:
-            object.__setattr__(self, "family", "quartic" if plain else "bspline")
-        elif self.family == "quartic" and not plain:
+        if self.family == "quartic" and not plain:
             raise ConfigError(
                 _INIT,
                 "paths.family",

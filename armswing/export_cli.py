@@ -16,7 +16,14 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from armswing.cli_common import EXIT_OK, OneLineParser, fail, positive_int
+from armswing.cli_common import (
+    EXIT_OK,
+    OneLineParser,
+    add_set_option,
+    fail,
+    positive_int,
+    with_result_overrides,
+)
 
 PROG = "armswing-export"
 DEFAULT_NAME = {"urdf": "robot.urdf", "mjcf": "robot.xml", "csv": "gait.csv"}
@@ -36,6 +43,7 @@ def parser() -> argparse.ArgumentParser:
                     "robot.urdf, robot.xml or gait.csv)")  # fmt: skip
     ap.add_argument("--steps", type=positive_int, metavar="K",
                     help="steps of the gait CSV (default: the result's verify.steps)")  # fmt: skip
+    add_set_option(ap, "the result's configuration")
     return ap
 
 
@@ -89,6 +97,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     except (OSError, ValueError, TypeError, KeyError, AttributeError) as exc:
         return fail(PROG, f"{folder}: unreadable result ({type(exc).__name__}: {exc})")
+    from armswing.config import ConfigError
+
+    try:
+        result = with_result_overrides(result, args.sets)
+    except ConfigError as exc:
+        return fail(PROG, str(exc))
     try:
         text = export_text(result, args.format, args.steps)
     except VerifyInputError as exc:

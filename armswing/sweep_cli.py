@@ -22,8 +22,10 @@ from armswing.cli_common import (
     EXIT_NO_OPTIMUM,
     EXIT_OK,
     OneLineParser,
+    add_set_option,
     fail,
     positive_int,
+    set_overrides,
 )
 
 PROG = "armswing-sweep"
@@ -53,6 +55,7 @@ def sweep_parser() -> argparse.ArgumentParser:
                     help="run a sweep of more than 1000 cases (up to N)")  # fmt: skip
     ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
                     help="draw the sweep figures at the end (default: output.plots)")  # fmt: skip
+    add_set_option(ap, "the sweep file")
     return ap
 
 
@@ -186,7 +189,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
 
     try:
-        plan = load_sweep(args.config, max_cases=args.max_cases or MAX_CASES)
+        plan = load_sweep(
+            args.config, set_overrides(args.sets), max_cases=args.max_cases or MAX_CASES
+        )
     except TooManyCasesError as exc:
         return fail(PROG, f"{exc}; to run them all, add --max-cases {exc.count}")
     except ConfigError as exc:

@@ -22,8 +22,10 @@ from armswing.cli_common import (
     EXIT_INTERRUPTED,
     EXIT_OK,
     OneLineParser,
+    add_set_option,
     fail,
     positive_int,
+    with_result_overrides,
 )
 
 PROG = "armswing-verify"
@@ -63,6 +65,7 @@ def parser() -> argparse.ArgumentParser:
         metavar="PATH",
         help="where to write the JSON report (default: RESULT_DIR/verify.json)",
     )
+    add_set_option(ap, "the result's configuration for the checks")
     return ap
 
 
@@ -269,14 +272,15 @@ def main(argv: list[str] | None = None) -> int:
         except EngineUnavailableError as exc:
             return fail(PROG, str(exc))
 
+    from armswing.config import ConfigError
     from armswing.gait.result import load_result
     from armswing.gait.result_file import ResultFileError
     from armswing.io import atomic_write_json
     from armswing.verify import VerifyInputError, verify
 
     try:
-        result = load_result(folder)
-    except ResultFileError as exc:
+        result = with_result_overrides(load_result(folder), args.sets)
+    except (ResultFileError, ConfigError) as exc:
         return fail(PROG, str(exc))
 
     def progress(message: str) -> None:

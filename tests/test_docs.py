@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from armswing.cli import opt_parser
-from armswing.config import Arms, Config, Grid, Limits, Output, Solver, Verify
+from armswing.config import Arms, Config, Grid, Limits, Output, Paths, Solver, Verify
 from armswing.gait.result import GaitResult, StartOutcome
 from armswing.model.parameters import BipedParameters
 
@@ -115,6 +115,7 @@ def config_keys() -> list[str]:
         ("grid", Grid),
         ("solver", Solver),
         ("verify", Verify),
+        ("paths", Paths),
         ("output", Output),
     ):
         assert section in {f.name for f in dataclasses.fields(Config)}
@@ -134,7 +135,7 @@ def test_config_sections_are_all_covered() -> None:
         for f in dataclasses.fields(Config)
         if dataclasses.is_dataclass(f.default_factory() if callable(f.default_factory) else None)
     }
-    assert nested == {"model", "limits", "arms", "grid", "solver", "verify", "output"}
+    assert nested == {"model", "limits", "arms", "grid", "solver", "verify", "paths", "output"}
 
 
 @pytest.mark.parametrize("key", config_keys())

@@ -236,7 +236,10 @@ def family_of(config) -> PathFamily:
     paths = getattr(config, "paths", None)
     if paths is None:
         return QUARTIC
-    return PathFamily(paths.family, paths.knots, paths.degree)
+    name = paths.family or ("quartic" if (paths.knots, paths.degree) == (0, 4) else "bspline")
+    if name == "quartic":
+        return QUARTIC
+    return PathFamily(name, paths.knots, paths.degree)
 
 
 def sampled_config(config, family: PathFamily | None = None):

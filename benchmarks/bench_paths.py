@@ -1,0 +1,121 @@
+"""Path families: NLP size and sparsity, and solve time per K from the quartic optimum.
+
+For one mode and speed (swing 0.8 m/s by default): the quartic optimum (one start
+from the nominal guess, no screening), then for each K the B-spline family's NLP
+solved once from that optimum laid into it (:func:`armswing.gait.ladder.warm_start`;
+K = 4 is reached in one step, not up the ladder). Per K: the decision vector's
+size, the instants, the non-zeros of the constraint Jacobian and of the Lagrangian's
+Hessian (structural, from CasADi), the graph build time, the IPOPT wall time and
+iterations, and the criterion. Medians of ``--runs`` solves.
+
+Usage::
+
+    python benchmarks/bench_paths.py [--mode swing] [--speed 0.8] [--knots 1 2 4 7]
+        [--build sx] [--runs 3] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")
+
+import casadi as ca
+import numpy as np
+
+from armswing import GaitProblem, load_config
+from armswing.gait.guess import nominal_guess
+from armswing.gait.ladder import rung_config, warm_start
+from armswing.gait.solve import _ipopt, nlp_solver
+
+
+def sparsity(problem, build: str) -> tuple[int, int, tuple[int, int]]:
+    """Structural non-zeros of jac(g) and of the Hessian of the Lagrangian (sx graph)."""
+    tr = problem.transcription("sx")
+    jac = ca.jacobian(tr.g, tr.x)
+    lam = ca.SX.sym("lam", tr.g.shape[0])
+    hess = ca.hessian(tr.f + ca.dot(lam, tr.g), tr.x)[0]
+    return int(jac.nnz()), int(hess.nnz()), tuple(jac.shape)
+
+
+def run_one(cfg, x0: np.ndarray, V: float, runs: int, build: str) -> dict:
+    tic = time.perf_counter()
+    problem = GaitProblem(cfg)
+    solver = nlp_solver(problem)
+    build_s = time.perf_counter() - tic
+    tr = problem.solvers["transcription"]
+    times, its, crit = [], [], None
+    for _ in range(runs):
+        x, status, it, f, elapsed = _ipopt(solver, tr, x0, V)
+        times.append(elapsed)
+        its.append(it)
+        crit = f
+    jnnz, hnnz, shape = sparsity(problem, build)
+    return {
+        "knots": problem.family.knots,
+        "extra": problem.family.extra,
+        "variables": problem.layout.size,
+        "instants": problem.samples,
+        "constraints": shape[0],
+        "jac_nnz": jnnz,
+        "jac_nnz_per_row": jnnz / shape[0],
+        "hess_nnz": hnnz,
+        "build_s": build_s,
+        "solve_s": statistics.median(times),
+        "solve_s_spread": [min(times), max(times)],
+        "iterations": int(statistics.median(its)),
+        "status": status,
+        "criterion": crit,
+        "x": np.asarray(x).tolist(),
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--mode", default="swing")
+    ap.add_argument("--speed", type=float, default=0.8)
+    ap.add_argument("--knots", type=int, nargs="+", default=[1, 2, 4, 7])
+    ap.add_argument("--build", default="sx", choices=("sx", "map", "compiled"))
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--json")
+    args = ap.parse_args()
+    base = load_config(
+        f"configs/{args.mode}_0.8.yaml",
+        {"solver.build": args.build, "speed": args.speed, "solver.screen_samples": None},
+    )
+    V = args.speed
+    quartic_cfg = rung_config(base, 0)
+    qp = GaitProblem(quartic_cfg)
+    row0 = run_one(quartic_cfg, nominal_guess(qp, V), V, 1, args.build)
+    x_q = np.array(row0["x"])
+    coeffs = qp.boundary_function()(x=x_q, V=V)["coeffs"]
+    rows = [row0]
+    for k in args.knots:
+        cfg = rung_config(base, k)
+        x0 = warm_start(x_q, qp.family, coeffs, GaitProblem(cfg))
+        rows.append(run_one(cfg, x0, V, args.runs, args.build))
+    print(f"{args.mode} {V:g} m/s, build {args.build}, {os.cpu_count()} cores")
+    print("  K  vars  instants  rows   jac nnz (per row)  hess nnz  build s  solve s  it  "
+          "criterion")  # fmt: skip
+    for r in rows:
+        print(f"{r['knots']:3d} {r['variables']:5d} {r['instants']:9d} {r['constraints']:5d} "
+              f"{r['jac_nnz']:9d} ({r['jac_nnz_per_row']:5.1f}) {r['hess_nnz']:9d} "
+              f"{r['build_s']:8.1f} {r['solve_s']:8.2f} {r['iterations']:3d}  "
+              f"{r['criterion']:.6g}")  # fmt: skip
+    if args.json:
+        for r in rows:
+            r.pop("x")
+        doc = {"machine": platform.platform(), "cpus": os.cpu_count(), "mode": args.mode,
+               "speed": V, "build": args.build, "rows": rows}  # fmt: skip
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(doc, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()

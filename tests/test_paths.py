@@ -1,0 +1,224 @@
+"""Path families: the quartic nested in the B-spline family, the ladder, ``--set``."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+import yaml
+
+from armswing.cli import opt_main
+from armswing.config import ConfigError, apply_overrides, load_config
+from armswing.gait.guess import nominal_guess
+from armswing.gait.ladder import ladder_knots, warm_start
+from armswing.gait.layout import DecisionLayout
+from armswing.gait.paths import PathFamily, family_of
+from armswing.gait.problem import GaitProblem
+from armswing.gait.solve import solve
+from armswing.verify_cli import main as verify_main
+
+SHIPPED = Path(__file__).resolve().parents[1] / "configs"
+SMALL = {
+    "grid.samples": 21,
+    "solver.build": "sx",
+    "solver.starts": 1,
+    "solver.screen_samples": None,
+    "solver.ipopt": {"print_level": 0},
+}
+
+
+@pytest.fixture(scope="module")
+def small():
+    return load_config(SHIPPED / "swing_0.8.yaml", SMALL)
+
+
+@pytest.fixture(scope="module")
+def quartic(small):
+    problem = GaitProblem(small)
+    return problem, solve(problem)
+
+
+def _bspline(config, knots: int, degree: int = 4):
+    return apply_overrides(config, {"paths.knots": knots, "paths.degree": degree})
+
+
+def test_zero_knots_is_the_quartic(small):
+    """K = 0 (degree 4) goes through the generic path code yet gives the quartic's
+    numbers: trajectory rows, criterion, constraints and the NLP's objective."""
+    cfg = apply_overrides(small, {"paths.family": "bspline"})
+    pq, pb = GaitProblem(small), GaitProblem(cfg)
+    assert pb.family.name == "bspline" and pb.family.extra == 0 and pb._jets
+    x = nominal_guess(pq, 0.8)
+    eq, eb = pq.evaluate(x, 0.8), pb.evaluate(x, 0.8)
+    assert np.max(np.abs(eq["rows"] - eb["rows"])) <= 1e-8 * max(1.0, np.abs(eq["rows"]).max())
+    assert eb["criterion"] == pytest.approx(eq["criterion"], rel=1e-8)
+    tq, tb = pq.transcription("sx"), pb.transcription("sx")
+    fq = ca.Function("f", [tq.x, tq.p], [tq.f, tq.g])(x, tq.parameters(0.8))
+    fb = ca.Function("f", [tb.x, tb.p], [tb.f, tb.g])(x, tb.parameters(0.8))
+    assert float(fb[0]) == pytest.approx(float(fq[0]), rel=1e-8)
+    np.testing.assert_allclose(np.array(fb[1]), np.array(fq[1]), rtol=1e-8, atol=1e-8)
+
+
+def test_paths_absent_keeps_the_quartic_layout(small):
+    problem = GaitProblem(small)
+    assert problem.family.name == "quartic" and problem.layout == DecisionLayout(8)
+    assert problem.layout.size == 22 and problem.samples == 21
+
+
+@pytest.mark.parametrize(("knots", "degree"), [(1, 4), (2, 4), (7, 4), (3, 5), (0, 6)])
+def test_boundary_values_hold_for_any_corrections(knots, degree):
+    rng = np.random.default_rng(knots + 10 * degree)
+    fam = PathFamily("bspline", knots, degree)
+    assert fam.extra == knots + degree - 4
+    n, T = 8, 0.47
+    q0, dq0, qm, q1, dq1 = (rng.normal(size=n) for _ in range(5))
+    extra = rng.normal(size=(n, fam.extra))
+    C = fam.coefficients(q0, dq0, qm, q1, dq1, T, extra)
+    assert C.shape == (n, 5 + fam.extra)
+    q, dq, _ = fam.evaluate(C, T, np.array([0.0, T / 2, T]))
+    np.testing.assert_allclose(q[0], q0, atol=1e-12)
+    np.testing.assert_allclose(dq[0], dq0, atol=1e-11)
+    np.testing.assert_allclose(q[1], qm, atol=1e-12)
+    np.testing.assert_allclose(q[2], q1, atol=1e-12)
+    np.testing.assert_allclose(dq[2], dq1, atol=1e-11)
+    # the corrections change the path inside the step
+    q_plain, _, _ = fam.evaluate(fam.coefficients(q0, dq0, qm, q1, dq1, T), T, np.array([T / 5]))
+    q_corr, _, _ = fam.evaluate(C, T, np.array([T / 5]))
+    assert fam.extra == 0 or np.max(np.abs(q_corr - q_plain)) > 1e-6
+
+
+@pytest.mark.parametrize("knots", [1, 3, 6])
+def test_derivatives_against_finite_differences(knots):
+    fam = PathFamily("bspline", knots)
+    s_sym = ca.SX.sym("s")
+    symbolic = ca.Function("b", [s_sym], fam.basis_symbolic(s_sym))
+    h = 1e-6
+    for s in np.linspace(0.013, 0.987, 23):
+        b, lo, hi = fam.basis(s), fam.basis(s - h), fam.basis(s + h)
+        np.testing.assert_allclose(b[1], (hi[0] - lo[0]) / (2 * h), atol=1e-6)
+        np.testing.assert_allclose(b[2], (hi[1] - lo[1]) / (2 * h), atol=1e-5)
+        sym = np.hstack([np.array(v) for v in symbolic(s)]).T
+        np.testing.assert_allclose(sym, b, atol=1e-9)
+
+
+def test_corrections_are_local_and_nest():
+    """A sample depends on at most degree + 2 corrections; the K = 3 family holds the
+    K = 1 corrections exactly (the ladder's warm start loses nothing)."""
+    fam = PathFamily("bspline", 7)
+    B = fam.basis_matrix(np.linspace(0.0, 1.0, 41))
+    assert np.count_nonzero(B[5:], axis=0).max() <= fam.degree + 2
+    coarse, fine = PathFamily("bspline", 1), PathFamily("bspline", 3)
+    rng = np.random.default_rng(3)
+    C = np.hstack([rng.normal(size=(8, 5)), rng.normal(size=(8, 1))])
+    C_fine = np.hstack([C[:, :5], fine.fit(coarse, C)])
+    t = np.linspace(0.0, 0.5, 37)
+    for a, b in zip(coarse.evaluate(C, 0.5, t), fine.evaluate(C_fine, 0.5, t), strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_ladder_rungs():
+    assert ladder_knots(0) == [] and ladder_knots(1) == [1]
+    assert ladder_knots(4) == [1, 3, 4] and ladder_knots(15) == [1, 3, 7, 15]
+
+
+def test_one_knot_from_the_quartic_optimum_is_no_worse(small, quartic):
+    q_problem, q_result = quartic
+    assert q_result.success
+    problem = GaitProblem(_bspline(small, 1))
+    assert problem.samples == q_problem.samples  # same grid: criteria comparable
+    coeffs = q_problem.boundary_function()(x=np.array(q_result.params), V=0.8)["coeffs"]
+    x0 = warm_start(q_result.params, q_problem.family, coeffs, problem)
+    # the warm start is the quartic optimum itself
+    assert problem.evaluate(x0, 0.8)["criterion"] == pytest.approx(q_result.criterion, rel=1e-9)
+    result = solve(problem, starts=0, initial_guesses=[x0])
+    assert result.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert result.criterion <= q_result.criterion * (1 + 1e-9)
+    assert result.criterion < 0.99 * q_result.criterion  # the corrections are used
+    assert result.paths["family"] == "bspline" and np.shape(result.paths["coefficients"]) == (8, 6)
+    assert len(result.params) == 22 + 8
+
+
+def test_config_section_checks():
+    base = load_config(SHIPPED / "swing_0.8.yaml")
+    assert base.paths.family is None and family_of(base).name == "quartic"
+    two = apply_overrides(base, {"paths.knots": 2})
+    assert family_of(two) == PathFamily("bspline", 2)
+    assert family_of(apply_overrides(two, {"paths.knots": 0})).name == "quartic"
+    for key, value, fragment in [
+        ("paths.knots", -1, "paths.knots"),
+        ("paths.degree", 3, "paths.degree"),
+        ("paths.family", "bezier", "paths.family"),
+        ("paths.nots", 2, "unknown key"),
+    ]:
+        with pytest.raises(ConfigError, match=re.escape(fragment)):
+            apply_overrides(base, {key: value})
+    with pytest.raises(ConfigError, match=r"paths\.family"):
+        apply_overrides(base, {"paths.family": "quartic", "paths.knots": 2})
+
+
+def _config_file(folder: Path) -> Path:
+    data = yaml.safe_load((SHIPPED / "swing_0.8.yaml").read_text())
+    data["name"] = "case"
+    data["output"]["plots"] = False
+    path = folder / "case.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _run(main, argv, capsys) -> tuple[int, str, str]:
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize(
+    ("setting", "fragment"),
+    [
+        ("paths.knots=-2", "paths.knots"),
+        ("paths.knots=lots", "paths.knots"),
+        ("paths.knotz=4", "unknown key"),
+        ("grid.samples=4", "grid.samples"),
+        ("paths.knots", "KEY=VALUE"),
+        ("=4", "KEY=VALUE"),
+    ],
+)
+def test_bad_set_exits_2_with_one_line(tmp_path, capsys, monkeypatch, setting, fragment):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _run(opt_main, [_config_file(tmp_path), "--set", setting], capsys)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert fragment in err
+    assert not (tmp_path / "results").exists()
+
+
+def test_set_and_ladder_through_the_clis(tmp_path, capsys, monkeypatch):
+    """``armswing-opt … --set paths.knots=1 --ladder`` writes a B-spline result whose
+    criterion is below the quartic's; ``armswing-verify`` checks it, with ``--set``."""
+    monkeypatch.chdir(tmp_path)
+    sets = [f"{k}={json.dumps(v) if v is not None else 'null'}" for k, v in SMALL.items()]
+    argv = [_config_file(tmp_path), "--out", tmp_path / "r", "--ladder", "--set", "paths.knots=1"]
+    for s in sets:
+        argv += ["--set", s]
+    code, out, err = _run(opt_main, argv, capsys)
+    assert code == 0, out + err
+    data = json.loads((tmp_path / "r" / "result.json").read_text())
+    assert data["config"]["paths"]["knots"] == 1 and data["config"]["solver"]["starts"] == 1
+    assert data["paths"]["family"] == "bspline" and len(data["paths"]["coefficients"]) == 8
+    ladder = data["search"]["ladder"]
+    assert [r["knots"] for r in ladder] == [0, 1]
+    assert ladder[1]["criterion"] < ladder[0]["criterion"]
+    rows = (tmp_path / "r" / "trajectory.csv").read_text().strip().splitlines()
+    assert len(rows) == data["config"]["grid"]["samples"] + 1
+    code, out, err = _run(
+        verify_main, [tmp_path / "r", "--no-simulation", "--set", "verify.steps=1"], capsys
+    )
+    assert code == 0, out + err
+    code, _, err = _run(verify_main, [tmp_path / "r", "--set", "verify.steps=0"], capsys)
+    assert code == 2 and "verify.steps" in err and len(err.strip().splitlines()) == 1
