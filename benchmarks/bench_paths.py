@@ -26,7 +26,6 @@ import time
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")
 
-import casadi as ca
 import numpy as np
 
 from armswing import GaitProblem, load_config
@@ -35,13 +34,12 @@ from armswing.gait.ladder import rung_config, warm_start
 from armswing.gait.solve import _ipopt, nlp_solver
 
 
-def sparsity(problem, build: str) -> tuple[int, int, tuple[int, int]]:
-    """Structural non-zeros of jac(g) and of the Hessian of the Lagrangian (sx graph)."""
-    tr = problem.transcription("sx")
-    jac = ca.jacobian(tr.g, tr.x)
-    lam = ca.SX.sym("lam", tr.g.shape[0])
-    hess = ca.hessian(tr.f + ca.dot(lam, tr.g), tr.x)[0]
-    return int(jac.nnz()), int(hess.nnz()), tuple(jac.shape)
+def sparsity(solver) -> tuple[int, int, tuple[int, int]]:
+    """Structural non-zeros of the constraint Jacobian and of the Lagrangian's
+    Hessian (lower triangle, as IPOPT gets it), from the solver's own functions."""
+    jac = solver.get_function("nlp_jac_g").sparsity_out(1)
+    hess = solver.get_function("nlp_hess_l").sparsity_out(0)
+    return int(jac.nnz()), int(hess.nnz()), (int(jac.size1()), int(jac.size2()))
 
 
 def run_one(cfg, x0: np.ndarray, V: float, runs: int, build: str) -> dict:
@@ -56,7 +54,7 @@ def run_one(cfg, x0: np.ndarray, V: float, runs: int, build: str) -> dict:
         times.append(elapsed)
         its.append(it)
         crit = f
-    jnnz, hnnz, shape = sparsity(problem, build)
+    jnnz, hnnz, shape = sparsity(solver)
     return {
         "knots": problem.family.knots,
         "extra": problem.family.extra,

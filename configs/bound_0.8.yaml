@@ -87,6 +87,13 @@ verify:                      # closed-loop simulation check of the optimized gai
   atol: 1.0e-9               # integrator absolute tolerance
   early_contact_tol: 0.005   # fraction of T a simulated first heel/toe contact may come early
 
+paths:                       # joint paths (docs/parametrization.md)
+  family: null               # quartic | bspline; null: quartic when knots is 0 and degree 4, else bspline
+  knots: 0                   # interior knots K of the B-spline corrections (K more numbers per joint)
+  degree: 4                  # degree of the corrections, 4 … 7
+  span_intervals: 8          # grid.samples raised to at least this many intervals per knot span
+  ladder: false              # solve the quartic, then K = 1, 3, 7, … up to knots, each from the last (--ladder)
+
 output:
   folder: results            # relative folder; the run goes to results/<name>
   plots: true                # write plots

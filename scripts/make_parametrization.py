@@ -61,9 +61,9 @@ def _gait_record(result, problem) -> dict[str, Any]:
         "paths": result.paths,
         "params": result.params,
         "samples": problem.samples,
-        "t": np.asarray(result.trajectory_t, dtype=float).tolist(),
-        "q": rows[:, :n].tolist(),
-        "tau": rows[:, 3 * n : 4 * n].tolist(),
+        "t": np.round(np.asarray(result.trajectory_t, dtype=float), 6).tolist(),
+        "q": np.round(rows[:, :n], 5).tolist(),  # for the figures only
+        "tau": np.round(rows[:, 3 * n : 4 * n], 3).tolist(),
     }
 
 
@@ -101,7 +101,7 @@ def _log(line: str) -> None:
 
 def _save(data: dict, path: Path) -> None:
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+    tmp.write_text(json.dumps(data, separators=(",", ":")) + "\n", encoding="utf-8")
     os.replace(tmp, path)
 
 
@@ -177,6 +177,12 @@ def compute(args: argparse.Namespace) -> int:
                     cases[v]["stopped"] = f"K = {knots} found no feasible optimum"
                     _save(data, path)
                     continue
+                if drop < 0:  # a rise (a refined grid's other optimum): keep the best
+                    open_speeds.remove(v)
+                    cases[v]["finished"] = True
+                    cases[v]["stopped"] = f"rose by {-drop:.2f} % at K = {knots}"
+                    _save(data, path)
+                    continue
                 prev[v] = (result, problem)
                 cases[v]["converged"] = _gait_record(result, problem)
                 if drop < CONVERGED_PCT:
@@ -197,9 +203,19 @@ def compute(args: argparse.Namespace) -> int:
 
 
 def _final(case: dict) -> dict | None:
-    """The last feasible rung of a case."""
+    """The best feasible rung of a case (the lowest criterion)."""
     good = [r for r in case["rungs"] if r["success"]]
-    return good[-1] if good else None
+    return min(good, key=lambda r: r["criterion"]) if good else None
+
+
+def _stopped(case: dict) -> str:
+    """Why the climb of a case ended (a rise named as such)."""
+    good = [r for r in case["rungs"] if r["success"]]
+    if len(good) >= 2 and good[-1]["criterion"] > good[-2]["criterion"]:
+        rise = 100.0 * (good[-1]["criterion"] / good[-2]["criterion"] - 1.0)
+        return (f"rose by {rise:.1f} % at K = {good[-1]['knots']} (solved on "
+                f"{good[-1]['samples']} instants); best K = {_final(case)['knots']}")  # fmt: skip
+    return case.get("stopped", "not finished")
 
 
 def _rows(cases: list[dict], which: str) -> list[dict]:
@@ -252,8 +268,8 @@ def _figure(case: dict, folder: Path) -> str | None:
     axes[1].set_xlabel("t / T")
     axes[0].legend(ncol=4, fontsize=7)
     axes[1].legend(fontsize=8)
-    fig.suptitle(f"{case['mode']} at {case['speed']:g} m/s: quartic (dashed) and "
-                 f"converged K = {g_k(case)} (solid)")  # fmt: skip
+    fig.suptitle(f"{case['mode']} at {case['speed']:g} m/s: quartic, C = {q4['criterion']:.4g} "
+                 f"(dashed); K = {g_k(case)}, C = {qc['criterion']:.4g} (solid)")  # fmt: skip
     fig.tight_layout()
     name = f"parametrization_{case['mode']}_{case['speed']:.1f}.png"
     folder.mkdir(parents=True, exist_ok=True)
@@ -263,8 +279,9 @@ def _figure(case: dict, folder: Path) -> str | None:
 
 
 def g_k(case: dict) -> int:
-    r = _final(case)
-    return 0 if r is None else r["knots"]
+    """K of the stored converged gait (the figure's)."""
+    paths = case.get("converged", {}).get("paths") or {}
+    return int(paths.get("knots", 0))
 
 
 def _num(v: Any, fmt: str = ".4g") -> str:
@@ -344,7 +361,7 @@ def report(args: argparse.Namespace) -> int:
                 bad = r["verify_failures"]
                 cells.append(_num(r["criterion"]) + (f" (verify: {', '.join(bad)})" if bad else ""))
         out.append(f"| {c['mode']} | {c['speed']:g} | " + " | ".join(cells)
-                   + f" | {c.get('stopped', 'not finished')} |")  # fmt: skip
+                   + f" | {_stopped(c)} |")  # fmt: skip
     out += [
         "",
         "Criterion in N²·m·s; empty: not computed (converged earlier, or out of time).",
@@ -382,7 +399,28 @@ def report(args: argparse.Namespace) -> int:
     for mode, vals in sorted(costs.items()):
         out.append(f"- {mode}: {min(vals):.1f} % to {max(vals):.1f} % over "
                    f"{len(vals)} speed(s)")  # fmt: skip
-    out += ["", "## The paper's claims, quartic against converged", ""]
+    conv = [c for c in cases if str(c.get("stopped", "")).startswith("converged")]
+    rose = [c for c in cases if _stopped(c).startswith("rose")]
+    top = [c for c in cases if "reached before convergence" in str(c.get("stopped", ""))]
+    failed = [c for c in cases if "no feasible" in str(c.get("stopped", ""))]
+
+    def names(cs: list[dict]) -> str:
+        return ", ".join(f"{c['mode']} {c['speed']:g}" for c in cs) or "none"
+
+    out += [
+        "",
+        f"Converged (< {meta['converged_pct']:g} % per refinement): {names(conv)}. "
+        f"Still falling at K = {meta['max_knots']} (the value given is then an upper "
+        f"bound of the optimum of the family, not its limit): {names(top)}. The "
+        f"criterion rose at the next rung: {names(rose)}: there the K = 7 optimum "
+        "broke the joint-rate bound between the 51 or 65 instants, and the rung "
+        "solved again on a finer grid found a feasible but higher optimum; the value "
+        "given is the best feasible rung's. The next rung found no feasible optimum: "
+        f"{names(failed)} (the previous rung's value is given).",
+        "",
+        "## The paper's claims, quartic against converged",
+        "",
+    ]
     quart, conv = _claims(_rows(cases, "quartic")), _claims(_rows(cases, "converged"))
     out += [
         "The five claims of docs/reproduction.md, decided by the same rules "

@@ -222,3 +222,20 @@ def test_set_and_ladder_through_the_clis(tmp_path, capsys, monkeypatch):
     assert code == 0, out + err
     code, _, err = _run(verify_main, [tmp_path / "r", "--set", "verify.steps=0"], capsys)
     assert code == 2 and "verify.steps" in err and len(err.strip().splitlines()) == 1
+
+
+def test_user_constraints_see_the_richer_paths(small):
+    """A user path constraint receives the B-spline path's values: bounding q1 at
+    every instant sees the corrections (the same bound on the quartic path is met)."""
+    problem = GaitProblem(_bspline(small, 3))
+    x = nominal_guess(problem, 0.8)
+    q1 = problem.evaluate(x, 0.8)["rows"][:, 0]
+    limit = float(q1.max()) + 1e-3
+    problem.add_path_constraint(lambda s: s.q[0], upper=limit, name="q1_cap")
+    assert problem.evaluate(x, 0.8)["violations"]["q1_cap"]["violation"] == 0.0
+    j = int(np.argmax(problem.family.basis(0.25)[0, 5:]))  # largest correction at T/4
+    bump = x.copy()
+    bump[problem.layout.unpack(np.arange(x.size)).extra[j]] = 3.0  # of joint 1
+    bumped = problem.evaluate(bump, 0.8)
+    assert bumped["violations"]["q1_cap"]["violation"] > 1e-3
+    assert np.max(bumped["rows"][:, 0]) > limit
