@@ -18,10 +18,12 @@ from armswing.cli_common import (
     EXIT_NO_OPTIMUM,
     EXIT_OK,
     OneLineParser,
+    add_set_option,
     fail,
     nonnegative_int,
     positive_float,
     positive_int,
+    set_overrides,
 )
 from armswing.modes import mode_names
 from armswing.threads import limit_openmp_threads
@@ -49,6 +51,10 @@ def opt_parser() -> argparse.ArgumentParser:
                     help="draw the gait figures (default: output.plots)")  # fmt: skip
     ap.add_argument("--init-from", metavar="RESULT_DIR",
                     help="also start from an earlier result folder's gait (same mode)")  # fmt: skip
+    ap.add_argument("--ladder", action="store_true", default=None,
+                    help="solve up the ladder of path families, quartic first "
+                         "(paths.ladder)")  # fmt: skip
+    add_set_option(ap)
     ap.add_argument("--force", action="store_true",
                     help="replace the files armswing-opt wrote in an existing folder")  # fmt: skip
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
@@ -114,7 +120,17 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool, init=None):
     from armswing.gait.start_from import ORIGIN
 
     seeds = [] if init is None else [(init, ORIGIN)]
-    result = solve(problem, progress=report, log=None if quiet else log, seeds=seeds)
+    if config.paths.ladder:
+        from armswing.gait.ladder import solve_ladder
+
+        def rung(knots: int, r) -> None:
+            if not quiet:
+                print(f"  ladder K = {knots}: {r.status}, criterion {r.criterion:.6g}, "
+                      f"{r.solve_time_total_s:.2f} s", flush=True)  # fmt: skip
+
+        result = solve_ladder(config, progress=report, log=None if quiet else log, rung=rung)[-1]
+    else:
+        result = solve(problem, progress=report, log=None if quiet else log, seeds=seeds)
 
     def fill(tmp: Path) -> None:
         atomic_write_json(tmp / "result.json", result.to_dict())
@@ -136,10 +152,12 @@ def _previous_params(folder: str, config) -> list[float]:
     problem (ResultFileError otherwise), read before any folder is claimed."""
     from armswing.gait.layout import DecisionLayout
     from armswing.gait.modes import coordinates
+    from armswing.gait.paths import family_of
     from armswing.gait.start_from import previous_params
 
     n = coordinates(config.mode)
-    return previous_params(folder, config.mode, n, DecisionLayout(n).size)
+    size = DecisionLayout(n, extra=family_of(config).extra).size
+    return previous_params(folder, config.mode, n, size)
 
 
 class _WriteError(Exception):
@@ -163,13 +181,20 @@ def opt_main(argv: list[str] | None = None) -> int:
         overrides["solver.seed"] = args.seed
     if args.search is not None:
         overrides["solver.search"] = args.search
+    if args.ladder:
+        overrides["paths.ladder"] = True
+    overrides.update(set_overrides(args.sets))
     try:
         config = load_config(args.config, overrides)
     except ConfigError as exc:
         return fail(PROG, str(exc))
-    folder = result_folder(config, args.out, "speed" in overrides or "mode" in overrides)
+    renamed = any(k in overrides for k in ("speed", "mode"))
+    folder = result_folder(config, args.out, renamed)
     init = None
     if args.init_from is not None:
+        if config.paths.ladder:
+            return fail(PROG, "--init-from and --ladder: the ladder starts from its own "
+                        "quartic optimum; give one of them")  # fmt: skip
         try:
             init = _previous_params(args.init_from, config)
         except ValueError as exc:  # ResultFileError: the file, the key, what was expected

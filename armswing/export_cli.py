@@ -16,7 +16,14 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from armswing.cli_common import EXIT_OK, OneLineParser, fail, positive_int
+from armswing.cli_common import (
+    EXIT_OK,
+    OneLineParser,
+    add_set_option,
+    fail,
+    positive_int,
+    with_result_overrides,
+)
 
 PROG = "armswing-export"
 DEFAULT_NAME = {"urdf": "robot.urdf", "mjcf": "robot.xml", "csv": "gait.csv"}
@@ -36,6 +43,7 @@ def parser() -> argparse.ArgumentParser:
                     "robot.urdf, robot.xml or gait.csv)")  # fmt: skip
     ap.add_argument("--steps", type=positive_int, metavar="K",
                     help="steps of the gait CSV (default: the result's verify.steps)")  # fmt: skip
+    add_set_option(ap, "the result's configuration")
     return ap
 
 
@@ -56,12 +64,13 @@ def export_text(result, fmt: str, steps: int | None = None) -> str:
     if fmt == "mjcf":
         return mjcf_text(trunk_tree(config))
     from armswing.export.gait import gait_table, step_samples
+    from armswing.gait.paths import family_of
     from armswing.model.biped import Biped
     from armswing.verify.dense import dense_instants
     from armswing.verify.reference import reference_from_result
 
     biped = Biped(config.n, config.model)
-    ref = reference_from_result(result, biped)
+    ref = reference_from_result(result, biped, family_of(config))
     samples = step_samples(ref, biped, dense_instants(config))
     return gait_table(samples, biped, steps or config.verify.steps).csv_text()
 
@@ -88,6 +97,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     except (OSError, ValueError, TypeError, KeyError, AttributeError) as exc:
         return fail(PROG, f"{folder}: unreadable result ({type(exc).__name__}: {exc})")
+    from armswing.config import ConfigError
+
+    try:
+        result = with_result_overrides(result, args.sets)
+    except ConfigError as exc:
+        return fail(PROG, str(exc))
     try:
         text = export_text(result, args.format, args.steps)
     except VerifyInputError as exc:

@@ -10,7 +10,7 @@ from armswing.config.base import _Section, _section
 from armswing.config.checks import Check, _model, _name, _number
 from armswing.config.constraints import ConstraintSpec, check_constraint_names, check_constraints
 from armswing.config.errors import _INIT, ConfigError, _fail
-from armswing.config.sections import Arms, Grid, Limits, Output, Solver, Verify
+from armswing.config.sections import Arms, Grid, Limits, Output, Paths, Solver, Verify
 from armswing.model.parameters import BipedParameters
 from armswing.modes import BUILTIN_MODES, arm_mode, mode_names
 
@@ -57,6 +57,8 @@ class Config(_Section):
     """IPOPT and multi-start settings."""
     verify: Verify = field(default_factory=Verify)
     """Simulation check settings."""
+    paths: Paths = field(default_factory=Paths)
+    """Family of joint paths (the paper's quartic by default)."""
     output: Output = field(default_factory=Output)
     """Output settings."""
     constraints: tuple[ConstraintSpec, ...] = ()
@@ -74,6 +76,7 @@ class Config(_Section):
         "grid": _section(Grid),
         "solver": _section(Solver),
         "verify": _section(Verify),
+        "paths": _section(Paths),
         "output": _section(Output),
         "constraints": check_constraints,
     }
