@@ -397,3 +397,20 @@ def test_cross_mode_pass_seeds_every_case_from_the_other_modes(tmp_path):
         assert swing["criterion"] <= held["criterion"] * (1 + 1e-6)
     resumed = run_sweep(plan, tmp_path / "cross", resume=True, workers=1)
     assert resumed.complete and len(resumed.resumed) == 3  # nothing left to redo
+
+
+def test_a_case_of_an_earlier_release_resumes_and_a_changed_setting_does_not():
+    """A stored case written before ``paths`` and ``constraints`` existed is the same
+    computation (their defaults); one with another friction is not."""
+    from armswing.config import load_config
+    from armswing.sweep.errors import SweepError
+    from armswing.sweep.schedule import check_same_config
+
+    config = load_config(CONFIGS / "swing_0.8.yaml")
+    stored = json.loads(json.dumps(config.to_dict()))
+    for key in ("paths", "constraints"):
+        stored.pop(key)
+    check_same_config(Path("case/result.json"), stored, config)  # no error
+    stored["limits"]["friction"] = 0.5
+    with pytest.raises(SweepError, match=r"limits\.friction"):
+        check_same_config(Path("case/result.json"), stored, config)

@@ -26,7 +26,6 @@ import dataclasses
 import math
 import types
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -44,50 +43,15 @@ from armswing.gait.paths import family_of, sampled_config
 from armswing.gait.records import BoundaryValues, Evaluation, Violation, keep_worst
 from armswing.gait.samples import ImpactSample, PathSample
 from armswing.gait.trajectory import TrajectoryLayout
+from armswing.gait.transcription import (
+    PARAMETERS,
+    GroupInfo,
+    Transcription,
+    quadrature_weights,
+)
 from armswing.gait.user_constraints import apply_to
 from armswing.model.biped import Biped
 from armswing.model.geometry import max_reach
-
-
-@dataclass(frozen=True)
-class GroupInfo:
-    """Where one constraint family sits in the NLP's constraint vector."""
-
-    name: str
-    lower: float
-    upper: float
-    unit: str
-    kind: str  # "impact" or "path"
-    interior: bool = False
-    size: int = 1
-
-
-#: the NLP parameters after the speed, in the order of the parameter vector
-PARAMETERS = ("friction", "reach_limit")
-
-
-@dataclass
-class Transcription:
-    """The NLP: symbols, expressions, bounds and the index of constraint families.
-
-    ``p`` is the parameter vector ``(V, *PARAMETERS)``; ``p_fixed`` holds the values
-    of :data:`PARAMETERS` from the problem's configuration.
-    """
-
-    x: ca.SX
-    p: ca.SX
-    f: ca.SX
-    g: ca.SX
-    lbg: np.ndarray
-    ubg: np.ndarray
-    lbx: np.ndarray
-    ubx: np.ndarray
-    p_fixed: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
-
-    def parameters(self, V: float) -> np.ndarray:
-        """The NLP's parameter vector at speed ``V``."""
-        return np.concatenate([[float(V)], self.p_fixed])
-
 
 #: with ``grid.clearance_factor`` None: grids of at least FINE_ENOUGH intervals get
 #: FINE_FACTOR - 1 extra clearance instants per interval, coarser ones enough for
@@ -98,26 +62,6 @@ class Transcription:
 FINE_ENOUGH = 40
 FINE_FACTOR = 2
 CLEARANCE_INTERVALS = 160
-
-
-def quadrature_weights(samples: int, rule: str) -> np.ndarray:
-    """Weights on ``samples`` evenly spaced instants over ``[0, 1]``.
-
-    ``simpson`` is the composite Simpson rule (needs an odd number of instants),
-    ``trapezoid`` the composite trapezoidal rule.
-    """
-    h = 1.0 / (samples - 1)
-    if rule == "simpson":
-        if samples % 2 == 0:
-            raise ValueError("Simpson's rule needs an odd number of instants")
-        w = np.ones(samples)
-        w[1:-1:2], w[2:-1:2] = 4.0, 2.0
-        return w * h / 3.0
-    if rule == "trapezoid":
-        w = np.ones(samples)
-        w[[0, -1]] = 0.5
-        return w * h
-    raise ValueError(f"unknown quadrature {rule!r}; expected simpson or trapezoid")
 
 
 class GaitProblem:

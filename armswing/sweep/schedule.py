@@ -10,9 +10,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Any
 
-from armswing.config import (
-    Config,
-)
+from armswing.config import Config, ConfigError, config_from_dict
 from armswing.io import (
     atomic_write_json,
     atomic_write_text,
@@ -298,13 +296,23 @@ def check_same_config(path: Path, stored: Mapping[str, Any], config: Config) -> 
     """SweepError when a stored case was computed with other settings than planned."""
     ignored = ("name", "output")
     planned = {k: v for k, v in jsonable(config.to_dict()).items() if k not in ignored}
-    found = {k: v for k, v in stored.items() if k not in ignored}
+    found = {k: v for k, v in _with_defaults(stored, path).items() if k not in ignored}
     difference = _first_difference(planned, found, "")
     if difference is not None:
         raise SweepError(
             f"{path} was computed with other settings ({difference})",
             {"force": "start over", "out": "use another folder"},
         )
+
+
+def _with_defaults(stored: Mapping[str, Any], path: Path) -> Mapping[str, Any]:
+    """A stored configuration with the keys added since it was written at their
+    defaults (a case of an earlier release has no ``paths`` or ``constraints``); as
+    stored when it does not read as a configuration of this release."""
+    try:
+        return jsonable(config_from_dict(stored, str(path)).to_dict())
+    except (ConfigError, TypeError, ValueError):
+        return stored
 
 
 def _first_difference(a: object, b: object, prefix: str) -> str | None:
