@@ -54,8 +54,8 @@ def test_zero_knots_is_the_quartic(small):
     assert pb.family.name == "bspline" and pb.family.extra == 0 and pb._jets
     x = nominal_guess(pq, 0.8)
     eq, eb = pq.evaluate(x, 0.8), pb.evaluate(x, 0.8)
-    assert np.max(np.abs(eq["rows"] - eb["rows"])) <= 1e-8 * max(1.0, np.abs(eq["rows"]).max())
-    assert eb["criterion"] == pytest.approx(eq["criterion"], rel=1e-8)
+    assert np.max(np.abs(eq.rows - eb.rows)) <= 1e-8 * max(1.0, np.abs(eq.rows).max())
+    assert eb.criterion == pytest.approx(eq.criterion, rel=1e-8)
     tq, tb = pq.transcription("sx"), pb.transcription("sx")
     fq = ca.Function("f", [tq.x, tq.p], [tq.f, tq.g])(x, tq.parameters(0.8))
     fb = ca.Function("f", [tb.x, tb.p], [tb.f, tb.g])(x, tb.parameters(0.8))
@@ -133,7 +133,7 @@ def test_one_knot_from_the_quartic_optimum_is_no_worse(small, quartic):
     coeffs = q_problem.boundary_function()(x=np.array(q_result.params), V=0.8)["coeffs"]
     x0 = warm_start(q_result.params, q_problem.family, coeffs, problem)
     # the warm start is the quartic optimum itself
-    assert problem.evaluate(x0, 0.8)["criterion"] == pytest.approx(q_result.criterion, rel=1e-9)
+    assert problem.evaluate(x0, 0.8).criterion == pytest.approx(q_result.criterion, rel=1e-9)
     result = solve(problem, starts=0, initial_guesses=[x0])
     assert result.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     assert result.criterion <= q_result.criterion * (1 + 1e-9)
@@ -229,13 +229,38 @@ def test_user_constraints_see_the_richer_paths(small):
     every instant sees the corrections (the same bound on the quartic path is met)."""
     problem = GaitProblem(_bspline(small, 3))
     x = nominal_guess(problem, 0.8)
-    q1 = problem.evaluate(x, 0.8)["rows"][:, 0]
+    q1 = problem.evaluate(x, 0.8).rows[:, 0]
     limit = float(q1.max()) + 1e-3
     problem.add_path_constraint(lambda s: s.q[0], upper=limit, name="q1_cap")
-    assert problem.evaluate(x, 0.8)["violations"]["q1_cap"]["violation"] == 0.0
+    assert problem.evaluate(x, 0.8).violations["q1_cap"].violation == 0.0
     j = int(np.argmax(problem.family.basis(0.25)[0, 5:]))  # largest correction at T/4
     bump = x.copy()
     bump[problem.layout.unpack(np.arange(x.size)).extra[j]] = 3.0  # of joint 1
     bumped = problem.evaluate(bump, 0.8)
-    assert bumped["violations"]["q1_cap"]["violation"] > 1e-3
-    assert np.max(bumped["rows"][:, 0]) > limit
+    assert bumped.violations["q1_cap"].violation > 1e-3
+    assert np.max(bumped.rows[:, 0]) > limit
+
+
+def test_a_registered_family_must_keep_the_boundary_values():
+    """A correction that does not vanish at mid-step would move q(T/2): refused; a
+    configuration names only known families."""
+    from scipy.interpolate import PPoly
+
+    from armswing.config import ConfigError, config_from_dict
+    from armswing.gait.paths import PathFamily, register_family, unregister_family
+
+    def bad(knots: int, degree: int) -> PPoly:  # s² (1 - s)²: 1/16 at s = 1/2
+        c = np.array([1.0, -2.0, 1.0, 0.0, 0.0]).reshape(5, 1, 1)
+        return PPoly(c, np.array([0.0, 1.0]))
+
+    with pytest.raises(ConfigError, match=r"paths\.family"):
+        config_from_dict({"mode": "bound", "speed": 0.8, "paths": {"family": "bad"}})
+    register_family("bad", bad)
+    try:
+        with pytest.raises(ValueError, match=r"value at s = 0.5 is 0.0625"):
+            PathFamily("bad", knots=1)
+        config_from_dict({"mode": "bound", "speed": 0.8, "paths": {"family": "bad"}})
+    finally:
+        unregister_family("bad")
+    with pytest.raises(ValueError, match="shipped"):
+        register_family("bspline", bad)

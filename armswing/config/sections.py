@@ -223,6 +223,13 @@ class Solver(_Section):
     }
 
 
+def _family_names() -> tuple[str, ...]:
+    """The path families known to this process (shipped and registered)."""
+    from armswing.gait.paths import family_names  # the registry lives with the families
+
+    return family_names()
+
+
 @dataclass(frozen=True, kw_only=True)
 class Paths(_Section):
     """The family of joint paths (docs/parametrization.md, :mod:`armswing.gait.paths`)."""
@@ -246,7 +253,7 @@ class Paths(_Section):
 
     _KEY: ClassVar[str] = "paths"
     _CHECKS: ClassVar[dict[str, Check]] = {
-        "family": lambda v, k: None if v is None else _choice(("quartic", "bspline"))(v, k),
+        "family": lambda v, k: None if v is None else _choice(_family_names())(v, k),
         "knots": _integer(0, 63),
         "degree": _integer(4, 7),
         "span_intervals": _integer(1, 100),

@@ -26,6 +26,7 @@ then the ``aⱼ``; :meth:`PathFamily.basis` gives the matching basis values.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -34,7 +35,41 @@ from scipy.interpolate import BSpline, PPoly
 
 from armswing.gait import polynomial
 
+#: the families this package ships
 FAMILIES = ("quartic", "bspline")
+
+#: a family's corrections: ``(knots, degree) -> PPoly`` on ``[0, 1]`` with one
+#: column per correction (``c`` of shape ``(order, spans, E)``)
+Corrections = Callable[[int, int], PPoly]
+_CORRECTIONS: dict[str, Corrections] = {}
+#: how far from zero a correction may be where it must vanish
+VANISH_TOL = 1e-9
+
+
+def register_family(name: str, corrections: Corrections) -> None:
+    """Add a path family: ``corrections(knots, degree)`` gives its correction
+    functions, which must vanish with their first derivative at ``s = 0`` and
+    ``s = 1`` and vanish at ``s = 1/2`` (checked when a family is made).
+
+    Known to this process only (docs/extending.md, "Adding a path family").
+    """
+    if name in FAMILIES:
+        raise ValueError(f"{name!r} is a shipped path family")
+    if not name.isidentifier():
+        raise ValueError(f"a path family's name must be a word, got {name!r}")
+    _CORRECTIONS[name] = corrections
+
+
+def unregister_family(name: str) -> None:
+    """Remove a family added by :func:`register_family`."""
+    if name in FAMILIES:
+        raise ValueError(f"{name!r} is a shipped path family")
+    _CORRECTIONS.pop(name, None)
+
+
+def family_names() -> tuple[str, ...]:
+    """The families a configuration may name: the shipped ones, then the registered."""
+    return (*FAMILIES, *(k for k in _CORRECTIONS if k not in FAMILIES))
 
 
 @dataclass(frozen=True)
@@ -56,14 +91,16 @@ class PathFamily:
     _pp: PPoly | None = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self) -> None:
-        if self.name not in FAMILIES:
-            raise ValueError(f"unknown path family {self.name!r}; expected one of {FAMILIES}")
+        if self.name not in family_names():
+            raise ValueError(f"unknown path family {self.name!r}; expected one of {family_names()}")
         if self.name == "quartic" and (self.knots, self.degree) != (0, 4):
             raise ValueError("the quartic family has no knots and degree 4")
         if self.knots < 0 or self.degree < 4:
             raise ValueError(f"knots must be >= 0 and degree >= 4, got {self.knots}, {self.degree}")
-        if self.name == "bspline":
-            object.__setattr__(self, "_pp", _corrections(self.knots, self.degree))
+        if self.name != "quartic":
+            pp = _CORRECTIONS[self.name](self.knots, self.degree)
+            _check_vanishing(self.name, pp)
+            object.__setattr__(self, "_pp", pp)
 
     # ------------------------------------------------------------- sizes
     @property
@@ -228,6 +265,21 @@ def _corrections(knots: int, degree: int) -> PPoly:
     return PPoly(c, xs)
 
 
+def _check_vanishing(name: str, pp: PPoly) -> None:
+    """ValueError unless every correction keeps the five boundary values."""
+    if pp.c.shape[2] == 0:
+        return
+    for s, nu in ((0.0, 0), (0.0, 1), (1.0, 0), (1.0, 1), (0.5, 0)):
+        worst = float(np.max(np.abs(pp(s, nu))))
+        if worst > VANISH_TOL:
+            what = "value" if nu == 0 else "derivative"
+            raise ValueError(
+                f"path family {name!r}: a correction's {what} at s = {s:g} is {worst:.3g}, "
+                "not 0 (it would move the boundary values)"
+            )
+
+
+_CORRECTIONS["bspline"] = _corrections
 QUARTIC = PathFamily()
 
 
