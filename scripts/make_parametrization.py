@@ -343,6 +343,7 @@ def report(args: argparse.Namespace) -> int:
         "checks without simulation (dense re-check, cyclicity, record, criterion) "
         "unless the table says otherwise.",
         "",
+        *[f"{note}\n" for note in meta.get("notes", [])],
         "## Criterion against K",
         "",
     ]
