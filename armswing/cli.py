@@ -151,11 +151,10 @@ def _previous_params(folder: str, config) -> list[float]:
     """The decision vector of the result in ``folder``, checked against ``config``'s
     problem (ResultFileError otherwise), read before any folder is claimed."""
     from armswing.gait.layout import DecisionLayout
-    from armswing.gait.modes import coordinates
     from armswing.gait.paths import family_of
     from armswing.gait.start_from import previous_params
 
-    n = coordinates(config.mode)
+    n = config.n
     size = DecisionLayout(n, extra=family_of(config).extra).size
     return previous_params(folder, config.mode, n, size)
 

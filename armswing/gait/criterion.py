@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from armswing.gait.problem import quadrature_weights
 from armswing.gait.result import GaitResult
+from armswing.gait.transcription import quadrature_weights
 
 
 def joint_shares(tau: np.ndarray, period: float, step: float, rule: str) -> np.ndarray:
