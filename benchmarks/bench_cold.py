@@ -73,7 +73,7 @@ def plain_sx(config: str) -> int:
     V = cfg.speed
     points = starting_points(problem, V, cfg.solver.starts, cfg.solver.seed, cfg.solver.spread)
     best = None
-    for i, x0 in enumerate(points):
+    for i, (x0, _origin) in enumerate(points):
         tic = time.perf_counter()
         sol = solver(x0=x0, p=tr.parameters(V), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
         status = solver.stats()["return_status"]

@@ -3,7 +3,9 @@
 For one mode and speed (swing 0.8 m/s by default): the quartic optimum (one start
 from the nominal guess, no screening), then for each K the B-spline family's NLP
 solved once from that optimum laid into it (:func:`armswing.gait.ladder.warm_start`;
-K = 4 is reached in one step, not up the ladder). Per K: the decision vector's
+K = 4 is reached in one step, not up the ladder) with the IPOPT options of a warm
+start (``--stage refine``, the default: :data:`armswing.gait.solve.REFINE_OPTIONS`,
+as the ladder and every warm start use; ``cold``: IPOPT's defaults). Per K: the decision vector's
 size, the instants, the non-zeros of the constraint Jacobian and of the Lagrangian's
 Hessian (structural, from CasADi), the graph build time, the IPOPT wall time and
 iterations, and the criterion. Medians of ``--runs`` solves.
@@ -11,7 +13,7 @@ iterations, and the criterion. Medians of ``--runs`` solves.
 Usage::
 
     python benchmarks/bench_paths.py [--mode swing] [--speed 0.8] [--knots 1 2 4 7]
-        [--build sx] [--runs 3] [--json out.json]
+        [--build sx] [--runs 3] [--stage refine] [--json out.json]
 """
 
 from __future__ import annotations
@@ -42,18 +44,18 @@ def sparsity(solver) -> tuple[int, int, tuple[int, int]]:
     return int(jac.nnz()), int(hess.nnz()), (int(jac.size1()), int(jac.size2()))
 
 
-def run_one(cfg, x0: np.ndarray, V: float, runs: int, build: str) -> dict:
+def run_one(cfg, x0: np.ndarray, V: float, runs: int, build: str, stage: str = "cold") -> dict:
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
-    solver = nlp_solver(problem)
+    solver = nlp_solver(problem, stage=stage)
     build_s = time.perf_counter() - tic
     tr = problem.solvers["transcription"]
     times, its, crit = [], [], None
     for _ in range(runs):
-        x, status, it, f, elapsed = _ipopt(solver, tr, x0, V)
-        times.append(elapsed)
-        its.append(it)
-        crit = f
+        run = _ipopt(solver, tr, x0, V)
+        times.append(run.time_s)
+        its.append(run.iterations)
+        crit, status, x = run.objective, run.status, run.x
     jnnz, hnnz, shape = sparsity(solver)
     return {
         "knots": problem.family.knots,
@@ -81,6 +83,12 @@ def main() -> None:
     ap.add_argument("--knots", type=int, nargs="+", default=[1, 2, 4, 7])
     ap.add_argument("--build", default="sx", choices=("sx", "map", "compiled"))
     ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument(
+        "--stage",
+        default="refine",
+        choices=("cold", "refine"),
+        help="IPOPT options of the warm-started solves (refine: as the ladder)",
+    )
     ap.add_argument("--json")
     args = ap.parse_args()
     base = load_config(
@@ -97,7 +105,7 @@ def main() -> None:
     for k in args.knots:
         cfg = rung_config(base, k)
         x0 = warm_start(x_q, qp.family, coeffs, GaitProblem(cfg))
-        rows.append(run_one(cfg, x0, V, args.runs, args.build))
+        rows.append(run_one(cfg, x0, V, args.runs, args.build, args.stage))
     print(f"{args.mode} {V:g} m/s, build {args.build}, {os.cpu_count()} cores")
     print("  K  vars  instants  rows   jac nnz (per row)  hess nnz  build s  solve s  it  "
           "criterion")  # fmt: skip

@@ -8,7 +8,9 @@ from __future__ import annotations
 import errno
 import json
 import os
+import signal
 import stat
+import time
 
 import casadi as ca
 import numpy as np
@@ -182,3 +184,49 @@ def test_leftovers_of_a_killed_build_are_removed_a_day_later(cache, monkeypatch)
     assert not old.exists() and new.exists()  # a recent one may be a running build's
     for p in cache.glob(".nlp_*.casadi"):  # the job this test did not run
         p.unlink()
+
+
+def test_a_compile_that_would_exhaust_the_memory_is_not_started(cache, monkeypatch):
+    ran, real = [], compiled._compile
+    monkeypatch.setattr(compiled, "available_memory", lambda: 1_000_000)  # 1 MB free
+    monkeypatch.setattr(compiled, "_compile", lambda *a: (ran.append(a), real(*a)))
+    with pytest.warns(RuntimeWarning, match=r"would take about .* GB of memory"):
+        assert compiled.compiled_or_none(tiny_nlp()) is None
+    assert ran == [] and leftovers(cache) == []
+    monkeypatch.setattr(compiled, "available_memory", lambda: None)  # unknown: compile
+    assert compiled.compiled_or_none(tiny_nlp()) is not None
+    assert len(ran) == 1
+
+
+def test_a_terminated_background_compile_leaves_nothing_behind(cache, tmp_path, monkeypatch):
+    """SIGTERM to the detached compiler process: the compiler it runs is killed, its
+    temporary folder, the job file and the locks are released, and the next run can
+    compile the library."""
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(temp))
+    pid_file = tmp_path / "compiler.pid"
+    slow = tmp_path / "slow-cc"
+    slow.write_text(f"#!/bin/sh\necho $$ > {pid_file}\nexec sleep 60\n")
+    slow.chmod(0o755)
+    fn = compiled.nlp_function(tiny_nlp())
+    key = compiled.library_key(fn)
+    proc = compiled.start_background(fn, key, str(slow))
+    try:
+        for _ in range(600):  # until the "compiler" runs (code generation comes first)
+            if pid_file.exists() and pid_file.read_text().strip():
+                break
+            time.sleep(0.1)
+        compiler_pid = int(pid_file.read_text())
+        proc.terminate()
+        assert proc.wait(timeout=30) == 128 + signal.SIGTERM
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    time.sleep(0.2)
+    with pytest.raises(ProcessLookupError):
+        os.kill(compiler_pid, 0)
+    assert list(temp.iterdir()) == []  # the code-generation folder is gone
+    assert leftovers(cache) == []  # no job file, no failure note
+    library = compiled.compiled_or_none(tiny_nlp())  # locks free: compiled now
+    np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)

@@ -33,6 +33,7 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import stat
 import subprocess
 import sys
@@ -58,6 +59,14 @@ BACKGROUND_ENV = "ARMSWING_BACKGROUND_COMPILE"
 
 #: seconds between the "still compiling" lines of a foreground compile
 HEARTBEAT_S = 15.0
+
+#: the compiler's peak memory per byte of C code, measured with -O1 (gcc 12): the
+#: 23.8 MB file of the 51-instant quartic NLP peaked at 2.2 GB, the 50.7 MB file of a
+#: B-spline family with 4 knots at 6.2 GB (docs/performance.md)
+COMPILE_MEMORY_PER_BYTE = 130
+
+#: share of the memory available now that a compile may be expected to take
+COMPILE_MEMORY_SHARE = 0.7
 
 Log = Callable[[str], None]
 
@@ -269,6 +278,7 @@ def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log
             except (RuntimeError, OSError) as exc:
                 raise BuildError(f"CasADi could not write the C code ({_short(exc)})") from exc
             built = Path(tmp) / paths["library"].name
+            _check_memory(source.stat().st_size)
             _compile(compiler, source, built, log)
             tmp_lib = folder / f".{paths['library'].name}.{os.getpid()}.tmp"
             tmp_rec = folder / f".{paths['record'].name}.{os.getpid()}.tmp"
@@ -292,6 +302,32 @@ def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log
     finally:
         for p in temps:
             p.unlink(missing_ok=True)
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available now (``MemAvailable`` of /proc/meminfo), or None
+    where that is not known."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def _check_memory(source_bytes: int) -> None:
+    """Refuse to compile C code whose expected peak memory exceeds
+    :data:`COMPILE_MEMORY_SHARE` of the memory available now (a compiler killed by the
+    kernel for want of memory may take other processes with it)."""
+    need = COMPILE_MEMORY_PER_BYTE * source_bytes
+    free = available_memory()
+    if free is not None and need > COMPILE_MEMORY_SHARE * free:
+        raise BuildError(
+            f"compiling its {source_bytes / 1e6:.0f} MB of C code would take about "
+            f"{need / 1e9:.1f} GB of memory, {free / 1e9:.1f} GB are available"
+        )
 
 
 def _compile(compiler: str, source: Path, built: Path, log) -> None:
@@ -375,6 +411,9 @@ def _background_main(argv: list[str]) -> int:
     job, key, compiler = argv
     with suppress(OSError):
         os.nice(5)
+    # a terminated compile cleans up like an interrupted one: the compiler is killed,
+    # its temporary folder and the job file are removed, no lock is left held
+    signal.signal(signal.SIGTERM, _exit_on_signal)
     try:
         fn = ca.Function.load(job)
         build_library(fn, key, compiler)
@@ -386,6 +425,10 @@ def _background_main(argv: list[str]) -> int:
         return 1
     finally:
         Path(job).unlink(missing_ok=True)
+
+
+def _exit_on_signal(signum: int, frame) -> None:
+    raise SystemExit(128 + signum)
 
 
 # --------------------------------------------------------------------------- entry point
