@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import importlib
 import re
+import time
+from functools import partial
 
 from armswing import GaitProblem, load_config
+from armswing.gait.solve import nlp_solver
+from armswing.heartbeat import heartbeat
+
+solve_module = importlib.import_module("armswing.gait.solve")
 
 FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
 
@@ -39,3 +46,27 @@ def test_a_sweep_worker_prints_compile_notices_only(capsys):
         "swing-0.8: compiling the C library of the 51-instant NLP in the background for the "
         "next run"
     ]
+
+
+def test_heartbeat_reports_while_its_body_runs_and_stops_after():
+    lines: list[str] = []
+    with heartbeat(lines.append, "waiting", every=0.05):
+        time.sleep(0.32)
+    during = len(lines)
+    time.sleep(0.15)
+    assert 4 <= during <= 7 and len(lines) == during  # nothing after the body
+    seconds = [float(re.search(r"still waiting \((\d+) s\)", line).group(1)) for line in lines]
+    assert seconds == sorted(seconds)
+
+
+def test_the_graph_build_is_not_silent(monkeypatch):
+    """CasADi's derivative build runs without Python's lock: the lines come during it."""
+    monkeypatch.setattr(solve_module, "heartbeat", partial(heartbeat, every=0.1))
+    problem = GaitProblem(load_config("configs/bound_0.8.yaml", FAST))
+    lines: list[str] = []
+    tic = time.perf_counter()
+    nlp_solver(problem, log=lines.append)
+    took = time.perf_counter() - tic
+    beats = [line for line in lines if "still building the 21-instant NLP's graph" in line]
+    assert took > 0.5  # the graph of 21 instants and its exact Hessian
+    assert len(beats) >= int(took / 0.1) // 2  # on time, not all at the end

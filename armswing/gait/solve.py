@@ -26,6 +26,7 @@ from armswing.gait.records import Candidate, Evaluation, IpoptRun, ScreenRecord
 from armswing.gait.result import GaitResult, StartOutcome
 from armswing.gait.trajectory import TrajectoryLayout
 from armswing.gait.validity import CONVERGED, assess
+from armswing.heartbeat import heartbeat
 
 
 def ipopt_options(solver_cfg) -> dict:
@@ -109,7 +110,9 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
             cache[kind] = ca.nlpsol("gait", "ipopt", str(library), opts)
         else:
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-            cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
+            what = f"building the {problem.samples}-instant NLP's graph and its derivatives"
+            with heartbeat(log, what):
+                cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
             elapsed = time.perf_counter() - tic
             if log is not None and elapsed > BUILD_NOTICE_S:
                 log(f"  built the {problem.samples}-instant NLP's graph and its derivatives "
