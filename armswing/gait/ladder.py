@@ -3,12 +3,24 @@
 Each rung starts from the previous rung's optimum, laid into the richer family
 exactly (:meth:`armswing.gait.paths.PathFamily.fit`: the five boundary values are
 shared and the knot sets nest, ``K → 2 K + 1``), so its first iterate is the
-previous optimum and IPOPT can only go down from there.
+previous optimum and IPOPT can only go down from there, *on the same constraints*.
+
+The climb does not keep them the same: the grid grows with K
+(``paths.span_intervals``) and a rung whose optimum breaks a rule between the
+instants gets constraint-only instants there (:mod:`armswing.gait.between`), or
+as a last resort a grid twice as fine. Criteria of different grids are not
+comparable (a finer grid's optimum may be higher), so :func:`solve_ladder` then
+solves every rung again on the climb's last problem (its grid ``N*`` and its
+constraint-only instants ``S*``): rung K from rung K - 1's optimum there (laid in
+exactly) and from its own climb optimum, keeping the lower feasible one. The
+reported sequence is then non-increasing unless IPOPT leaves the basin of a
+feasible start, which :class:`Ladder` records (:attr:`Ladder.rises`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -48,22 +60,27 @@ def warm_start(params, source: PathFamily, coeffs, target_problem) -> np.ndarray
     return source_layout.with_extra(params, target_problem.family.extra, values)
 
 
-#: a rung whose optimum fails the validity rules between the instants (a violation
-#: on the denser grid, the swing sole below the ground) is solved again from there
-#: on a grid twice as fine, at most this many times
+#: a rung whose optimum fails the validity rules between the instants even with
+#: constraint-only instants there is solved again on a grid twice as fine, at most
+#: this many times
 REFINEMENTS = 2
+#: passes of the common phase at most (a pass that needs constraint-only instants
+#: the others lack starts the phase again with them)
+COMMON_PASSES = 3
 
 
 class Rungs:
-    """The problems of one configuration's ladder, built once per (K, instants) and
-    reused for every speed (their NLPs do not depend on the speed)."""
+    """The problems of one configuration's ladder, built once per (K, instants,
+    constraint-only instants) and reused for every speed (their NLPs do not depend on
+    the speed)."""
 
     def __init__(self, config) -> None:
         self.config = config
-        self._problems: dict[tuple[int, int | None], object] = {}
+        self._problems: dict[tuple, object] = {}
 
-    def problem(self, knots: int, samples: int | None = None):
-        """The problem of rung ``knots`` (on at least ``samples`` instants)."""
+    def problem(self, knots: int, samples: int | None = None, instants=()):
+        """The problem of rung ``knots`` (on at least ``samples`` instants, with the
+        constraint-only ``instants``)."""
         from armswing.config import apply_overrides
         from armswing.gait.problem import GaitProblem
 
@@ -71,37 +88,180 @@ class Rungs:
         if samples is not None and samples > cfg.grid.samples:
             cfg = apply_overrides(cfg, {"grid.samples": int(samples)})
         cfg = sampled_config(cfg)
-        key = (knots, cfg.grid.samples)
+        extra = tuple(np.round(np.unique(np.asarray(instants, dtype=float)), 12))
+        key = (knots, cfg.grid.samples, extra)
         if key not in self._problems:
-            self._problems[key] = GaitProblem(cfg)
+            self._problems[key] = GaitProblem(cfg, constraint_instants=extra)
         return self._problems[key]
 
-    def climb(self, knots: int, V: float, prev_result, prev_problem, progress=None, log=None):
-        """Solve rung ``knots`` at speed ``V`` from ``prev_result`` (of ``prev_problem``).
+    def like(self, knots: int, other):
+        """The problem of rung ``knots`` on ``other``'s grid and constraint-only instants."""
+        return self.problem(knots, other.samples, other.constraint_instants)
 
-        Returns ``(result, problem)``; when the optimum fails the validity rules only
-        between the instants, the rung is solved again from it on a grid twice as
-        fine (:data:`REFINEMENTS` times at most).
-        """
+    def adopt(self, problem) -> None:
+        """Cache a problem made elsewhere (constraint generation) under its key."""
+        extra = tuple(np.round(problem.constraint_instants, 12))
+        self._problems.setdefault((problem.family.knots, problem.samples, extra), problem)
+
+    def settle(self, problem, V: float, result, progress=None, log=None):
+        """``result`` of ``problem`` made feasible between the instants: constraint
+        generation, then (as a last resort) a grid twice as fine, :data:`REFINEMENTS`
+        times at most. Returns ``(result, problem)``."""
+        from armswing.gait.between import enforce_between
         from armswing.gait.solve import solve
 
-        problem = self.problem(knots, prev_problem.samples)
-        x_prev = np.asarray(prev_result.params, dtype=float)
-        coeffs = prev_problem.boundary_function()(x=x_prev, V=V)["coeffs"]
-        x0 = warm_start(x_prev, prev_problem.family, coeffs, problem)
-        result = solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
-                       log=log)  # fmt: skip
-        for _ in range(REFINEMENTS):
-            if result.success or not _refinable(result):
+        for attempt in range(REFINEMENTS + 1):
+            result, problem = enforce_between(problem, result, V, progress=progress, log=log)
+            self.adopt(problem)
+            if result.success or not _refinable(result) or attempt == REFINEMENTS:
                 break
             finer = 2 * (problem.samples - 1) + 1
             if log is not None:
-                log(f"ladder: K = {knots} at {V:g} m/s: {result.starts[-1].reason}; "
-                    f"solving again on {finer} instants")  # fmt: skip
-            problem = self.problem(knots, finer)
+                log(f"ladder: K = {problem.family.knots} at {V:g} m/s: "
+                    f"{result.starts[-1].reason}; solving again on {finer} instants")  # fmt: skip
+            problem = self.problem(problem.family.knots, finer, problem.constraint_instants)
             result = solve(problem, speed=V, starts=0, initial_guesses=[result.params],
                            progress=progress, log=log)  # fmt: skip
         return result, problem
+
+    def climb(self, knots: int, V: float, prev_result, prev_problem, progress=None, log=None):
+        """Solve rung ``knots`` at speed ``V`` from ``prev_result`` (of ``prev_problem``),
+        on at least the previous grid and with its constraint-only instants.
+
+        Returns ``(result, problem)`` after :meth:`settle`.
+        """
+        problem = self.like(knots, prev_problem)
+        result = self.from_rung(problem, V, prev_result, prev_problem, progress, log)
+        return self.settle(problem, V, result, progress, log)
+
+    def from_rung(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
+        """One warm start of ``problem`` from ``prev_result`` of ``prev_problem`` (its
+        path laid into ``problem``'s family, :func:`warm_start`)."""
+        from armswing.gait.solve import solve
+
+        x_prev = np.asarray(prev_result.params, dtype=float)
+        coeffs = prev_problem.boundary_function()(x=x_prev, V=V)["coeffs"]
+        x0 = warm_start(x_prev, prev_problem.family, coeffs, problem)
+        return solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
+                     log=log)  # fmt: skip
+
+
+@dataclass
+class Rung:
+    """One rung of a ladder: its result and the problem it solves.
+
+    ``start`` says where the reported optimum came from: ``"climb"`` (the climb's
+    own solve), ``"previous rung"`` (the common phase, from the rung below laid in)
+    or ``"own optimum"`` (the common phase, from the climb's optimum).
+    """
+
+    knots: int
+    result: object
+    problem: object
+    start: str = "climb"
+    time_s: float = 0.0
+
+
+@dataclass
+class Ladder:
+    """A solved ladder.
+
+    Attributes
+    ----------
+    paper : GaitResult
+        The quartic on the configuration's own grid (what the rest of the toolkit
+        reports for the quartic).
+    climb : list of Rung
+        The climb on the ladder's grid: the quartic there, then each rung from the
+        one below (with the constraint-only instants found so far).
+    rungs : list of Rung
+        The reported sequence, every rung on the same problem (grid ``samples`` and
+        constraint-only instants) as the others; empty when no rung above the
+        quartic was solved.
+    rises : list of int
+        Rungs whose reported criterion is above the one below (IPOPT left its
+        start's basin from both starts): reported, never hidden.
+    failed : Rung or None
+        The climb's rung that found no feasible optimum (the climb stopped there).
+    """
+
+    paper: object
+    climb: list[Rung] = field(default_factory=list)
+    rungs: list[Rung] = field(default_factory=list)
+    rises: list[int] = field(default_factory=list)
+    failed: Rung | None = None
+
+    @property
+    def samples(self) -> int:
+        """Instants of the common grid ``N*``."""
+        return self.rungs[-1].problem.samples if self.rungs else self.climb[0].problem.samples
+
+    @property
+    def results(self) -> list:
+        """The reported results, quartic first (the climb's when no common phase)."""
+        return [r.result for r in (self.rungs or self.climb)]
+
+
+def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=None) -> list[Rung]:
+    """Every rung of ``climb`` on its last rung's problem (grid and constraint-only
+    instants). A rung climbed on that very problem from the rung below as reported is
+    kept; any other is solved there from the reported rung below (laid in) and from
+    its own climb optimum, the lower feasible one kept.
+
+    A solve that needs constraint-only instants the others lack (:meth:`Rungs.settle`)
+    starts the phase again with them (:data:`COMMON_PASSES` passes at most).
+    """
+    import time
+
+    top = climb[-1].problem
+    out: list[Rung] = []
+    for _ in range(COMMON_PASSES):
+        out, restart, same = [], None, True
+        for own in climb:
+            problem = rungs.like(own.knots, top)
+            if same and own.problem is problem:
+                out.append(own)
+                continue
+            same = False
+            tic = time.perf_counter()
+            tries: list[tuple[str, object]] = []
+            if out:
+                below = out[-1]
+                tries.append(("previous rung", rungs.from_rung(
+                    problem, V, below.result, below.problem, progress, log)))  # fmt: skip
+            if own.problem is problem:
+                tries.append(("climb", own.result))
+            else:
+                tries.append(("own optimum", rungs.from_rung(
+                    problem, V, own.result, own.problem, progress, log)))  # fmt: skip
+            good = [t for t in tries if t[1].success]
+            if not good:  # between-instant violations: constraint generation from the best
+                name, res = min(tries, key=lambda t: t[1].max_violation)
+                res, settled = rungs.settle(problem, V, res, progress, log)
+                if settled is not problem and res.success:
+                    restart = settled
+                    break
+                good = [(name, res)]
+            name, res = min(good, key=lambda t: t[1].criterion)
+            out.append(Rung(own.knots, res, problem, name, time.perf_counter() - tic))
+            if not res.success:
+                break
+        if restart is None:
+            return out
+        top = rungs.like(climb[-1].knots, restart)
+        if log is not None:
+            log(f"ladder: common phase again on {top.samples} instants with "
+                f"{top.constraint_instants.size} constraint-only instant(s)")  # fmt: skip
+    return out
+
+
+def rises(sequence: list[Rung]) -> list[int]:
+    """Indices of rungs whose criterion is above the one below (both feasible)."""
+    return [
+        i for i in range(1, len(sequence))
+        if sequence[i].result.success and sequence[i - 1].result.success
+        and sequence[i].result.criterion > sequence[i - 1].result.criterion
+    ]  # fmt: skip
 
 
 def _refinable(result) -> bool:
@@ -109,6 +269,75 @@ def _refinable(result) -> bool:
     x = np.asarray(result.params, dtype=float)
     ok_status = result.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     return bool(x.size) and bool(np.all(np.isfinite(x))) and ok_status
+
+
+def common_samples(config, knots: list[int]) -> int:
+    """Instants of the ladder's grid: those the top rung's family needs
+    (:func:`armswing.gait.paths.sampled_config`), at least the configuration's."""
+    top = max(knots, default=0)
+    return int(sampled_config(rung_config(config, top)).grid.samples)
+
+
+def climb_ladder(
+    config,
+    knots: list[int],
+    start=None,
+    progress: Callable | None = None,
+    log: Callable[[str], None] | None = None,
+    rung: Callable[[int, object], None] | None = None,
+    stop: Callable[[list[Rung]], bool] | None = None,
+    rungs: Rungs | None = None,
+) -> Ladder:
+    """The quartic (the configured search, or ``start``) on the configuration's grid;
+    the quartic again on the grid of the top rung (:func:`common_samples`); each of
+    ``knots`` from the one below on that grid (:meth:`Rungs.climb`); then
+    :func:`common_phase`, which solves again only the rungs whose problem the climb
+    changed since (constraint-only instants added above them, or a grid refined).
+
+    The climb stops at the first rung without a feasible optimum (it is not part of
+    the reported sequence), or when ``stop(climb)`` says so after a rung.
+    """
+    import time
+
+    from armswing.gait.solve import solve
+
+    rungs = Rungs(config) if rungs is None else rungs
+    V = float(config.speed)
+    problem = rungs.problem(0)
+    paper = start or solve(problem, speed=V, progress=progress, log=log)
+    ladder = Ladder(paper, [Rung(0, paper, problem)])
+    if rung is not None:
+        rung(0, paper)
+    if not paper.success or not knots:
+        return ladder
+    tic = time.perf_counter()
+    common = rungs.problem(0, common_samples(config, knots))
+    if common is not problem:
+        result = rungs.from_rung(common, V, paper, problem, progress, log)
+        result, common = rungs.settle(common, V, result, progress, log)
+        ladder.climb = [Rung(0, result, common, "climb", time.perf_counter() - tic)]
+        if not result.success:
+            ladder.failed = ladder.climb[0]
+            return ladder
+    for k in knots:
+        below = ladder.climb[-1]
+        tic = time.perf_counter()
+        result, problem = rungs.climb(k, V, below.result, below.problem, progress, log)
+        step = Rung(k, result, problem, "climb", time.perf_counter() - tic)
+        if rung is not None:
+            rung(k, result)
+        if not result.success:
+            if log is not None:
+                log(f"ladder: K = {k} found no feasible optimum; stopping there")
+            ladder.failed = step
+            break
+        ladder.climb.append(step)
+        if stop is not None and stop(ladder.climb):
+            break
+    if len(ladder.climb) > 1:
+        ladder.rungs = common_phase(rungs, ladder.climb, V, progress, log)
+        ladder.rises = rises(ladder.rungs)
+    return ladder
 
 
 def solve_ladder(
@@ -119,8 +348,8 @@ def solve_ladder(
     start=None,
 ) -> list:
     """Solve the quartic (the configured search), then each rung of
-    :func:`ladder_knots` from the previous optimum (that one start only, with
-    :meth:`Rungs.climb`'s refinement).
+    :func:`ladder_knots` from the previous optimum, then every rung again on the
+    same problem (:func:`climb_ladder`).
 
     Parameters
     ----------
@@ -129,42 +358,29 @@ def solve_ladder(
     progress, log : callable, optional
         Passed to :func:`armswing.gait.solve.solve`.
     rung : callable, optional
-        Called with ``(knots, result)`` after each rung.
+        Called with ``(knots, result)`` after each rung of the climb.
     start : GaitResult, optional
         A quartic optimum to start from instead of solving the quartic.
 
     Returns
     -------
     list of GaitResult
-        One per rung, the quartic first; each result's ``search["ladder"]`` lists
-        the rungs so far (``knots``, ``criterion``, ``success``, ``time_s``). The
-        climb stops at the first rung without a feasible optimum.
+        One per rung of the common phase, the quartic (on the common grid) first;
+        each result's ``search["ladder"]`` lists the rungs so far (``knots``,
+        ``criterion``, ``success``, ``time_s``, ``samples``, ``start``) and
+        ``search["ladder_paper"]`` the quartic on the configuration's own grid.
     """
-    from armswing.gait.solve import solve
-
-    rungs = Rungs(config)
-    top = int(config.paths.knots)
-    V = float(config.speed)
-    results: list = []
+    ladder = climb_ladder(config, ladder_knots(int(config.paths.knots)), start, progress, log,
+                          rung)  # fmt: skip
+    sequence = ladder.rungs or ladder.climb
     history: list[dict] = []
-    prev_result, prev_problem = start, None
-    for knots in [0, *ladder_knots(top)]:
-        if knots == 0:
-            problem = rungs.problem(0)
-            result = prev_result or solve(problem, progress=progress, log=log)
-        else:
-            result, problem = rungs.climb(knots, V, prev_result, prev_problem, progress, log)
-        history.append(_entry(knots, result))
-        result.search = {**result.search, "ladder": list(history)}
-        results.append(result)
-        if rung is not None:
-            rung(knots, result)
-        if not result.success:
-            if knots and log is not None:
-                log(f"ladder: K = {knots} found no feasible optimum; stopping there")
-            break
-        prev_result, prev_problem = result, problem
-    return results
+    paper = {**_entry(0, ladder.paper), "samples": ladder.climb[0].problem.samples}
+    for step in sequence:
+        history.append({**_entry(step.knots, step.result), "samples": step.problem.samples,
+                        "start": step.start})  # fmt: skip
+        step.result.search = {**step.result.search, "ladder": list(history),
+                              "ladder_paper": paper}  # fmt: skip
+    return [s.result for s in sequence]
 
 
 def _entry(knots: int, result) -> dict:

@@ -76,9 +76,25 @@ class GaitProblem:
     scale_samples : bool
         Raise ``grid.samples`` to ``paths.span_intervals`` intervals per knot span
         (:func:`armswing.gait.paths.sampled_config`; ``self.config`` then says so).
+    constraint_instants : sequence of float
+        Normalized instants strictly inside ``(0, 1)`` where every path constraint is
+        also enforced, without quadrature weight (none by default: the NLP is then
+        exactly the one without this argument). Constraint generation adds the
+        instants of the dense re-check where an optimum broke a rule between the
+        instants (:func:`armswing.gait.between.enforce_between`).
     """
 
-    def __init__(self, config, biped: Biped | None = None, scale_samples: bool = True) -> None:
+    def __init__(
+        self,
+        config,
+        biped: Biped | None = None,
+        scale_samples: bool = True,
+        constraint_instants: Sequence[float] = (),
+    ) -> None:
+        extra_s = np.unique(np.asarray(constraint_instants, dtype=float).ravel())
+        if extra_s.size and not (extra_s.min() > 0.0 and extra_s.max() < 1.0):
+            raise ValueError("constraint instants must lie strictly inside (0, 1)")
+        self.constraint_instants = extra_s
         self.family = family_of(config)
         if scale_samples:
             config = sampled_config(config, self.family)
@@ -97,6 +113,10 @@ class GaitProblem:
         self._user_path: list[UserConstraint] = []
         self._user_impact: list[UserConstraint] = []
         self._inverse_geometry = self.biped.reach_limited_geometry_function()
+        if extra_s.size:  # an instant the grid or the clearance sub-grid has already
+            taken = np.concatenate([np.linspace(0.0, 1.0, self.samples), self.clearance_instants()])
+            near = np.min(np.abs(extra_s[:, None] - taken[None, :]), axis=1) < 1e-12
+            self.constraint_instants = extra_s[~near]
         self._reset()
         apply_to(self, getattr(config, "constraints", ()))  # the configuration's own
 
@@ -153,11 +173,22 @@ class GaitProblem:
             return None
         if self._plain is None:
             grid = dataclasses.replace(self.config.grid, clearance_factor=1)
-            plain = GaitProblem(dataclasses.replace(self.config, grid=grid), self.biped)
+            plain = GaitProblem(dataclasses.replace(self.config, grid=grid), self.biped,
+                                constraint_instants=self.constraint_instants)  # fmt: skip
             plain._user_path = list(self._user_path)
             plain._user_impact = list(self._user_impact)
             self._plain = plain
         return self._plain
+
+    def with_constraint_instants(self, instants: Sequence[float]) -> GaitProblem:
+        """The same problem (model, grid, user constraints) with its
+        :attr:`constraint_instants` and ``instants`` as constraint-only instants."""
+        both = np.concatenate([self.constraint_instants, np.asarray(instants, dtype=float)])
+        other = GaitProblem(self.config, self.biped, scale_samples=False,
+                            constraint_instants=both)  # fmt: skip
+        other._user_path = list(self._user_path)
+        other._user_impact = list(self._user_impact)
+        return other
 
     # -------------------------------------------------------- user constraints
     def add_path_constraint(
@@ -469,7 +500,9 @@ class GaitProblem:
         Constraint order: the impact families (once), then for every instant the
         families evaluated there (``g_all``, column by column), then the interior
         families at the interior instants, then the swing sole's heel and toe
-        heights at the :meth:`clearance_instants`. ``solver.build`` picks the graph type:
+        heights at the :meth:`clearance_instants`, then (if any) every path family
+        at the :attr:`constraint_instants` (``g_all`` then ``g_interior``).
+        ``solver.build`` picks the graph type:
         ``sx`` inlines every instant into one SX graph; ``map`` and ``compiled``
         call the per-instant function through ``Function.map`` in an MX graph
         (``compiled`` then hands the NLP's functions to the C compiler, see
@@ -510,6 +543,15 @@ class GaitProblem:
         clear_lo, clear_hi = np.zeros(2 * between.size), np.full(2 * between.size, np.inf)
         lbg = np.concatenate([imp_lo, np.tile(all_lo, N), np.tile(int_lo, N - 2), clear_lo])
         ubg = np.concatenate([imp_hi, np.tile(all_hi, N), np.tile(int_hi, N - 2), clear_hi])
+        extra_s = self.constraint_instants
+        if extra_s.size:  # constraint-only instants: every path family, no weight
+            M = extra_s.size
+            e_all, e_int, _, _, _ = instant.map(M, "serial")(
+                self.instant_path(C, extra_s), T, extra_s.reshape(1, -1), d, V, P
+            )
+            g = ca.vertcat(g, ca.vec(e_all), ca.vec(e_int))
+            lbg = np.concatenate([lbg, np.tile(all_lo, M), np.tile(int_lo, M)])
+            ubg = np.concatenate([ubg, np.tile(all_hi, M), np.tile(int_hi, M)])
         lbx, ubx = self.variable_bounds()
         self._transcriptions[build] = Transcription(
             x=x, p=p, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx,

@@ -1,0 +1,143 @@
+"""Constraint generation: enforce the path constraints where an optimum broke them
+between the instants.
+
+The NLP constrains the path at its instants only; the success rule and
+``armswing-verify`` re-check it on a denser grid. An optimum may so keep every
+rule at the instants and break one in between (a richer path family bends more
+between them). Rather than refining the whole grid (which changes the criterion's
+quadrature, so the optimum), :func:`enforce_between` adds the dense instants where
+a rule is broken as constraint-only instants
+(:attr:`armswing.gait.problem.GaitProblem.constraint_instants`: every path
+constraint, no quadrature weight) and solves again from the optimum, until the
+dense re-check passes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from armswing.gait.constraints import violation
+from armswing.gait.validity import CONVERGED, clearance_tolerance, verification_instants
+
+#: rounds of constraint generation at most
+ROUNDS = 4
+#: a dense instant is added where a rule's violation is a local maximum above this
+#: fraction of its tolerance (below the tolerance, so one round usually suffices)
+ADD_FRACTION = 0.5
+
+
+@dataclass(frozen=True)
+class DenseCheck:
+    """Per-row violations of the path constraints on a dense grid.
+
+    Attributes
+    ----------
+    s : ndarray
+        ``(M,)`` normalized instants of the dense grid.
+    excess : ndarray
+        ``(rows, M)`` violation of each constraint row divided by its tolerance
+        (``solver.feasibility_tol``; the clearance rows ``limits.clearance_tol``).
+    names : list of str
+        Constraint family of each row.
+    """
+
+    s: np.ndarray
+    excess: np.ndarray
+    names: list[str]
+
+    @property
+    def worst(self) -> float:
+        """Largest violation over tolerance (0 when there is none)."""
+        return float(self.excess.max(initial=0.0))
+
+    def where(self) -> tuple[str, float]:
+        """Family and instant ``s`` of the worst violation."""
+        r, i = np.unravel_index(int(np.argmax(self.excess)), self.excess.shape)
+        return self.names[r], float(self.s[i])
+
+    def instants(self, fraction: float = ADD_FRACTION) -> np.ndarray:
+        """Dense instants strictly inside the step where a row's violation is a local
+        maximum (along the step) above ``fraction`` of its tolerance."""
+        e = self.excess
+        left = np.pad(e, ((0, 0), (1, 0)), constant_values=-np.inf)[:, :-1]
+        right = np.pad(e, ((0, 0), (0, 1)), constant_values=-np.inf)[:, 1:]
+        peak = (e > fraction) & (e >= left) & (e >= right)
+        keep = np.any(peak, axis=0)
+        keep[0] = keep[-1] = False
+        return self.s[keep]
+
+
+def dense_check(problem, x, V: float, count: int | None = None) -> DenseCheck:
+    """The path constraints of ``problem`` at decision vector ``x``, speed ``V``, on
+    ``count`` evenly spaced instants (by default the verification grid,
+    :func:`armswing.gait.validity.verification_instants`, the finer of the two
+    re-checks)."""
+    cfg = problem.config
+    count = verification_instants(cfg) if count is None else int(count)
+    s = np.linspace(0.0, 1.0, count)
+    b = problem.boundary_function()(x=np.asarray(x, dtype=float), V=V)
+    C, T, d = np.array(b["coeffs"]), float(b["T"]), float(b["d"])
+    out = problem.instant_function().map(count)(
+        problem.instant_path(C, s), T, s.reshape(1, -1), d, V
+    )
+    g_all, g_int = np.array(out[0], dtype=float), np.array(out[1], dtype=float)
+    ftol, ctol = cfg.solver.feasibility_tol, clearance_tolerance(cfg)
+    rows, names = [], []
+    pa = pi = 0
+    for info in problem.groups():
+        if info.kind != "path":
+            continue
+        if info.interior:
+            vals = g_int[pi : pi + info.size]
+            pi += info.size
+        else:
+            vals = g_all[pa : pa + info.size]
+            pa += info.size
+        tol = ctol if info.name == "clearance" else ftol
+        v = violation(vals, info.lower, info.upper) / tol
+        if info.interior:
+            v[:, [0, -1]] = 0.0  # not a rule at the ends
+        rows.append(v)
+        names += [info.name] * info.size
+    excess = np.vstack(rows) if rows else np.zeros((0, count))
+    return DenseCheck(s, excess, names)
+
+
+def enforce_between(
+    problem,
+    result,
+    V: float,
+    rounds: int = ROUNDS,
+    progress: Callable | None = None,
+    log: Callable[[str], None] | None = None,
+):
+    """Solve ``problem`` again from ``result`` with constraint-only instants where
+    its optimum breaks a path rule on the dense grid, until it breaks none.
+
+    Returns ``(result, problem)``: unchanged when the optimum already passes the
+    dense check (or IPOPT did not converge there); otherwise the last re-solve and
+    its problem (:meth:`~armswing.gait.problem.GaitProblem.with_constraint_instants`).
+    """
+    from armswing.gait.solve import solve
+
+    for _ in range(rounds):
+        x = np.asarray(result.params, dtype=float)
+        if not x.size or not np.all(np.isfinite(x)) or result.status not in CONVERGED:
+            break
+        check = dense_check(problem, x, V)
+        if check.worst <= 1.0 and result.success:
+            break
+        new = check.instants()
+        if new.size == 0:
+            break
+        if log is not None:
+            fam, s = check.where()
+            log(f"between the instants: {fam} broken by {check.worst:.2g} x its tolerance "
+                f"at t = {s:.4f} T; {new.size} constraint-only instant(s) added")  # fmt: skip
+        problem = problem.with_constraint_instants(new)
+        result = solve(problem, speed=V, starts=0, initial_guesses=[x], progress=progress,
+                       log=log)  # fmt: skip
+    return result, problem

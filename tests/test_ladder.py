@@ -1,0 +1,96 @@
+"""The ladder on one problem, and constraint-only instants (constraint generation)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from armswing.config import load_config
+from armswing.gait.between import dense_check
+from armswing.gait.guess import nominal_guess
+from armswing.gait.ladder import climb_ladder, common_samples, rises
+from armswing.gait.problem import GaitProblem
+
+SHIPPED = Path(__file__).resolve().parents[1] / "configs"
+SMALL = {
+    "grid.samples": 21,
+    "solver.build": "sx",
+    "solver.starts": 1,
+    "solver.screen_samples": None,
+    "solver.ipopt": {"print_level": 0},
+}
+
+
+@pytest.fixture(scope="module")
+def small():
+    return load_config(SHIPPED / "swing_0.8.yaml", SMALL)
+
+
+def _g(problem, x, V):
+    tr = problem.transcription("sx")
+    g = ca.Function("g", [tr.x, tr.p], [tr.g])(x, tr.parameters(V))
+    return np.array(g, dtype=float).ravel(), tr
+
+
+def test_no_instant_and_grid_instants_leave_the_nlp_as_it_was(small):
+    """Without constraint-only instants (or with ones the grid already has) the NLP
+    is the one of a problem made without the argument, row for row."""
+    x = nominal_guess(GaitProblem(small), 0.8)
+    g0, t0 = _g(GaitProblem(small), x, 0.8)
+    for instants in ((), (0.5, 0.35)):  # instants of the 21-grid
+        g1, t1 = _g(GaitProblem(small, constraint_instants=instants), x, 0.8)
+        np.testing.assert_array_equal(g1, g0)
+        np.testing.assert_array_equal(t1.lbg, t0.lbg)
+        np.testing.assert_array_equal(t1.ubg, t0.ubg)
+
+
+def test_a_constraint_instant_adds_every_path_rule_there(small):
+    """The rows of a constraint-only instant are the path rules evaluated at it, with
+    their bounds; the criterion does not change (no quadrature weight)."""
+    base = GaitProblem(small)
+    s = np.array([0.37, 0.61])
+    extra = GaitProblem(small, constraint_instants=s[::-1])
+    np.testing.assert_array_equal(extra.constraint_instants, s)
+    x = nominal_guess(base, 0.8)
+    g0, t0 = _g(base, x, 0.8)
+    g1, t1 = _g(extra, x, 0.8)
+    np.testing.assert_array_equal(g1[: g0.size], g0)
+    b = extra.boundary_function()(x=x, V=0.8)
+    out = extra.instant_function().map(2)(b["coeffs"], b["T"], s.reshape(1, -1), b["d"], 0.8)
+    want = np.concatenate([np.array(out[0]).ravel("F"), np.array(out[1]).ravel("F")])
+    np.testing.assert_allclose(g1[g0.size :], want, rtol=1e-12, atol=1e-12)
+    rows_all, rows_int = np.array(out[0]).shape[0], np.array(out[1]).shape[0]
+    per = rows_all + rows_int
+    assert g1.size - g0.size == 2 * per
+    infos = [i for i in extra.groups() if i.kind == "path"]
+    lo_all = np.concatenate([np.full(i.size, i.lower) for i in infos if not i.interior])
+    lo_int = np.concatenate([np.full(i.size, i.lower) for i in infos if i.interior])
+    np.testing.assert_array_equal(
+        t1.lbg[g0.size :], np.concatenate([lo_all, lo_all, lo_int, lo_int])
+    )
+    f0 = ca.Function("f", [t0.x, t0.p], [t0.f])(x, t0.parameters(0.8))
+    f1 = ca.Function("f", [t1.x, t1.p], [t1.f])(x, t1.parameters(0.8))
+    assert float(f1) == float(f0)
+    with pytest.raises(ValueError, match="strictly inside"):
+        GaitProblem(small, constraint_instants=[0.0])
+
+
+def test_the_ladder_is_non_increasing_on_one_problem_and_dense_clean(small):
+    """Every reported rung solves the same problem (grid and constraint-only
+    instants), the criterion does not rise, and each gait keeps every path rule on
+    the verification grid (constraint generation where the climb broke one)."""
+    ladder = climb_ladder(small, [3])
+    assert ladder.paper.success and ladder.climb[0].problem.samples == 33
+    assert ladder.samples == common_samples(small, [3]) == 33
+    assert [r.knots for r in ladder.rungs] == [0, 3]
+    top = ladder.rungs[-1].problem
+    for r in ladder.rungs:
+        assert r.result.success
+        assert r.problem.samples == top.samples
+        np.testing.assert_array_equal(r.problem.constraint_instants, top.constraint_instants)
+        assert dense_check(r.problem, np.array(r.result.params), 0.8).worst <= 1.0
+    crit = [r.result.criterion for r in ladder.rungs]
+    assert crit[1] <= crit[0] and rises(ladder.rungs) == ladder.rises == []
