@@ -2,21 +2,25 @@
 
     python scripts/make_parametrization.py compute [--modes swing,bound,held]
         [--speeds 0.4,0.8,1.2] [--max-knots 15] [--build sx] [--data FILE]
-    python scripts/make_parametrization.py report [--data FILE] [--md FILE]
-        [--figures DIR] [--sweep DIR]
+        [--sweep DIR] [--knots-from FILE] [--reuse FILE] [--resume]
+    python scripts/make_parametrization.py report [--data FILE] [--sweep-data FILE]
+        [--md FILE] [--figures DIR]
 
-``compute`` solves, for each mode and speed, the quartic (the configured quick
-search, ``configs/<mode>_0.8.yaml`` at that speed) and then climbs the ladder of
-B-spline families K = 1, 3, 7, 15 (:mod:`armswing.gait.ladder`), each rung warm
-started from the previous optimum, until the criterion falls by less than
-:data:`CONVERGED_PCT` % in one refinement. Every rung's gait is re-checked by
-``armswing-verify`` without simulation (dense re-check, cyclicity, record,
-criterion) and judged by the validity rules (``success``). The numbers (and the
-quartic and converged trajectories) are written to ``docs/data/parametrization.json``
-after every rung, so an interrupted run keeps what it finished.
+``compute`` takes, for each mode and speed, the quartic optimum of the thorough
+paper sweep (``--sweep``, read only), polishes it on the paper's grid, and climbs
+the ladder of B-spline families K = 1, 3, 7, 15 on one problem
+(:func:`armswing.gait.ladder.climb_ladder`: every rung on the top rung's grid with
+the same constraint-only instants), each rung warm started from the previous
+optimum, until the criterion falls by less than :data:`CONVERGED_PCT` % in one
+refinement. Every reported gait is re-checked by ``armswing-verify`` without
+simulation (dense re-check, cyclicity, record, criterion) and judged by the
+validity rules (``success``). Cases go speed by speed, and the data file is
+written after each, so an interrupted run keeps whole speeds. With
+``--knots-from`` (a study's data) each mode climbs to the K its study cases
+ended at: the sweep over the paper's speeds (``--reuse`` copies the study's cases).
 
-``report`` writes ``docs/parametrization.md`` and its figures from that file only:
-every number on the page is computed here from the data; nothing is typed in.
+``report`` writes ``docs/parametrization.md`` and its figures from the data files
+only: every number on the page is computed here from the data; nothing is typed in.
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ import numpy as np  # noqa: E402
 
 CONVERGED_PCT = 0.5
 DATA = ROOT / "docs" / "data" / "parametrization.json"
+SWEEP_DATA = ROOT / "docs" / "data" / "parametrization_sweep.json"
 MD = ROOT / "docs" / "parametrization.md"
 FIGURES = ROOT / "docs" / "figures"
 
@@ -67,19 +72,23 @@ def _gait_record(result, problem) -> dict[str, Any]:
     }
 
 
-def _rung_record(knots: int, result, problem, seconds: float) -> dict[str, Any]:
+def _rung_record(knots: int, result, problem, seconds: float, start: str = "",
+                 check: bool = True) -> dict[str, Any]:  # fmt: skip
     from armswing.verify import verify
 
-    failures: list[str] | None
-    try:
-        failures = verify(result, simulate=False).failures if result.success else None
-    except Exception as exc:  # reported, never hidden
-        failures = [f"verify raised {type(exc).__name__}: {exc}"]
+    failures: list[str] | None = None
+    if check and result.success:
+        try:
+            failures = verify(result, simulate=False).failures
+        except Exception as exc:  # reported, never hidden
+            failures = [f"verify raised {type(exc).__name__}: {exc}"]
     worst = max(result.violations.items(), key=lambda kv: kv[1]["violation"], default=None)
     return {
         "knots": knots,
         "extra": problem.family.extra,
         "samples": problem.samples,
+        "constraint_instants": int(problem.constraint_instants.size),
+        "start": start,
         "criterion": result.criterion,
         "criterion_arms": result.criterion_arms,
         "success": bool(result.success),
@@ -91,7 +100,6 @@ def _rung_record(knots: int, result, problem, seconds: float) -> dict[str, Any]:
         "max_violation": result.max_violation,
         "worst": None if worst is None else worst[0],
         "verify_failures": failures,
-        "nnz_jacobian": None,
     }
 
 
@@ -114,117 +122,156 @@ def _commit() -> str:
         return "unknown"
 
 
+def _drop(a: float, b: float) -> float:
+    """% by which ``b`` is below ``a``."""
+    return 100.0 * (a - b) / a
+
+
+def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path) -> dict:
+    """One case: the thorough sweep's quartic optimum at ``v`` polished on the
+    paper's grid, then the ladder up to ``max_knots`` (stopping at convergence)."""
+    from armswing.config import apply_overrides
+    from armswing.gait.ladder import CommonStop, climb_ladder, ladder_knots
+    from armswing.gait.result_file import read_result_folder
+    from armswing.gait.solve import solve
+
+    case: dict[str, Any] = {"mode": mode, "speed": v, "finished": False}
+    clock = time.perf_counter()
+    source = sweep_dir / "cases" / f"{mode}_v{v:.2f}"
+    paper_problem = rungs.problem(0)
+    origin = read_result_folder(source)
+    paper = solve(paper_problem, speed=v, starts=0, initial_guesses=[origin.params])
+    case["quartic_source"] = {"folder": f"results/sweep_paper/cases/{source.name}",
+                              "criterion": origin.criterion}  # fmt: skip
+    case["paper"] = _rung_record(0, paper, paper_problem, time.perf_counter() - clock)
+    case["quartic"] = _gait_record(paper, paper_problem)
+    print(f"{mode} {v:g} quartic (paper grid): {paper.criterion:.6g} {paper.success}", flush=True)
+    if not paper.success:
+        case.update(finished=True, stopped="the quartic optimum is not a gait here")
+        return case
+
+    def report(knots: int, result) -> None:
+        print(f"{mode} {v:g} climb K={knots}: {result.criterion:.6g} {result.success} "
+              f"({result.solve_time_total_s:.1f} s)", flush=True)  # fmt: skip
+
+    cfg = apply_overrides(base, {"speed": v})
+    stop = CommonStop(CONVERGED_PCT)
+    ladder = climb_ladder(cfg, ladder_knots(max_knots), start=paper, log=_log, rung=report,
+                          stop=stop, rungs=rungs)  # fmt: skip
+    case["climb"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start, check=False)
+                     for r in ladder.climb]  # fmt: skip
+    case["rungs"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start)
+                     for r in ladder.rungs]  # fmt: skip
+    case["rises"] = [ladder.rungs[i].knots for i in ladder.rises]
+    if ladder.failed is not None:
+        f = ladder.failed
+        case["failed"] = _rung_record(f.knots, f.result, f.problem, f.time_s, f.start, check=False)
+    good = [r for r in ladder.rungs if r.result.success]
+    if good:
+        case["converged"] = _gait_record(good[-1].result, good[-1].problem)
+    crit = [r.result.criterion for r in good]
+    last = _drop(crit[-2], crit[-1]) if len(crit) >= 2 else None
+    case["last_drop_pct"] = last
+    if ladder.failed is not None:
+        f = ladder.failed
+        why = f.result.starts[f.result.best_start].reason if f.result.starts else f.result.status
+        stopped = f"K = {f.knots} found no feasible optimum ({why})"
+    elif last is not None and 0 <= last < CONVERGED_PCT:
+        stopped = f"converged: {last:.2f} % < {CONVERGED_PCT} %"
+    elif len(ladder.climb) - 1 == len(ladder_knots(max_knots)):
+        stopped = f"K = {max_knots} reached before convergence (last drop {last:.2f} %)"
+    else:
+        stopped = (f"the climb's drop was below {CONVERGED_PCT} % but on the common "
+                   f"problem the last drop is {last:.2f} %")  # fmt: skip
+    if case["rises"]:
+        stopped += "; rose at K = " + ", ".join(str(k) for k in case["rises"])
+    case.update(finished=True, stopped=stopped, wall_s=time.perf_counter() - clock)
+    return case
+
+
 def compute(args: argparse.Namespace) -> int:
     from armswing.config import apply_overrides, load_config
-    from armswing.gait.ladder import Rungs, ladder_knots
-    from armswing.gait.solve import solve
+    from armswing.gait.ladder import Rungs
 
     modes = args.modes.split(",")
     speeds = [float(v) for v in args.speeds.split(",")]
     path = Path(args.data)
-    data: dict[str, Any] = {
-        "meta": {
-            "commit": _commit(),
-            "started": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-            "build": args.build,
-            "converged_pct": CONVERGED_PCT,
-            "max_knots": args.max_knots,
-            "modes": modes,
-            "speeds": speeds,
-            "cpus": os.cpu_count(),
-        },
-        "cases": [],
+    meta = {
+        "commit": _commit(),
+        "started": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "build": args.build,
+        "converged_pct": CONVERGED_PCT,
+        "max_knots": args.max_knots,
+        "max_wall_time": args.max_wall_time,
+        "modes": modes,
+        "speeds": speeds,
+        "cpus": os.cpu_count(),
     }
+    data: dict[str, Any] = {"meta": meta, "cases": []}
     if path.is_file() and args.resume:
         data = json.loads(path.read_text(encoding="utf-8"))
-    done = {(c["mode"], c["speed"]) for c in data["cases"] if c.get("finished")}
-    for mode in modes:
-        base = load_config(ROOT / "configs" / f"{mode}_0.8.yaml")
-        base = apply_overrides(base, {"solver.build": args.build})
-        todo = [v for v in speeds if (mode, v) not in done]
-        if not todo:
-            continue
-        cases = {}
-        for v in todo:
-            case = {"mode": mode, "speed": v, "rungs": [], "finished": False}
+    knots_of = _knots_per_mode(args, modes)
+    sweep_dir = Path(args.sweep)
+    reuse = json.loads(Path(args.reuse).read_text(encoding="utf-8"))["cases"] if args.reuse else []
+    ladders: dict[str, tuple[Any, Any]] = {}
+    for v in speeds:  # speed by speed, so that an interrupted run has whole speeds
+        for mode in modes:
+            if any(c["mode"] == mode and c["speed"] == v and c.get("finished")
+                   for c in data["cases"]):  # fmt: skip
+                continue
+            if mode not in ladders:
+                base = load_config(ROOT / "configs" / f"{mode}_0.8.yaml")
+                settings = {"solver.build": args.build, "solver.max_wall_time": args.max_wall_time}
+                base = apply_overrides(base, settings)
+                ladders[mode] = (base, Rungs(base))
+            base, rungs = ladders[mode]
+            done = [c for c in reuse if c["mode"] == mode and c["speed"] == v
+                    and c.get("finished")]  # fmt: skip
+            if done:
+                case = {**done[0], "reused": args.reuse}
+            else:
+                case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir)
+                rungs.forget_instants()
+            data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]
             data["cases"].append(case)
-            cases[v] = case
-        rungs = Rungs(base)
-        quartic = rungs.problem(0)
-        prev: dict[float, tuple[Any, Any]] = {}
-        for v in todo:
-            clock = time.perf_counter()
-            result = solve(quartic, speed=v)
-            cases[v]["rungs"].append(_rung_record(0, result, quartic, time.perf_counter() - clock))
-            cases[v]["quartic"] = _gait_record(result, quartic)
-            prev[v] = (result, quartic)
-            print(f"{mode} {v:g} K=0: {result.criterion:.6g} {result.success}", flush=True)
+            print(f"{mode} {v:g}: {case['stopped']} ({case.get('wall_s', 0):.0f} s)", flush=True)
             _save(data, path)
-        open_speeds = [v for v in todo if prev[v][0].success]
-        for knots in ladder_knots(args.max_knots):
-            for v in list(open_speeds):
-                last, last_problem = prev[v]
-                clock = time.perf_counter()
-                result, problem = rungs.climb(knots, v, last, last_problem, log=_log)
-                rec = _rung_record(knots, result, problem, time.perf_counter() - clock)
-                cases[v]["rungs"].append(rec)
-                drop = 100.0 * (last.criterion - result.criterion) / last.criterion
-                print(f"{mode} {v:g} K={knots}: {result.criterion:.6g} {result.success} "
-                      f"drop {drop:.2f} % ({rec['solve_time_s']:.1f} s)", flush=True)  # fmt: skip
-                if not result.success:
-                    open_speeds.remove(v)
-                    cases[v]["finished"] = True
-                    cases[v]["stopped"] = f"K = {knots} found no feasible optimum"
-                    _save(data, path)
-                    continue
-                if drop < 0:  # a rise (a refined grid's other optimum): keep the best
-                    open_speeds.remove(v)
-                    cases[v]["finished"] = True
-                    cases[v]["stopped"] = f"rose by {-drop:.2f} % at K = {knots}"
-                    _save(data, path)
-                    continue
-                prev[v] = (result, problem)
-                cases[v]["converged"] = _gait_record(result, problem)
-                if drop < CONVERGED_PCT:
-                    open_speeds.remove(v)
-                    cases[v]["finished"] = True
-                    cases[v]["stopped"] = f"converged: {drop:.2f} % < {CONVERGED_PCT} %"
-                _save(data, path)
-        for v in open_speeds:
-            cases[v]["finished"] = True
-            cases[v]["stopped"] = f"K = {args.max_knots} reached before convergence"
-        _save(data, path)
     data["meta"]["finished"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     _save(data, path)
     return 0
+
+
+def _knots_per_mode(args: argparse.Namespace, modes: list[str]) -> dict[str, int]:
+    """The top rung per mode: ``--max-knots``, or with ``--knots-from`` the largest K
+    at which that mode's study cases ended."""
+    if not args.knots_from:
+        return dict.fromkeys(modes, args.max_knots)
+    study = json.loads(Path(args.knots_from).read_text(encoding="utf-8"))
+    out = {}
+    for mode in modes:
+        ks = [
+            c["rungs"][-1]["knots"] for c in study["cases"] if c["mode"] == mode and c.get("rungs")
+        ]
+        out[mode] = max(ks, default=args.max_knots)
+    return out
 
 
 # --------------------------------------------------------------------------- report
 
 
 def _final(case: dict) -> dict | None:
-    """The best feasible rung of a case (the lowest criterion)."""
-    good = [r for r in case["rungs"] if r["success"]]
-    return min(good, key=lambda r: r["criterion"]) if good else None
-
-
-def _stopped(case: dict) -> str:
-    """Why the climb of a case ended (a rise named as such)."""
-    good = [r for r in case["rungs"] if r["success"]]
-    if len(good) >= 2 and good[-1]["criterion"] > good[-2]["criterion"]:
-        rise = 100.0 * (good[-1]["criterion"] / good[-2]["criterion"] - 1.0)
-        return (f"rose by {rise:.1f} % at K = {good[-1]['knots']} (solved on "
-                f"{good[-1]['samples']} instants); best K = {_final(case)['knots']}")  # fmt: skip
-    return case.get("stopped", "not finished")
+    """The last feasible rung of a case's reported (common-problem) sequence."""
+    good = [r for r in case.get("rungs", []) if r["success"]]
+    return good[-1] if good else None
 
 
 def _rows(cases: list[dict], which: str) -> list[dict]:
     """Summary-like rows (mode, speed, criterion …) for the claims of
-    ``make_reproduction``: ``which`` is "quartic" or "converged"."""
+    ``make_reproduction``: ``which`` is "quartic" (the paper's grid) or "converged"."""
     rows = []
     for c in cases:
-        r = c["rungs"][0] if which == "quartic" else _final(c)
-        if r is None:
+        r = c.get("paper") if which == "quartic" else _final(c)
+        if r is None or not r["success"]:
             continue
         share = 100.0 * r["criterion_arms"] / r["criterion"] if r["criterion"] else None
         rows.append({
@@ -241,6 +288,17 @@ def _claims(rows: list[dict]) -> list:
 
     sweep = mr.Sweep("parametrization", Path("/nonexistent"), {"cases": rows})
     return mr.paper_claims(sweep)
+
+
+def _claims_table(quart: list, conv: list) -> list[str]:
+    out = ["| # | claim | quartic | converged | changes? |", "| --- | --- | --- | --- | --- |"]
+    for i, (a, b) in enumerate(zip(quart, conv, strict=True), start=1):
+        change = "no" if a.holds == b.holds else "**yes**"
+        out.append(f"| {i} | {a.title} | {a.verdict()} | {b.verdict()} | {change} |")
+    out.append("")
+    for i, (a, b) in enumerate(zip(quart, conv, strict=True), start=1):
+        out += [f"- ({i}) quartic: {a.facts}.", f"  converged: {b.facts}."]
+    return out
 
 
 def _figure(case: dict, folder: Path) -> str | None:
@@ -278,6 +336,39 @@ def _figure(case: dict, folder: Path) -> str | None:
     return name
 
 
+def _sweep_figure(cases: list[dict], folder: Path) -> str | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    drawn = False
+    for mode, color in (("swing", "C0"), ("held", "C1"), ("bound", "C2")):
+        cs = sorted((c for c in cases if c["mode"] == mode), key=lambda c: c["speed"])
+        q = [(c["speed"], c["paper"]["criterion"]) for c in cs if c.get("paper", {}).get("success")]
+        k = [(c["speed"], _final(c)["criterion"]) for c in cs if _final(c) is not None]
+        if q:
+            ax.plot(*zip(*q, strict=True), "--o", color=color, ms=3, label=f"{mode}, quartic")
+            drawn = True
+        if k:
+            ax.plot(*zip(*k, strict=True), "-s", color=color, ms=3, label=f"{mode}, converged")
+    if not drawn:
+        plt.close(fig)
+        return None
+    ax.set_xlabel("V (m/s)")
+    ax.set_ylabel("criterion (N²·m·s)")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    name = "parametrization_sweep.png"
+    folder.mkdir(parents=True, exist_ok=True)
+    fig.savefig(folder / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
 def g_k(case: dict) -> int:
     """K of the stored converged gait (the figure's)."""
     paths = case.get("converged", {}).get("paths") or {}
@@ -290,54 +381,89 @@ def _num(v: Any, fmt: str = ".4g") -> str:
     return format(v, fmt)
 
 
+def _cell(r: dict | None) -> str:
+    if r is None:
+        return ""
+    if not r["success"]:
+        return f"({_num(r['criterion'])}, infeasible)"
+    bad = r.get("verify_failures")
+    return _num(r["criterion"]) + (f" (verify: {', '.join(bad)})" if bad else "")
+
+
+def _top(case: dict) -> dict | None:
+    return case["rungs"][-1] if case.get("rungs") else None
+
+
+INTRO = [
+    "The paper writes every joint angle as one 4th-order polynomial in time over "
+    "the step, fixed by five boundary values: the start and end configurations and "
+    "velocities (tied together by the impact and the relabelling) and the "
+    "mid-step configuration. The single-support robot is fully actuated, so any "
+    "smooth path is feasible dynamically; the restriction to 22 numbers (16 "
+    "for bound) is a modelling choice. This page measures what it costs.",
+    "",
+    "## The richer family",
+    "",
+    "`paths: {family: bspline, knots: K}` keeps the quartic through the same five "
+    "values and adds, per joint, `K` corrections (`K + degree - 4` in general): "
+    "degree-4 B-splines on `K` evenly spaced interior knots, combined so that each "
+    "vanishes with its first derivative at the start and end of the step and "
+    "vanishes at mid-step. The boundary values, so the impact, relabelling and "
+    "periodicity, are those of the quartic whatever the corrections; with `K = 0` "
+    "the family is the quartic, and every family contains it. We chose this form "
+    "(the quartic plus local corrections) over a free B-spline basis whose "
+    "coefficients are tied by the five conditions because the decision vector "
+    "then only grows: the quartic's optimum is a point of every richer family "
+    "(corrections zero), and old result files keep their meaning. Local support "
+    "keeps each instant depending on at most `degree + 2` corrections per joint "
+    "(the NLP's Jacobian sparsity is in docs/performance.md).",
+    "",
+    "## The ladder, on one problem",
+    "",
+    "Criteria of different problems are not comparable: an optimum on a finer grid "
+    "may be higher (its quadrature and its constraints differ). Every rung of a "
+    "case is therefore solved on the same problem: the grid the top rung needs "
+    "(`paths.span_intervals` = 8 intervals per knot span; 129 instants for K = 15) "
+    "and the same constraint-only instants (below). The quartic optimum of the "
+    "thorough paper sweep (docs/reproduction.md) is polished on the paper's own "
+    'grid (51 instants; the column "quartic" below, what the rest of the toolkit '
+    "reports), then solved again on the ladder's grid (K = 0); each next rung "
+    "(K = 1, 3, 7, 15) starts from the one below, laid in exactly (the knot sets "
+    "nest, K → 2K + 1, so the previous optimum is a point of the richer family). "
+    "So the criterion cannot rise from one rung to the next unless IPOPT leaves "
+    'its start\'s basin; when that happens the page says so ("rose at").',
+    "",
+    "Rules broken between the instants: after each solve the path constraints are "
+    "re-checked on the verification grid (20 times denser); where one is broken, "
+    "the dense instants at the local peaks of the violation (above half the "
+    "tolerance) become constraint-only instants (every path rule, no quadrature "
+    "weight: `GaitProblem(constraint_instants=…)`, armswing/gait/between.py) and "
+    "the rung is solved again from its optimum, until the re-check passes. A "
+    "rung that needed instants the rungs below lacked makes those rungs be "
+    "solved again with them (from the rung below and from their own optimum, the "
+    "lower feasible kept), so the reported sequence is on one problem. A case has "
+    "converged when one refinement lowers the criterion by less than "
+    "{pct:g} %.",
+    "",
+]
+
+
 def report(args: argparse.Namespace) -> int:
     data = json.loads(Path(args.data).read_text(encoding="utf-8"))
     cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))
     meta = data["meta"]
     figs = Path(args.figures)
+    ks = [0, *_ladder(meta["max_knots"])]
     out = [
         "# Beyond the paper's quartic paths: what the parametrization costs",
         "",
         "<!-- generated by scripts/make_parametrization.py report from "
         "docs/data/parametrization.json; do not edit by hand -->",
         "",
-        "The paper writes every joint angle as one 4th-order polynomial in time over "
-        "the step, fixed by five boundary values: the start and end configurations and "
-        "velocities (tied together by the impact and the relabelling) and the "
-        "mid-step configuration. The single-support robot is fully actuated, so any "
-        "smooth path is feasible dynamically; the restriction to 22 numbers (16 "
-        "for bound) is a modelling choice. This page measures what it costs.",
-        "",
-        "## The richer family",
-        "",
-        "`paths: {family: bspline, knots: K}` keeps the quartic through the same five "
-        "values and adds, per joint, `K` corrections (`K + degree - 4` in general): "
-        "degree-4 B-splines on `K` evenly spaced interior knots, combined so that each "
-        "vanishes with its first derivative at the start and end of the step and "
-        "vanishes at mid-step. The boundary values, so the impact, relabelling and "
-        "periodicity, are those of the quartic whatever the corrections; with `K = 0` "
-        "the family is the quartic, and every family contains it. We chose this form "
-        "(the quartic plus local corrections) over a free B-spline basis whose "
-        "coefficients are tied by the five conditions because the decision vector "
-        "then only grows: the quartic's optimum is a point of every richer family "
-        "(corrections zero), and old result files keep their meaning. Local support "
-        "keeps each instant depending on at most `degree + 2` corrections per joint "
-        "(the NLP's Jacobian sparsity is in docs/performance.md).",
-        "",
-        "The ladder: the quartic optimum (quick search) is the start for K = 1, that "
-        "for K = 3, then 7 and 15. Each knot set holds the previous one, so the "
-        "previous optimum is represented exactly and the criterion cannot rise from "
-        "one rung to the next unless IPOPT leaves its start's basin. A case has "
-        f"converged when one refinement lowers the criterion by less than "
-        f"{meta['converged_pct']:g} %. The grid has at least 8 intervals per knot span "
-        "(`paths.span_intervals`), so the samples (and the 20x denser re-check) grow "
-        "with K; a rung whose optimum breaks a rule only between the instants (on the "
-        "denser grid, or the swing sole below the ground) is solved again from there "
-        "on a grid twice as fine (twice at most; the instants column of the last "
-        "table says where each rung ended).",
-        "",
+        *[line.replace("{pct:g}", f"{meta['converged_pct']:g}") for line in INTRO],
         f"Computed at commit `{meta['commit']}`, {meta['started']} to "
-        f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`, on a "
+        f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`, "
+        f"IPOPT's wall-time limit {meta.get('max_wall_time', 120):g} s per solve, on a "
         f"machine with {meta['cpus']} cores shared with other jobs. Every gait "
         "passed the validity rules of the search (`success`) and `armswing-verify`'s "
         "checks without simulation (dense re-check, cyclicity, record, criterion) "
@@ -347,25 +473,27 @@ def report(args: argparse.Namespace) -> int:
         "## Criterion against K",
         "",
     ]
-    header = "| mode | V (m/s) | " + " | ".join(f"K = {k}" for k in (0, 1, 3, 7, 15))
-    out += [header + " | stopped because |", "|" + " --- |" * 8]
+    header = ("| mode | V (m/s) | quartic (51 instants) | "
+              + " | ".join(f"K = {k}" for k in ks)
+              + " | instants | constraint-only instants | stopped because |")  # fmt: skip
+    out += [header, "|" + " --- |" * (len(ks) + 6)]
     for c in cases:
-        by_k = {r["knots"]: r for r in c["rungs"]}
-        cells = []
-        for k in (0, 1, 3, 7, 15):
-            r = by_k.get(k)
-            if r is None:
-                cells.append("")
-            elif not r["success"]:
-                cells.append(f"({_num(r['criterion'])}, infeasible)")
-            else:
-                bad = r["verify_failures"]
-                cells.append(_num(r["criterion"]) + (f" (verify: {', '.join(bad)})" if bad else ""))
-        out.append(f"| {c['mode']} | {c['speed']:g} | " + " | ".join(cells)
-                   + f" | {_stopped(c)} |")  # fmt: skip
+        by_k = {r["knots"]: r for r in c.get("rungs", [])}
+        if c.get("failed"):
+            by_k.setdefault(c["failed"]["knots"], c["failed"])
+        top = _top(c)
+        cells = [_cell(by_k.get(k)) for k in ks]
+        out.append(
+            f"| {c['mode']} | {c['speed']:g} | {_cell(c.get('paper'))} | " + " | ".join(cells)
+            + f" | {top['samples'] if top else '-'} | "
+            f"{top['constraint_instants'] if top else '-'} | {c.get('stopped', 'not finished')} |"
+        )  # fmt: skip
     out += [
         "",
-        "Criterion in N²·m·s; empty: not computed (converged earlier, or out of time).",
+        "Criterion in N²·m·s. The K columns are all on the case's ladder grid "
+        "(instants) with its constraint-only instants; empty: not computed (converged "
+        "earlier). A rung in parentheses found no feasible optimum (the climb "
+        "stopped there; it is not part of the sequence).",
         "",
         "## What the quartic costs",
         "",
@@ -373,14 +501,14 @@ def report(args: argparse.Namespace) -> int:
         "arms' share quartic → converged | step length (m) quartic → converged |",
         "| --- | --- | --- | --- | --- | --- | --- |",
     ]
+    costs: dict[str, list[float]] = {}
     for c in cases:
-        r0, rf = c["rungs"][0], _final(c)
-        if rf is None or not r0["success"]:
-            out.append(
-                f"| {c['mode']} | {c['speed']:g} | {_num(r0['criterion'])} | - | - | - | - |"
-            )
+        r0, rf = c.get("paper"), _final(c)
+        if rf is None or r0 is None or not r0["success"]:
+            out.append(f"| {c['mode']} | {c['speed']:g} | {_cell(r0)} | - | - | - | - |")
             continue
         cost = 100.0 * (r0["criterion"] / rf["criterion"] - 1.0)
+        costs.setdefault(c["mode"], []).append(100.0 * (1 - rf["criterion"] / r0["criterion"]))
         s0 = 100.0 * r0["criterion_arms"] / r0["criterion"]
         sf = 100.0 * rf["criterion_arms"] / rf["criterion"]
         d0 = c["quartic"]["step_length"]
@@ -390,75 +518,60 @@ def report(args: argparse.Namespace) -> int:
             f"{_num(rf['criterion'])} ({rf['knots']}) | {cost:+.1f} % | "
             f"{s0:.1f} % → {sf:.1f} % | {d0:.3f} → {df:.3f} |"
         )
-    costs: dict[str, list[float]] = {}
-    for c in cases:
-        r0, rf = c["rungs"][0], _final(c)
-        if rf is not None and r0["success"] and rf["knots"] > 0:
-            costs.setdefault(c["mode"], []).append(100.0 * (1 - rf["criterion"] / r0["criterion"]))
     out += ["", "Share of each mode's quartic criterion that the restriction costs "
-            "(1 - converged / quartic):", ""]  # fmt: skip
+            "(1 - converged / quartic, the quartic on the paper's grid):", ""]  # fmt: skip
     for mode, vals in sorted(costs.items()):
         out.append(f"- {mode}: {min(vals):.1f} % to {max(vals):.1f} % over "
                    f"{len(vals)} speed(s)")  # fmt: skip
-    conv = [c for c in cases if str(c.get("stopped", "")).startswith("converged")]
-    rose = [c for c in cases if _stopped(c).startswith("rose")]
-    top = [c for c in cases if "reached before convergence" in str(c.get("stopped", ""))]
-    failed = [c for c in cases if "no feasible" in str(c.get("stopped", ""))]
-
-    def names(cs: list[dict]) -> str:
-        return ", ".join(f"{c['mode']} {c['speed']:g}" for c in cs) or "none"
-
+    grid_effect = [
+        100.0 * (c["rungs"][0]["criterion"] / c["paper"]["criterion"] - 1.0)
+        for c in cases if c.get("rungs") and c["rungs"][0]["success"] and c.get("paper")
+    ]  # fmt: skip
+    if grid_effect:
+        out += ["", "The quartic on the ladder's grid against the paper's grid (the finer "
+                "grid's quadrature and constraints): "
+                f"{min(grid_effect):+.2f} % to {max(grid_effect):+.2f} %."]  # fmt: skip
+    rose = [c for c in cases if c.get("rises")]
+    out += ["", "Rungs whose criterion rose above the rung below (IPOPT left its "
+            "start's basin from both starts): "
+            + (", ".join(f"{c['mode']} {c['speed']:g} at K = {c['rises']}" for c in rose)
+               or "none") + "."]  # fmt: skip
     out += [
-        "",
-        f"Converged (< {meta['converged_pct']:g} % per refinement): {names(conv)}. "
-        f"Still falling at K = {meta['max_knots']} (the value given is then an upper "
-        f"bound of the optimum of the family, not its limit): {names(top)}. The "
-        f"criterion rose at the next rung: {names(rose)}: there the K = 7 optimum "
-        "broke the joint-rate bound between the 51 or 65 instants, and the rung "
-        "solved again on a finer grid found a feasible but higher optimum; the value "
-        "given is the best feasible rung's. The next rung found no feasible optimum: "
-        f"{names(failed)} (the previous rung's value is given).",
         "",
         "## The paper's claims, quartic against converged",
         "",
-    ]
-    quart, conv = _claims(_rows(cases, "quartic")), _claims(_rows(cases, "converged"))
-    out += [
         "The five claims of docs/reproduction.md, decided by the same rules "
         "(scripts/make_reproduction.py) on the speeds computed here only "
         f"({', '.join(f'{v:g}' for v in meta['speeds'])} m/s), once on the quartic "
         "optima and once on the converged ones. Claim 5's shoulder-torque peaks "
         "are not part of the rule and are left out.",
         "",
-        "| # | claim | quartic | converged | changes? |",
-        "| --- | --- | --- | --- | --- |",
     ]
-    for i, (a, b) in enumerate(zip(quart, conv, strict=True), start=1):
-        change = "no" if a.holds == b.holds else "**yes**"
-        out.append(f"| {i} | {a.title} | {a.verdict()} | {b.verdict()} | {change} |")
-    out.append("")
-    for i, (a, b) in enumerate(zip(quart, conv, strict=True), start=1):
-        out += [f"- ({i}) quartic: {a.facts}.", f"  converged: {b.facts}."]
+    out += _claims_table(_claims(_rows(cases, "quartic")), _claims(_rows(cases, "converged")))
     out += ["", "## The gaits, quartic and converged", ""]
     for c in cases:
         name = _figure(c, figs)
         if name:
             out += [f"![{c['mode']} {c['speed']:g} m/s](figures/{name})", ""]
+    out += _sweep_section(args, figs)
     out += [
         "## Solve time per K",
         "",
-        "| mode | V (m/s) | K | instants | corrections per joint | IPOPT iterations "
-        "| solve time (s) |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| mode | V (m/s) | K | instants | constraint-only instants | corrections per joint "
+        "| start | IPOPT iterations | solve time (s) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for c in cases:
-        for r in c["rungs"][1:]:
+        for r in c.get("climb", [])[1:]:
             out.append(f"| {c['mode']} | {c['speed']:g} | {r['knots']} | {r['samples']} | "
-                       f"{r['extra']} | {r['iterations']} | {r['solve_time_s']:.2f} |")  # fmt: skip
+                       f"{r['constraint_instants']} | {r['extra']} | previous rung (climb) | "
+                       f"{r['iterations']} | {r['solve_time_s']:.2f} |")  # fmt: skip
     out += [
         "",
-        "K = 0 is a multi-start search (not listed); each rung above it is one warm "
-        "start. Times exclude building the NLP's graph (once per mode and K).",
+        "The climb's solves (each rung from the one below, on the ladder's grid; with "
+        "constraint generation, the iterations and time are those of the last solve, "
+        "the time of all its starts). Times exclude building the NLP's graph (once "
+        "per mode, K and set of constraint-only instants).",
         "",
     ]
     missing = [f"{m} {v:g}" for m in meta["modes"] for v in meta["speeds"]
@@ -473,6 +586,58 @@ def report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _ladder(top: int) -> list[int]:
+    from armswing.gait.ladder import ladder_knots
+
+    return ladder_knots(top)
+
+
+def _sweep_section(args: argparse.Namespace, figs: Path) -> list[str]:
+    """The sweep over the paper's speeds with the converged family (when computed)."""
+    path = Path(args.sweep_data)
+    if not path.is_file():
+        return ["## The sweep over the paper's speeds", "",
+                "Not computed: there was no time for it in this session.", ""]  # fmt: skip
+    data = json.loads(path.read_text(encoding="utf-8"))
+    cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))
+    meta = data["meta"]
+    out = [
+        "## The sweep over the paper's speeds",
+        "",
+        "Each mode climbs the ladder, from the thorough sweep's quartic optimum, up to "
+        "the K at which its study cases ended "
+        f"(computed at commit `{meta['commit']}`, {meta['started']} to "
+        f"{meta.get('finished', '(unfinished)')}; the study's speeds are the cases "
+        "above).",
+        "",
+        "| mode | V (m/s) | quartic | converged (K) | quartic above converged | stopped because |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for c in cases:
+        r0, rf = c.get("paper"), _final(c)
+        if rf is None or r0 is None or not r0["success"]:
+            out.append(f"| {c['mode']} | {c['speed']:g} | {_cell(r0)} | - | - | "
+                       f"{c.get('stopped', 'not finished')} |")  # fmt: skip
+            continue
+        cost = 100.0 * (r0["criterion"] / rf["criterion"] - 1.0)
+        out.append(f"| {c['mode']} | {c['speed']:g} | {_num(r0['criterion'])} | "
+                   f"{_cell(rf)} ({rf['knots']}) | {cost:+.1f} % | "
+                   f"{c.get('stopped', '')} |")  # fmt: skip
+    name = _sweep_figure(cases, figs)
+    if name:
+        out += ["", f"![criterion against speed, quartic and converged](figures/{name})"]
+    speeds = sorted({c["speed"] for c in cases})
+    out += ["", "The five claims decided on every speed of this sweep "
+            f"({', '.join(f'{v:g}' for v in speeds)} m/s):", ""]  # fmt: skip
+    out += _claims_table(_claims(_rows(cases, "quartic")), _claims(_rows(cases, "converged")))
+    missing = [f"{m} {v:g}" for m in meta["modes"] for v in meta["speeds"]
+               if not any(c["mode"] == m and c["speed"] == v and c.get("finished")
+                          for c in cases)]  # fmt: skip
+    if missing:
+        out += ["", "Not computed in the time we had: " + ", ".join(missing) + "."]
+    return [*out, ""]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -483,10 +648,18 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--build", default="sx", choices=("sx", "map", "compiled"))
     c.add_argument("--data", default=str(DATA))
     c.add_argument("--resume", action="store_true", help="keep the finished cases of --data")
+    c.add_argument("--max-wall-time", type=float, default=300.0,
+                   help="IPOPT's max_wall_time per solve (s)")  # fmt: skip
+    c.add_argument("--sweep", default="/work/main/results/sweep_paper",
+                   help="thorough paper sweep whose quartic optima start the ladders")  # fmt: skip
+    c.add_argument("--knots-from", default=None,
+                   help="a study's data: climb each mode to the K its cases ended at")  # fmt: skip
+    c.add_argument("--reuse", default=None, help="copy the finished cases of this data file")
     r = sub.add_parser("report", help="write docs/parametrization.md from the data")
     r.add_argument("--data", default=str(DATA))
     r.add_argument("--md", default=str(MD))
     r.add_argument("--figures", default=str(FIGURES))
+    r.add_argument("--sweep-data", default=str(SWEEP_DATA))
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     return compute(args) if args.command == "compute" else report(args)

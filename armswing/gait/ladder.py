@@ -98,6 +98,10 @@ class Rungs:
         """The problem of rung ``knots`` on ``other``'s grid and constraint-only instants."""
         return self.problem(knots, other.samples, other.constraint_instants)
 
+    def forget_instants(self) -> None:
+        """Drop the problems with constraint-only instants (they are one speed's)."""
+        self._problems = {k: v for k, v in self._problems.items() if not k[2]}
+
     def adopt(self, problem) -> None:
         """Cache a problem made elsewhere (constraint generation) under its key."""
         extra = tuple(np.round(problem.constraint_instants, 12))
@@ -144,6 +148,20 @@ class Rungs:
         x0 = warm_start(x_prev, prev_problem.family, coeffs, problem)
         return solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
                      log=log)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class CommonStop:
+    """A ``stop`` for :func:`climb_ladder`: once one refinement lowers the criterion
+    by less than ``pct`` % (and does not raise it)."""
+
+    pct: float
+
+    def __call__(self, climb: list[Rung]) -> bool:
+        if len(climb) < 2 or not climb[-2].result.success:
+            return False
+        a, b = climb[-2].result.criterion, climb[-1].result.criterion
+        return 0.0 <= 100.0 * (a - b) / a < self.pct
 
 
 @dataclass
@@ -368,7 +386,8 @@ def solve_ladder(
         One per rung of the common phase, the quartic (on the common grid) first;
         each result's ``search["ladder"]`` lists the rungs so far (``knots``,
         ``criterion``, ``success``, ``time_s``, ``samples``, ``start``) and
-        ``search["ladder_paper"]`` the quartic on the configuration's own grid.
+        ``search["ladder_paper"]`` the quartic on the configuration's own grid and
+        ``search["constraint_instants"]`` the problem's constraint-only instants.
     """
     ladder = climb_ladder(config, ladder_knots(int(config.paths.knots)), start, progress, log,
                           rung)  # fmt: skip
@@ -378,8 +397,9 @@ def solve_ladder(
     for step in sequence:
         history.append({**_entry(step.knots, step.result), "samples": step.problem.samples,
                         "start": step.start})  # fmt: skip
+        instants = step.problem.constraint_instants.tolist()
         step.result.search = {**step.result.search, "ladder": list(history),
-                              "ladder_paper": paper}  # fmt: skip
+                              "ladder_paper": paper, "constraint_instants": instants}  # fmt: skip
     return [s.result for s in sequence]
 
 
