@@ -217,6 +217,7 @@ def compute(args: argparse.Namespace) -> int:
     for v in speeds:  # speed by speed, so that an interrupted run has whole speeds
         for mode in modes:
             if any(c["mode"] == mode and c["speed"] == v and c.get("finished")
+                   and not (args.extend and _unconverged(c, knots_of[mode]))
                    for c in data["cases"]):  # fmt: skip
                 continue
             if mode not in ladders:
@@ -239,6 +240,13 @@ def compute(args: argparse.Namespace) -> int:
     data["meta"]["finished"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     _save(data, path)
     return 0
+
+
+def _unconverged(case: dict, top: int) -> bool:
+    """The case reached its top rung, below ``top``, before converging."""
+    return "reached before convergence" in case.get("stopped", "") and (
+        case["rungs"][-1]["knots"] < top
+    )
 
 
 def _knots_per_mode(args: argparse.Namespace, modes: list[str]) -> dict[str, int]:
@@ -453,7 +461,8 @@ def report(args: argparse.Namespace) -> int:
     cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))
     meta = data["meta"]
     figs = Path(args.figures)
-    ks = [0, *_ladder(meta["max_knots"])]
+    seen = {r["knots"] for c in cases for r in c.get("rungs", [])}
+    ks = sorted({0, *_ladder(meta["max_knots"]), *seen})
     out = [
         "# Beyond the paper's quartic paths: what the parametrization costs",
         "",
@@ -655,6 +664,9 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--knots-from", default=None,
                    help="a study's data: climb each mode to the K its cases ended at")  # fmt: skip
     c.add_argument("--reuse", default=None, help="copy the finished cases of this data file")
+    c.add_argument("--extend", action="store_true",
+                   help="with --resume: solve again, up to --max-knots, the cases that "
+                        "reached a lower top rung before converging")  # fmt: skip
     r = sub.add_parser("report", help="write docs/parametrization.md from the data")
     r.add_argument("--data", default=str(DATA))
     r.add_argument("--md", default=str(MD))

@@ -94,3 +94,17 @@ def test_the_ladder_is_non_increasing_on_one_problem_and_dense_clean(small):
         assert dense_check(r.problem, np.array(r.result.params), 0.8).worst <= 1.0
     crit = [r.result.criterion for r in ladder.rungs]
     assert crit[1] <= crit[0] and rises(ladder.rungs) == ladder.rises == []
+
+
+def test_an_instant_of_the_clearance_sub_grid_gets_every_rule(small):
+    """A constraint-only instant where the clearance sub-grid already constrains
+    the sole gets every path rule; its clearance rows are not doubled."""
+    base = GaitProblem(small)
+    s = base.clearance_instants()[5]
+    extra = GaitProblem(small, constraint_instants=[s])
+    np.testing.assert_array_equal(extra.constraint_instants, [s])
+    x = nominal_guess(base, 0.8)
+    g0, _ = _g(base, x, 0.8)
+    g1, _ = _g(extra, x, 0.8)
+    per = sum(i.size for i in extra.groups() if i.kind == "path")
+    assert g1.size == g0.size - 2 + per

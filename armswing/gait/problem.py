@@ -113,8 +113,8 @@ class GaitProblem:
         self._user_path: list[UserConstraint] = []
         self._user_impact: list[UserConstraint] = []
         self._inverse_geometry = self.biped.reach_limited_geometry_function()
-        if extra_s.size:  # an instant the grid or the clearance sub-grid has already
-            taken = np.concatenate([np.linspace(0.0, 1.0, self.samples), self.clearance_instants()])
+        if extra_s.size:  # an instant of the grid has every rule already
+            taken = np.linspace(0.0, 1.0, self.samples)
             near = np.min(np.abs(extra_s[:, None] - taken[None, :]), axis=1) < 1e-12
             self.constraint_instants = extra_s[~near]
         self._reset()
@@ -534,6 +534,9 @@ class GaitProblem:
         all_lo, all_hi = bounds([i for i in self._path_infos if not i.interior])
         int_lo, int_hi = bounds([i for i in self._path_infos if i.interior])
         between = self.clearance_instants()
+        if self.constraint_instants.size:  # a constraint-only instant has clearance too
+            gap = np.abs(between[:, None] - self.constraint_instants[None, :])
+            between = between[np.min(gap, axis=1) >= 1e-12]
         sole = ca.DM(0, 1)
         if between.size:
             sole = self.sole_function().map(between.size, "serial")(
