@@ -77,9 +77,11 @@ def _rung_record(knots: int, result, problem, seconds: float, start: str = "",
     from armswing.verify import verify
 
     failures: list[str] | None = None
+    quad = None
     if check and result.success:
         try:
-            failures = verify(result, simulate=False).failures
+            checked = verify(result, simulate=False)
+            failures, quad = checked.failures, checked.criterion.value
         except Exception as exc:  # reported, never hidden
             failures = [f"verify raised {type(exc).__name__}: {exc}"]
     worst = max(result.violations.items(), key=lambda kv: kv[1]["violation"], default=None)
@@ -100,6 +102,7 @@ def _rung_record(knots: int, result, problem, seconds: float, start: str = "",
         "max_violation": result.max_violation,
         "worst": None if worst is None else worst[0],
         "verify_failures": failures,
+        "criterion_quad": quad,
     }
 
 
@@ -127,9 +130,11 @@ def _drop(a: float, b: float) -> float:
     return 100.0 * (a - b) / a
 
 
-def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path) -> dict:
+def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path,
+               steps: list[int] | None = None) -> dict:  # fmt: skip
     """One case: the thorough sweep's quartic optimum at ``v`` polished on the
-    paper's grid, then the ladder up to ``max_knots`` (stopping at convergence)."""
+    paper's grid, then the ladder up to ``max_knots`` (stopping at convergence):
+    the rungs ``steps`` that are at most ``max_knots`` (by default ``1, 3, 7, …``)."""
     from armswing.config import apply_overrides
     from armswing.gait.ladder import CommonStop, climb_ladder, ladder_knots
     from armswing.gait.result_file import read_result_folder
@@ -156,7 +161,8 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
 
     cfg = apply_overrides(base, {"speed": v})
     stop = CommonStop(CONVERGED_PCT)
-    ladder = climb_ladder(cfg, ladder_knots(max_knots), start=paper, log=_log, rung=report,
+    knots = ladder_knots(max_knots) if not steps else [k for k in steps if k <= max_knots]
+    ladder = climb_ladder(cfg, knots, start=paper, log=_log, rung=report,
                           stop=stop, rungs=rungs)  # fmt: skip
     case["climb"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start, check=False)
                      for r in ladder.climb]  # fmt: skip
@@ -178,7 +184,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
         stopped = f"K = {f.knots} found no feasible optimum ({why})"
     elif last is not None and 0 <= last < CONVERGED_PCT:
         stopped = f"converged: {last:.2f} % < {CONVERGED_PCT} %"
-    elif len(ladder.climb) - 1 == len(ladder_knots(max_knots)):
+    elif len(ladder.climb) - 1 == len(knots):
         stopped = f"K = {max_knots} reached before convergence (last drop {last:.2f} %)"
     else:
         stopped = (f"the climb's drop was below {CONVERGED_PCT} % but on the common "
@@ -202,6 +208,7 @@ def compute(args: argparse.Namespace) -> int:
         "build": args.build,
         "converged_pct": CONVERGED_PCT,
         "max_knots": args.max_knots,
+        "rungs": args.rungs,
         "max_wall_time": args.max_wall_time,
         "modes": modes,
         "speeds": speeds,
@@ -231,7 +238,8 @@ def compute(args: argparse.Namespace) -> int:
             if done:
                 case = {**done[0], "reused": args.reuse}
             else:
-                case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir)
+                steps = [int(k) for k in args.rungs.split(",")] if args.rungs else None
+                case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps)
                 rungs.forget_instants()
             data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]
             data["cases"].append(case)
@@ -664,6 +672,8 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--knots-from", default=None,
                    help="a study's data: climb each mode to the K its cases ended at")  # fmt: skip
     c.add_argument("--reuse", default=None, help="copy the finished cases of this data file")
+    c.add_argument("--rungs", default=None,
+                   help="the rungs above the quartic, e.g. 7,15 (default 1, 3, 7, …)")  # fmt: skip
     c.add_argument("--extend", action="store_true",
                    help="with --resume: solve again, up to --max-knots, the cases that "
                         "reached a lower top rung before converging")  # fmt: skip

@@ -108,3 +108,20 @@ def test_an_instant_of_the_clearance_sub_grid_gets_every_rule(small):
     g1, _ = _g(extra, x, 0.8)
     per = sum(i.size for i in extra.groups() if i.kind == "path")
     assert g1.size == g0.size - 2 + per
+
+
+def test_the_climb_stops_at_a_small_drop_and_rises_are_named():
+    from types import SimpleNamespace
+
+    from armswing.gait.ladder import CommonStop, Rung
+
+    def rung(k, c, ok=True):
+        return Rung(k, SimpleNamespace(criterion=c, success=ok), None)
+
+    stop = CommonStop(0.5)
+    assert not stop([rung(0, 100.0)])
+    assert not stop([rung(0, 100.0), rung(1, 99.0)])  # 1 % drop
+    assert stop([rung(0, 100.0), rung(1, 99.6)])  # 0.4 %
+    assert not stop([rung(0, 100.0), rung(1, 100.1)])  # a rise is no convergence
+    seq = [rung(0, 100.0), rung(1, 90.0), rung(3, 91.0), rung(7, 95.0, ok=False)]
+    assert rises(seq) == [2]
