@@ -90,7 +90,8 @@ def test_the_ladder_is_non_increasing_on_one_problem_and_dense_clean(small):
     for r in ladder.rungs:
         assert r.result.success
         assert r.problem.samples == top.samples
-        np.testing.assert_array_equal(r.problem.constraint_instants, top.constraint_instants)
+        np.testing.assert_allclose(r.problem.constraint_instants, top.constraint_instants,
+                                   rtol=0, atol=1e-12)  # fmt: skip
         assert dense_check(r.problem, np.array(r.result.params), 0.8).worst <= 1.0
     crit = [r.result.criterion for r in ladder.rungs]
     assert crit[1] <= crit[0] and rises(ladder.rungs) == ladder.rises == []

@@ -24,8 +24,8 @@ from armswing.gait.validity import CONVERGED, clearance_tolerance, verification_
 
 #: rounds of constraint generation at most
 ROUNDS = 4
-#: a dense instant is added where a rule's violation is a local maximum above this
-#: fraction of its tolerance (below the tolerance, so one round usually suffices)
+#: a dense instant is added where a rule's violation is above this fraction of its
+#: tolerance (below the tolerance, so one round usually suffices)
 ADD_FRACTION = 0.5
 
 
@@ -59,13 +59,14 @@ class DenseCheck:
         return self.names[r], float(self.s[i])
 
     def instants(self, fraction: float = ADD_FRACTION) -> np.ndarray:
-        """Dense instants strictly inside the step where a row's violation is a local
-        maximum (along the step) above ``fraction`` of its tolerance."""
-        e = self.excess
-        left = np.pad(e, ((0, 0), (1, 0)), constant_values=-np.inf)[:, :-1]
-        right = np.pad(e, ((0, 0), (0, 1)), constant_values=-np.inf)[:, 1:]
-        peak = (e > fraction) & (e >= left) & (e >= right)
-        keep = np.any(peak, axis=0)
+        """Dense instants strictly inside the step where a row's violation is above
+        ``fraction`` of its tolerance.
+
+        All of them, not only the peaks: a violation confined to one interval of the
+        grid (next to ``t = T``, friction where the path bends hard before the
+        impact) otherwise moves to the next dense instant at each round (measured,
+        bound 1.2 m/s K = 15: four rounds of one or two instants each)."""
+        keep = np.any(self.excess > fraction, axis=0)
         keep[0] = keep[-1] = False
         return self.s[keep]
 

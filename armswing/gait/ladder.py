@@ -88,10 +88,10 @@ class Rungs:
         if samples is not None and samples > cfg.grid.samples:
             cfg = apply_overrides(cfg, {"grid.samples": int(samples)})
         cfg = sampled_config(cfg)
-        extra = tuple(np.round(np.unique(np.asarray(instants, dtype=float)), 12))
-        key = (knots, cfg.grid.samples, extra)
+        instants = np.unique(np.asarray(instants, dtype=float))
+        key = (knots, cfg.grid.samples, tuple(np.round(instants, 12)))
         if key not in self._problems:
-            self._problems[key] = GaitProblem(cfg, constraint_instants=extra)
+            self._problems[key] = GaitProblem(cfg, constraint_instants=instants)
         return self._problems[key]
 
     def like(self, knots: int, other):
