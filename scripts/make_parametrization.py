@@ -500,10 +500,13 @@ def report(args: argparse.Namespace) -> int:
             by_k.setdefault(c["failed"]["knots"], c["failed"])
         top = _top(c)
         cells = [_cell(by_k.get(k)) for k in ks]
+        stopped = c.get("stopped", "not finished")
+        if "reached before convergence" in stopped and top is not None:
+            stopped += f"; K = {2 * top['knots'] + 1} not computed (out of time)"
         out.append(
             f"| {c['mode']} | {c['speed']:g} | {_cell(c.get('paper'))} | " + " | ".join(cells)
             + f" | {top['samples'] if top else '-'} | "
-            f"{top['constraint_instants'] if top else '-'} | {c.get('stopped', 'not finished')} |"
+            f"{top['constraint_instants'] if top else '-'} | {stopped} |"
         )  # fmt: skip
     out += [
         "",
