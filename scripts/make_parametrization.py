@@ -612,6 +612,22 @@ def _ladder(top: int) -> list[int]:
     return ladder_knots(top)
 
 
+def _rungs_note(meta: dict, cases: list[dict]) -> str:
+    """How the sweep's own cases climbed, when ``--rungs`` chose the rungs."""
+    if not meta.get("rungs"):
+        return ""
+    steps = [int(k) for k in str(meta["rungs"]).split(",")]
+    reused = sorted({tuple(r["knots"] for r in c["rungs"]) for c in cases
+                     if c.get("reused") and c.get("rungs")})  # fmt: skip
+    text = f", with the rungs K = {', '.join(map(str, steps))} only above the quartic"
+    if len(steps) >= 2:
+        text += f", so the last refinement is K = {steps[-2]} → {steps[-1]}"
+    if reused:
+        text += (" (the study's cases, copied here, climbed K = "
+                 + "; ".join(", ".join(map(str, k[1:])) for k in reused) + ")")  # fmt: skip
+    return text
+
+
 def _sweep_section(args: argparse.Namespace, figs: Path) -> list[str]:
     """The sweep over the paper's speeds with the converged family (when computed)."""
     path = Path(args.sweep_data)
@@ -621,14 +637,19 @@ def _sweep_section(args: argparse.Namespace, figs: Path) -> list[str]:
     data = json.loads(path.read_text(encoding="utf-8"))
     cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))
     meta = data["meta"]
+    top_k: dict[str, int] = {}
+    for c in cases:
+        for r in c.get("rungs", []):
+            top_k[c["mode"]] = max(top_k.get(c["mode"], 0), r["knots"])
+    tops = ", ".join(f"{m}: K = {k}" for m, k in sorted(top_k.items()))
     out = [
         "## The sweep over the paper's speeds",
         "",
         "Each mode climbs the ladder, from the thorough sweep's quartic optimum, up to "
-        "the K at which its study cases ended "
-        f"(computed at commit `{meta['commit']}`, {meta['started']} to "
-        f"{meta.get('finished', '(unfinished)')}; the study's speeds are the cases "
-        "above).",
+        f"the K at which its study cases ended ({tops}), on one problem per case as above"
+        + _rungs_note(meta, cases)
+        + f" (computed at commit `{meta['commit']}`, {meta['started']} to "
+        f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`).",
         "",
         "| mode | V (m/s) | quartic | converged (K) | quartic above converged | stopped because |",
         "| --- | --- | --- | --- | --- | --- |",
