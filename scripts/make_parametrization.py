@@ -451,8 +451,9 @@ INTRO = [
     "",
     "Rules broken between the instants: after each solve the path constraints are "
     "re-checked on the verification grid (20 times denser); where one is broken, "
-    "the dense instants at the local peaks of the violation (above half the "
-    "tolerance) become constraint-only instants (every path rule, no quadrature "
+    "the dense instants where the violation is above half the tolerance (in "
+    "the study's run, only the local peaks among them: see the note below) "
+    "become constraint-only instants (every path rule, no quadrature "
     "weight: `GaitProblem(constraint_instants=…)`, armswing/gait/between.py) and "
     "the rung is solved again from its optimum, until the re-check passes. A "
     "rung that needed instants the rungs below lacked makes those rungs be "
@@ -551,6 +552,13 @@ def report(args: argparse.Namespace) -> int:
         out += ["", "The quartic on the ladder's grid against the paper's grid (the finer "
                 "grid's quadrature and constraints): "
                 f"{min(grid_effect):+.2f} % to {max(grid_effect):+.2f} %."]  # fmt: skip
+    dense = [100.0 * (c["converged"]["criterion_dense"] / c["converged"]["criterion"] - 1.0)
+             for c in cases if "criterion_dense" in c.get("converged", {})]  # fmt: skip
+    if dense:
+        out += ["", "The converged gaits' criterion on a grid 20 times denser than the "
+                "ladder's (Simpson's rule), against the reported one: "
+                f"{min(dense):+.3f} % to {max(dense):+.3f} %: the richer paths do not "
+                "hide torque between the instants."]  # fmt: skip
     rose = [c for c in cases if c.get("rises")]
     out += ["", "Rungs whose criterion rose above the rung below (IPOPT left its "
             "start's basin from both starts): "
@@ -664,6 +672,12 @@ def _sweep_section(args: argparse.Namespace, figs: Path) -> list[str]:
         out.append(f"| {c['mode']} | {c['speed']:g} | {_num(r0['criterion'])} | "
                    f"{_cell(rf)} ({rf['knots']}) | {cost:+.1f} % | "
                    f"{c.get('stopped', '')} |")  # fmt: skip
+    finals = [f for f in map(_final, cases) if f is not None and f.get("criterion_quad")]
+    quad = [100.0 * (f["criterion_quad"] / f["criterion"] - 1.0) for f in finals]
+    if quad:
+        out += ["", "The converged criterion by adaptive quadrature (`armswing-verify`) "
+                f"against the reported one, over the {len(quad)} cases that record it: "
+                f"{min(quad):+.3f} % to {max(quad):+.3f} %."]  # fmt: skip
     name = _sweep_figure(cases, figs)
     if name:
         out += ["", f"![criterion against speed, quartic and converged](figures/{name})"]
