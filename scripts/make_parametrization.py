@@ -672,6 +672,18 @@ def _sweep_section(args: argparse.Namespace, figs: Path) -> list[str]:
         out.append(f"| {c['mode']} | {c['speed']:g} | {_num(r0['criterion'])} | "
                    f"{_cell(rf)} ({rf['knots']}) | {cost:+.1f} % | "
                    f"{c.get('stopped', '')} |")  # fmt: skip
+    for c in cases:
+        if not c.get("rises"):
+            continue
+        seq = ", ".join(f"K = {r['knots']}: {_num(r['criterion'])}" for r in c["rungs"])
+        climb = ", ".join(f"K = {r['knots']}: {_num(r['criterion'])} "
+                          f"({r['constraint_instants']} instants)" for r in c["climb"])  # fmt: skip
+        out += ["", f"{c['mode']} at {c['speed']:g} m/s rose at K = "
+                f"{', '.join(map(str, c['rises']))}: on the common problem "
+                f"({c['rungs'][-1]['constraint_instants']} constraint-only instants) {seq}; "
+                f"the climb, before the instants that later rungs needed: {climb}. The "
+                "value in the table is the top rung's, above the quartic's: not a "
+                "converged value."]  # fmt: skip
     finals = [f for f in map(_final, cases) if f is not None and f.get("criterion_quad")]
     quad = [100.0 * (f["criterion_quad"] / f["criterion"] - 1.0) for f in finals]
     if quad:
