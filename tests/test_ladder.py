@@ -2,31 +2,14 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import casadi as ca
 import numpy as np
 import pytest
 
-from armswing.config import load_config
 from armswing.gait.between import dense_check
 from armswing.gait.guess import nominal_guess
 from armswing.gait.ladder import climb_ladder, common_samples, rises
 from armswing.gait.problem import GaitProblem
-
-SHIPPED = Path(__file__).resolve().parents[1] / "configs"
-SMALL = {
-    "grid.samples": 21,
-    "solver.build": "sx",
-    "solver.starts": 1,
-    "solver.screen_samples": None,
-    "solver.ipopt": {"print_level": 0},
-}
-
-
-@pytest.fixture(scope="module")
-def small():
-    return load_config(SHIPPED / "swing_0.8.yaml", SMALL)
 
 
 def _g(problem, x, V):

@@ -10,6 +10,7 @@ import casadi as ca
 import numpy as np
 import pytest
 import yaml
+from conftest import SHIPPED, SMALL
 
 from armswing.cli import opt_main
 from armswing.config import ConfigError, apply_overrides, load_config
@@ -20,20 +21,6 @@ from armswing.gait.paths import PathFamily, family_of
 from armswing.gait.problem import GaitProblem
 from armswing.gait.solve import solve
 from armswing.verify_cli import main as verify_main
-
-SHIPPED = Path(__file__).resolve().parents[1] / "configs"
-SMALL = {
-    "grid.samples": 21,
-    "solver.build": "sx",
-    "solver.starts": 1,
-    "solver.screen_samples": None,
-    "solver.ipopt": {"print_level": 0},
-}
-
-
-@pytest.fixture(scope="module")
-def small():
-    return load_config(SHIPPED / "swing_0.8.yaml", SMALL)
 
 
 @pytest.fixture(scope="module")
