@@ -87,24 +87,21 @@ def dense_check(problem, x, V: float, count: int | None = None) -> DenseCheck:
     g_all, g_int = np.array(out[0], dtype=float), np.array(out[1], dtype=float)
     ftol, ctol = cfg.solver.feasibility_tol, clearance_tolerance(cfg)
     rows, names = [], []
-    pa = pi = 0
-    for info in problem.groups():
-        if info.kind != "path":
-            continue
-        if info.interior:
-            vals = g_int[pi : pi + info.size]
-            pi += info.size
-        else:
-            vals = g_all[pa : pa + info.size]
-            pa += info.size
+    for info, vals, offset in problem.path_family_values(g_all, g_int):
         tol = ctol if info.name == "clearance" else ftol
-        v = violation(vals, info.lower, info.upper) / tol
-        if info.interior:
-            v[:, [0, -1]] = 0.0  # not a rule at the ends
+        v = np.zeros((info.size, count))  # 0 where the family is not a rule (the ends)
+        v[:, offset : offset + vals.shape[1]] = violation(vals, info.lower, info.upper) / tol
         rows.append(v)
         names += [info.name] * info.size
     excess = np.vstack(rows) if rows else np.zeros((0, count))
     return DenseCheck(s, excess, names)
+
+
+def repairable(result) -> bool:
+    """An IPOPT optimum (finite, converged) that may still fail the rules between the
+    instants or by the swing sole: solving again from it can mend that."""
+    x = np.asarray(result.params, dtype=float)
+    return bool(x.size) and bool(np.all(np.isfinite(x))) and result.status in CONVERGED
 
 
 def enforce_between(
@@ -125,9 +122,9 @@ def enforce_between(
     from armswing.gait.solve import solve
 
     for _ in range(rounds):
-        x = np.asarray(result.params, dtype=float)
-        if not x.size or not np.all(np.isfinite(x)) or result.status not in CONVERGED:
+        if not repairable(result):
             break
+        x = np.asarray(result.params, dtype=float)
         check = dense_check(problem, x, V)
         if check.worst <= 1.0 and result.success:
             break

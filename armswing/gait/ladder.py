@@ -69,6 +69,11 @@ REFINEMENTS = 2
 COMMON_PASSES = 3
 
 
+def _key(knots: int, samples: int, instants: np.ndarray) -> tuple:
+    """The key of a rung's problem: K, instants and constraint-only instants (rounded)."""
+    return (knots, samples, tuple(np.round(instants, 12)))
+
+
 class Rungs:
     """The problems of one configuration's ladder, built once per (K, instants,
     constraint-only instants) and reused for every speed (their NLPs do not depend on
@@ -89,7 +94,7 @@ class Rungs:
             cfg = apply_overrides(cfg, {"grid.samples": int(samples)})
         cfg = sampled_config(cfg)
         instants = np.unique(np.asarray(instants, dtype=float))
-        key = (knots, cfg.grid.samples, tuple(np.round(instants, 12)))
+        key = _key(knots, cfg.grid.samples, instants)
         if key not in self._problems:
             self._problems[key] = GaitProblem(cfg, constraint_instants=instants)
         return self._problems[key]
@@ -104,20 +109,20 @@ class Rungs:
 
     def adopt(self, problem) -> None:
         """Cache a problem made elsewhere (constraint generation) under its key."""
-        extra = tuple(np.round(problem.constraint_instants, 12))
-        self._problems.setdefault((problem.family.knots, problem.samples, extra), problem)
+        key = _key(problem.family.knots, problem.samples, problem.constraint_instants)
+        self._problems.setdefault(key, problem)
 
     def settle(self, problem, V: float, result, progress=None, log=None):
         """``result`` of ``problem`` made feasible between the instants: constraint
         generation, then (as a last resort) a grid twice as fine, :data:`REFINEMENTS`
         times at most. Returns ``(result, problem)``."""
-        from armswing.gait.between import enforce_between
+        from armswing.gait.between import enforce_between, repairable
         from armswing.gait.solve import solve
 
         for attempt in range(REFINEMENTS + 1):
             result, problem = enforce_between(problem, result, V, progress=progress, log=log)
             self.adopt(problem)
-            if result.success or not _refinable(result) or attempt == REFINEMENTS:
+            if result.success or not repairable(result) or attempt == REFINEMENTS:
                 break
             finer = 2 * (problem.samples - 1) + 1
             if log is not None:
@@ -280,13 +285,6 @@ def rises(sequence: list[Rung]) -> list[int]:
         if sequence[i].result.success and sequence[i - 1].result.success
         and sequence[i].result.criterion > sequence[i - 1].result.criterion
     ]  # fmt: skip
-
-
-def _refinable(result) -> bool:
-    """An IPOPT optimum judged infeasible only on the denser grid or by the sole."""
-    x = np.asarray(result.params, dtype=float)
-    ok_status = result.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-    return bool(x.size) and bool(np.all(np.isfinite(x))) and ok_status
 
 
 def common_samples(config, knots: list[int]) -> int:

@@ -39,7 +39,7 @@ from armswing.gait.constraints import (
 )
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
-from armswing.gait.paths import family_of, sampled_config
+from armswing.gait.paths import QUARTIC, family_of, sampled_config
 from armswing.gait.records import BoundaryValues, Evaluation, Violation, keep_worst
 from armswing.gait.samples import ImpactSample, PathSample
 from armswing.gait.trajectory import TrajectoryLayout
@@ -264,9 +264,7 @@ class GaitProblem:
 
     def path_sample(self, coeffs, T, s, d, V) -> PathSample:
         """Quantities at normalized time ``s`` of the step with quartic path ``coeffs``."""
-        powers = ca.vertcat(*[s**k for k in range(5)])
-        d_powers = ca.vertcat(0, 1, 2 * s, 3 * s**2, 4 * s**3)
-        dd_powers = ca.vertcat(0, 0, 2, 6 * s, 12 * s**2)
+        powers, d_powers, dd_powers = QUARTIC.basis_symbolic(s)
         q = coeffs @ powers
         dq = coeffs @ d_powers / T
         ddq = coeffs @ dd_powers / T**2
@@ -427,7 +425,7 @@ class GaitProblem:
                 q = C
             else:
                 C = ca.SX.sym("coeffs", self.n, 5)
-                q = C @ ca.vertcat(*[s**k for k in range(5)])
+                q = C @ QUARTIC.basis_symbolic(s)[0]
             pts = dict(zip(self.biped.point_names, self.biped.functions["positions"](q),
                            strict=True))  # fmt: skip
             heights = ca.vertcat(pts["heel2"][1], pts["toe2"][1])
@@ -486,6 +484,22 @@ class GaitProblem:
         heights = np.where(np.isnan(heights), -math.inf, heights)
         k = int(np.argmin(heights))
         return float(heights[k]), float(grid[k])
+
+    def path_family_values(self, g_all: np.ndarray, g_int: np.ndarray):
+        """``(info, values, offset)`` of each path family from the instant function's
+        ``g_all`` and ``g_interior`` outputs mapped over instants (columns):
+        ``values`` are the family's rows at the instants where it is a rule (the
+        interior families without the first and last instant), ``offset`` the index
+        of the first of them."""
+        self._instant_parametric()
+        pa = pi = 0
+        for info in self._path_infos:
+            if info.interior:
+                yield info, g_int[pi : pi + info.size, 1:-1], 1
+                pi += info.size
+            else:
+                yield info, g_all[pa : pa + info.size, :], 0
+                pa += info.size
 
     def groups(self) -> list[GroupInfo]:
         """Every constraint family: impact ones first, then path ones."""
@@ -619,16 +633,7 @@ class GaitProblem:
             vals = b["g_impact"].ravel()[pos : pos + info.size]
             pos += info.size
             keep_worst(violations, info, vals, None)
-        pa = pi = 0
-        for info in self._path_infos:
-            if info.interior:
-                vals = g_int[pi : pi + info.size, 1:-1]
-                pi += info.size
-                offset = 1
-            else:
-                vals = g_all[pa : pa + info.size, :]
-                pa += info.size
-                offset = 0
+        for info, vals, offset in self.path_family_values(g_all, g_int):
             keep_worst(violations, info, vals, offset)
         boundary = BoundaryValues(**{**b, "T": T, "d": d})
         base = TrajectoryLayout.base(self.n).unpack(rows.T)
