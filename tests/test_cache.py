@@ -8,6 +8,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import re
 import signal
 import stat
 import time
@@ -229,4 +230,17 @@ def test_a_terminated_background_compile_leaves_nothing_behind(cache, tmp_path, 
     assert list(temp.iterdir()) == []  # the code-generation folder is gone
     assert leftovers(cache) == []  # no job file, no failure note
     library = compiled.compiled_or_none(tiny_nlp())  # locks free: compiled now
+    np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
+
+
+def test_a_foreground_compile_reports_while_the_compiler_runs(cache, tmp_path, monkeypatch):
+    slow = tmp_path / "slow-cc"
+    slow.write_text(f'#!/bin/sh\nsleep 0.5\nexec {compiled.c_compiler()} "$@"\n')
+    slow.chmod(0o755)
+    monkeypatch.setattr(compiled, "HEARTBEAT_S", 0.1)
+    fn = compiled.nlp_function(tiny_nlp())
+    lines: list[str] = []
+    library = compiled.build_library(fn, compiled.library_key(fn), str(slow), lines.append)
+    beats = [line for line in lines if re.fullmatch(r"  still compiling \(\d+ s\)", line)]
+    assert len(beats) >= 3  # the compiler took over 0.5 s: a line every 0.1 s
     np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)

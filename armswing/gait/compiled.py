@@ -46,6 +46,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from armswing.heartbeat import heartbeat
 from armswing.threads import limit_openmp_threads
 
 #: C compiler flags; -O1 halves the Hessian's time against -O0 for 3x the compile time
@@ -332,7 +333,6 @@ def _check_memory(source_bytes: int) -> None:
 
 def _compile(compiler: str, source: Path, built: Path, log) -> None:
     """Run the compiler, with a line every :data:`HEARTBEAT_S` seconds to ``log``."""
-    tic = time.perf_counter()
     cmd = [compiler, *CFLAGS, str(source), "-o", str(built)]
     with tempfile.TemporaryFile() as err:
         try:
@@ -340,13 +340,8 @@ def _compile(compiler: str, source: Path, built: Path, log) -> None:
         except OSError as exc:
             raise BuildError(f"the C compiler {compiler} could not run ({_short(exc)})") from exc
         try:
-            while True:
-                try:
-                    code = proc.wait(timeout=HEARTBEAT_S)
-                    break
-                except subprocess.TimeoutExpired:
-                    if log is not None:
-                        log(f"  still compiling ({time.perf_counter() - tic:.0f} s)")
+            with heartbeat(log, "compiling", every=HEARTBEAT_S):
+                code = proc.wait()
         finally:
             if proc.poll() is None:  # interrupted: do not leave the compiler running
                 proc.kill()
