@@ -111,9 +111,9 @@ def _log(line: str) -> None:
 
 
 def _save(data: dict, path: Path) -> None:
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(data, separators=(",", ":")) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    from armswing.io import atomic_write_text
+
+    atomic_write_text(path, json.dumps(data, separators=(",", ":")) + "\n")
 
 
 def _commit() -> str:
@@ -466,12 +466,14 @@ INTRO = [
 
 
 def report(args: argparse.Namespace) -> int:
+    from armswing.gait.ladder import ladder_knots
+
     data = json.loads(Path(args.data).read_text(encoding="utf-8"))
     cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))
     meta = data["meta"]
     figs = Path(args.figures)
     seen = {r["knots"] for c in cases for r in c.get("rungs", [])}
-    ks = sorted({0, *_ladder(meta["max_knots"]), *seen})
+    ks = sorted({0, *ladder_knots(meta["max_knots"]), *seen})
     out = [
         "# Beyond the paper's quartic paths: what the parametrization costs",
         "",
@@ -612,12 +614,6 @@ def report(args: argparse.Namespace) -> int:
     Path(args.md).write_text(text, encoding="utf-8")
     print(f"wrote {args.md}")
     return 0
-
-
-def _ladder(top: int) -> list[int]:
-    from armswing.gait.ladder import ladder_knots
-
-    return ladder_knots(top)
 
 
 def _rungs_note(meta: dict, cases: list[dict]) -> str:
