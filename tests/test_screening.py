@@ -98,7 +98,8 @@ def test_screening_record_survives_the_result_file(screened_and_direct, tmp_path
 def test_failed_refinements_fall_back_to_full_grid_solves(monkeypatch):
     # a refinement that may take no step cannot converge from a coarse optimum
     solve_module = importlib.import_module("armswing.gait.solve")
-    monkeypatch.setattr(solve_module, "REFINE_OPTIONS", {"ipopt.max_cpu_time": 1e-9})
+    for options in ("REFINE_OPTIONS", "WARM_OPTIONS"):  # with and without multipliers
+        monkeypatch.setattr(solve_module, options, {"ipopt.max_cpu_time": 1e-9})
     cfg = load_config("configs/bound_0.8.yaml", {**FAST, "solver.starts": 2})
     result = GaitProblem(cfg).solve()
     assert result.success, result.summary()

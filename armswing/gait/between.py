@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from armswing.gait.constraints import violation
+from armswing.gait.duals import WarmStart
 from armswing.gait.validity import CONVERGED, clearance_tolerance, verification_instants
 
 #: rounds of constraint generation at most
@@ -136,6 +137,7 @@ def enforce_between(
             log(f"between the instants: {fam} broken by {check.worst:.2g} x its tolerance "
                 f"at t = {s:.4f} T; {new.size} constraint-only instant(s) added")  # fmt: skip
         problem = problem.with_constraint_instants(new)
-        result = solve(problem, speed=V, starts=0, initial_guesses=[x], progress=progress,
+        start = WarmStart(x, result.duals)  # the instants added have no multiplier yet
+        result = solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
                        log=log)  # fmt: skip
     return result, problem

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from armswing.gait.duals import WarmStart
 from armswing.gait.paths import PathFamily, sampled_config
 
 
@@ -129,7 +130,8 @@ class Rungs:
                 log(f"ladder: K = {problem.family.knots} at {V:g} m/s: "
                     f"{result.starts[-1].reason}; solving again on {finer} instants")  # fmt: skip
             problem = self.problem(problem.family.knots, finer, problem.constraint_instants)
-            result = solve(problem, speed=V, starts=0, initial_guesses=[result.params],
+            start = WarmStart(result.params, result.duals)
+            result = solve(problem, speed=V, starts=0, initial_guesses=[start],
                            progress=progress, log=log)  # fmt: skip
         return result, problem
 
@@ -145,13 +147,15 @@ class Rungs:
 
     def from_rung(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
         """One warm start of ``problem`` from ``prev_result`` of ``prev_problem`` (its
-        path laid into ``problem``'s family, :func:`warm_start`)."""
+        path laid into ``problem``'s family, :func:`warm_start`, and its multipliers:
+        the rungs of a ladder share their constraint rows)."""
         from armswing.gait.solve import solve
 
         x_prev = np.asarray(prev_result.params, dtype=float)
         coeffs = prev_problem.boundary_function()(x=x_prev, V=V)["coeffs"]
         x0 = warm_start(x_prev, prev_problem.family, coeffs, problem)
-        return solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
+        start = WarmStart(x0, prev_result.duals)
+        return solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
                      log=log)  # fmt: skip
 
 

@@ -37,6 +37,7 @@ from armswing.gait.constraints import (
     impact_groups,
     path_groups,
 )
+from armswing.gait.duals import instant_key
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
 from armswing.gait.paths import QUARTIC, family_of, sampled_config
@@ -570,11 +571,31 @@ class GaitProblem:
             lbg = np.concatenate([lbg, np.tile(all_lo, M), np.tile(int_lo, M)])
             ubg = np.concatenate([ubg, np.tile(all_hi, M), np.tile(int_hi, M)])
         lbx, ubx = self.variable_bounds()
+        rows = self._row_keys(s_row.ravel(), between)
+        assert len(rows) == lbg.size, "row names out of step with the constraint rows"
         self._transcriptions[build] = Transcription(
             x=x, p=p, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx,
-            p_fixed=self.parameter_values(),
+            p_fixed=self.parameter_values(), rows=rows,
         )  # fmt: skip
         return self._transcriptions[build]
+
+    def _row_keys(self, instants: np.ndarray, between: np.ndarray) -> tuple:
+        """The name of every constraint row of :meth:`transcription`, in its order
+        (:data:`armswing.gait.duals.RowKey`)."""
+
+        def entries(infos: list[GroupInfo]) -> list[tuple[str, int]]:
+            return [(i.name, j) for i in infos for j in range(i.size)]
+
+        every = entries([i for i in self._path_infos if not i.interior])
+        inner = entries([i for i in self._path_infos if i.interior])
+        rows: list[tuple] = [("impact", *e) for e in entries(self._impact_infos)]
+        rows += [("path", instant_key(s), *e) for s in instants for e in every]
+        rows += [("interior", instant_key(s), *e) for s in instants[1:-1] for e in inner]
+        rows += [("sole", instant_key(s), side) for s in between for side in ("heel", "toe")]
+        extra = self.constraint_instants
+        rows += [("path", instant_key(s), *e) for s in extra for e in every]
+        rows += [("interior", instant_key(s), *e) for s in extra for e in inner]
+        return tuple(rows)
 
     def variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Box bounds of the decision vector.

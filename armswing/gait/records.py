@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from armswing.gait.duals import Duals
+
 
 @dataclass(frozen=True)
 class Violation:
@@ -119,13 +121,14 @@ class Evaluation:
 
 @dataclass(frozen=True)
 class IpoptRun:
-    """One IPOPT run: where it ended, how, and how long it took."""
+    """One IPOPT run: where it ended, how, how long it took, and its multipliers."""
 
     x: np.ndarray
     status: str
     iterations: int
     objective: float
     time_s: float
+    duals: Duals | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass(frozen=True)
@@ -141,13 +144,14 @@ class ScreenRecord:
     criterion: float
     iterations: int
     time_s: float
+    duals: Duals | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def of(cls, run: IpoptRun, samples: int) -> ScreenRecord:
         """The record of ``run`` on a grid of ``samples`` instants."""
         finite = bool(np.all(np.isfinite(run.x))) and math.isfinite(run.objective)
         criterion = run.objective if finite else math.nan
-        return cls(run.x, samples, run.status, criterion, run.iterations, run.time_s)
+        return cls(run.x, samples, run.status, criterion, run.iterations, run.time_s, run.duals)
 
     def public(self) -> dict[str, Any]:
         """The record as stored in ``result.json`` (``starts[i].screen``; no decision
@@ -168,3 +172,4 @@ class Candidate:
     outcome: Any  # StartOutcome (armswing.gait.result)
     grid: Evaluation
     dense: Evaluation
+    duals: Duals | None = field(default=None, repr=False, compare=False)

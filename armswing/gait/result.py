@@ -9,7 +9,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -92,12 +92,15 @@ class GaitResult:
     ``s = t / T`` (:mod:`armswing.gait.paths`); empty in older result files."""
     trajectory: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 0)))
     trajectory_t: np.ndarray = field(repr=False, default_factory=lambda: np.empty(0))
+    duals: Any = field(default=None, repr=False, compare=False)
+    """The multipliers IPOPT ended with (:class:`armswing.gait.duals.Duals`), for a
+    warm start of the next solve; not written to ``result.json``, None when loaded."""
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON document (without the trajectory, which goes to CSV)."""
-        data = asdict(self)
-        data.pop("trajectory")
-        data.pop("trajectory_t")
+        data = asdict(replace(self, duals=None))
+        for runtime in ("trajectory", "trajectory_t", "duals"):
+            data.pop(runtime)
         return _finite(data)
 
     @classmethod

@@ -134,7 +134,7 @@ def _fields(cls: type, data: object, prefix: str, source: str) -> dict[str, Any]
     out: dict[str, Any] = {}
     for f in fields(cls):
         key = f"{prefix}.{f.name}" if prefix else f.name
-        if f.name in ("trajectory", "trajectory_t"):
+        if f.name in ("trajectory", "trajectory_t", "duals"):
             continue
         if f.name not in data:
             if f.default is MISSING and f.default_factory is MISSING:

@@ -21,6 +21,7 @@ import numpy as np
 from armswing import interrupts
 from armswing.gait import search
 from armswing.gait.compiled import lookup, ready_library
+from armswing.gait.duals import WARM_OPTIONS, Duals, WarmStart
 from armswing.gait.guess import starting_points
 from armswing.gait.records import Candidate, Evaluation, IpoptRun, ScreenRecord
 from armswing.gait.result import GaitResult, StartOutcome
@@ -58,6 +59,12 @@ REFINE_OPTIONS = {"ipopt.mu_init": 1e-4}
 #: basins (0.7-0.8 m/s) were never reached by a generated start (docs/performance.md)
 SCREEN_OPTIONS: dict = {"ipopt.mu_init": 1e-4}
 
+#: start a refinement from the screening's multipliers, and a warm start that carries
+#: multipliers (:class:`~armswing.gait.duals.WarmStart`) from them
+#: (:data:`~armswing.gait.duals.WARM_OPTIONS`); False: from the point alone, with
+#: :data:`REFINE_OPTIONS` (benchmarks/bench_solve.py compares both)
+CARRY_MULTIPLIERS = True
+
 #: seconds between two looks for a library compiling in the background
 RECHECK_S = 5.0
 
@@ -81,8 +88,9 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     found or the cache cannot be used. ``stage``
     picks the options: ``"cold"`` (a generated start solved on the full grid),
     ``"screen"`` (a generated start on the screening grid, :data:`SCREEN_OPTIONS`; a
-    looser tolerance there saved under 2 % of their iterations) or ``"refine"`` (a
-    start at an optimum, :data:`REFINE_OPTIONS`), each under the user's raw IPOPT
+    looser tolerance there saved under 2 % of their iterations), ``"refine"`` (a
+    start at an optimum, :data:`REFINE_OPTIONS`) or ``"warm"`` (a start at an optimum
+    with its multipliers, :data:`armswing.gait.duals.WARM_OPTIONS`), each under the user's raw IPOPT
     options; all share the compiled library. A process that started with ``sx``
     while the library compiled switches to the library once it is ready (checked at
     most every :data:`RECHECK_S` s), e.g. a sweep's worker.
@@ -92,7 +100,8 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     _switch_when_ready(problem, log)
     if kind not in cache:
         tic = time.perf_counter()
-        extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS}[stage]
+        extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS,
+                 "warm": WARM_OPTIONS}[stage]  # fmt: skip
         opts = {**extra, **ipopt_options(problem.config.solver)}
         if "library" not in cache:
             build, library = problem.config.solver.build, None
@@ -137,20 +146,30 @@ def _switch_when_ready(problem, log) -> None:
         log(f"the C library of the {problem.samples}-instant NLP is ready; using it from now on")
 
 
-def _ipopt(solver, tr, x0: np.ndarray, V: float) -> IpoptRun:
-    """One IPOPT run from ``x0`` at speed ``V``."""
+def _ipopt(solver, tr, x0: np.ndarray, V: float, duals: Duals | None = None) -> IpoptRun:
+    """One IPOPT run from ``x0`` at speed ``V`` (and from the multipliers ``duals``,
+    for a solver of the ``"warm"`` stage)."""
     # a recorded signal is raised before IPOPT starts as well as after it returns, so
     # that one swallowed while CasADi built the solver cannot start another IPOPT run
     interrupts.check()
     tic = time.perf_counter()
     x0 = np.clip(x0, tr.lbx, tr.ubx)
-    sol = solver(x0=x0, p=tr.parameters(V), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    start = {}
+    if duals is not None:
+        start["lam_g0"], start["lam_x0"] = duals.onto(tr.rows, tr.lbx.size)
+    sol = solver(x0=x0, p=tr.parameters(V), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg, **start)
     interrupts.check()  # IPOPT swallows Ctrl-C: raise it again here
     elapsed = time.perf_counter() - tic
     stats = solver.stats()
     x = np.array(sol["x"], dtype=float).ravel()
     status = str(stats.get("return_status", "unknown"))
-    return IpoptRun(x, status, int(stats.get("iter_count", 0)), float(sol["f"]), elapsed)
+    ended = Duals(
+        np.array(sol["lam_g"], dtype=float).ravel(),
+        np.array(sol["lam_x"], dtype=float).ravel(),
+        tr.rows,
+    )
+    its = int(stats.get("iter_count", 0))
+    return IpoptRun(x, status, its, float(sol["f"]), elapsed, ended if tr.rows else None)
 
 
 def solve(
@@ -185,9 +204,11 @@ def solve(
         Number of generated starts and their seed; by default the config's seed
         and the number ``solver.search`` gives (:mod:`armswing.gait.search`).
         ``starts = 0`` uses only ``initial_guesses`` and ``seeds``.
-    initial_guesses : sequence of arrays
+    initial_guesses : sequence of arrays or WarmStart
         Extra starting points (warm starts), e.g. the decision vector of an
-        earlier result (``GaitResult.params``); they are tried first.
+        earlier result (``GaitResult.params``); they are tried first. A
+        :class:`~armswing.gait.duals.WarmStart` also carries the multipliers of the
+        solve it came from (e.g. ``GaitResult.duals``), which IPOPT starts from.
     progress : callable, optional
         Called with each :class:`StartOutcome` as it is settled.
     log : callable, optional
@@ -210,7 +231,9 @@ def solve(
     if cross_mode:
         seeds = [*seeds, *search.cross_mode_seeds(problem, V, log)]
 
-    points = [(np.asarray(g, dtype=float), "warm") for g in initial_guesses]
+    warm = [g if isinstance(g, WarmStart) else WarmStart(g) for g in initial_guesses]
+    duals = {i: w.duals for i, w in enumerate(warm) if w.duals is not None}
+    points = [(np.asarray(w.params, dtype=float), "warm") for w in warm]
     points += [(np.asarray(g, dtype=float), origin) for g, origin in seeds]
     if k > 0:
         points += starting_points(problem, V, k, rng_seed, cfg.solver.spread)
@@ -229,7 +252,10 @@ def solve(
             plain = problem.plain_problem() if origin.startswith("seed:") else None
             before = None if plain is None else run.pre_solve(plain, x0)
             start = x0 if before is None or not np.all(np.isfinite(before.x)) else before.x
-            run.full(i, origin, start, before, options="refine")
+            if i in duals and CARRY_MULTIPLIERS:
+                run.full(i, origin, start, before, options="warm", duals=duals[i])
+            else:
+                run.full(i, origin, start, before, options="refine")
     screen = problem.screening_problem() if cold else None
     if screen is None:
         for i in cold:
@@ -349,14 +375,19 @@ class _Runner:
         x0: np.ndarray,
         screened: ScreenRecord | None = None,
         options: str = "cold",
+        duals: Duals | None = None,
     ) -> None:
         """Solve on the full grid from the start's own point (``options``: the
-        :func:`nlp_solver` stage; ``"refine"`` for a point that is an earlier optimum)."""
-        self._settle(i, origin, x0, "full", screened, options)
+        :func:`nlp_solver` stage; ``"refine"`` for a point that is an earlier optimum,
+        ``"warm"`` for one with its multipliers ``duals``)."""
+        self._settle(i, origin, x0, "full", screened, options, duals)
 
     def refine(self, i: int, origin: str, screened: ScreenRecord) -> None:
-        """Solve on the full grid from the start's screened optimum."""
-        self._settle(i, origin, screened.x, "refined", screened, "refine")
+        """Solve on the full grid from the start's screened optimum (and from its
+        multipliers, carried onto the full grid's rows at the same instants)."""
+        duals = screened.duals if CARRY_MULTIPLIERS else None
+        options = "refine" if duals is None else "warm"
+        self._settle(i, origin, screened.x, "refined", screened, options, duals)
 
     def screened_only(self, i: int, origin: str, screened: ScreenRecord, reason: str) -> None:
         """Record a start that stays on the screening grid."""
@@ -366,10 +397,10 @@ class _Runner:
             max_violation=None, success=False, stage="screened", screen=screened.public(),
         ))  # fmt: skip
 
-    def _settle(self, i, origin, x0, stage, screened, options: str) -> None:
+    def _settle(self, i, origin, x0, stage, screened, options: str, duals=None) -> None:
         problem, V = self.problem, self.V
         solver = nlp_solver(problem, self.log, options)
-        run = _ipopt(solver, problem.solvers["transcription"], x0, V)
+        run = _ipopt(solver, problem.solvers["transcription"], x0, V, duals)
         x, status, its, elapsed = run.x, run.status, run.iterations, run.time_s
         criterion, worst = math.nan, math.inf
         grid_eval: Evaluation | None = None
@@ -398,7 +429,7 @@ class _Runner:
         )  # fmt: skip
         self._record(outcome)
         if finite and grid_eval is not None and dense_eval is not None:
-            self.candidates[i] = Candidate(x, outcome, grid_eval, dense_eval)
+            self.candidates[i] = Candidate(x, outcome, grid_eval, dense_eval, run.duals)
         else:
             self.candidates.pop(i, None)
 
@@ -422,9 +453,11 @@ def _best_result(problem, V: float, outcomes, candidates) -> GaitResult:
         )
     else:
         return _failed_result(problem, V, outcomes, total)
-    return assemble_result(
+    result = assemble_result(
         problem, pick.x, V, pick.outcome, outcomes, total, message, pick.grid, pick.dense
     )
+    result.duals = pick.duals
+    return result
 
 
 def assemble_result(

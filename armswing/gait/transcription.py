@@ -33,7 +33,9 @@ class Transcription:
     """The NLP: symbols, expressions, bounds and the index of constraint families.
 
     ``p`` is the parameter vector ``(V, *PARAMETERS)``; ``p_fixed`` holds the values
-    of :data:`PARAMETERS` from the problem's configuration.
+    of :data:`PARAMETERS` from the problem's configuration; ``rows`` names each row of
+    ``g`` (:data:`armswing.gait.duals.RowKey`), so that multipliers can be carried
+    from one problem to another.
     """
 
     x: ca.SX
@@ -45,6 +47,7 @@ class Transcription:
     lbx: np.ndarray
     ubx: np.ndarray
     p_fixed: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
+    rows: tuple = ()
 
     def parameters(self, V: float) -> np.ndarray:
         """The NLP's parameter vector at speed ``V``."""
