@@ -4,8 +4,10 @@ For one mode and speed (swing 0.8 m/s by default): the quartic optimum (one star
 from the nominal guess, no screening), then for each K the B-spline family's NLP
 solved once from that optimum laid into it (:func:`armswing.gait.ladder.warm_start`;
 K = 4 is reached in one step, not up the ladder) with the IPOPT options of a warm
-start (``--stage refine``, the default: :data:`armswing.gait.solve.REFINE_OPTIONS`,
-as the ladder and every warm start use; ``cold``: IPOPT's defaults). Per K: the decision vector's
+start: ``--stage warm`` (the default) starts from the quartic's multipliers too, as
+the ladder does (:data:`armswing.gait.duals.WARM_OPTIONS`); ``refine`` from the point
+alone (:data:`armswing.gait.solve.REFINE_OPTIONS`, as a warm start without
+multipliers); ``cold`` with IPOPT's defaults. Per K: the decision vector's
 size, the instants, the non-zeros of the constraint Jacobian and of the Lagrangian's
 Hessian (structural, from CasADi), the graph build time, the IPOPT wall time and
 iterations, and the criterion. Medians of ``--runs`` solves.
@@ -13,7 +15,7 @@ iterations, and the criterion. Medians of ``--runs`` solves.
 Usage::
 
     python benchmarks/bench_paths.py [--mode swing] [--speed 0.8] [--knots 1 2 4 7]
-        [--build sx] [--runs 3] [--stage refine] [--json out.json]
+        [--build sx] [--runs 3] [--stage warm] [--json out.json]
 """
 
 from __future__ import annotations
@@ -44,7 +46,11 @@ def sparsity(solver) -> tuple[int, int, tuple[int, int]]:
     return int(jac.nnz()), int(hess.nnz()), (int(jac.size1()), int(jac.size2()))
 
 
-def run_one(cfg, x0: np.ndarray, V: float, runs: int, build: str, stage: str = "cold") -> dict:
+def run_one(
+    cfg, x0: np.ndarray, V: float, runs: int, build: str, stage: str = "cold", duals=None
+) -> tuple[object, dict]:
+    """Solve ``cfg`` from ``x0`` (and ``duals`` in the ``warm`` stage) ``runs`` times;
+    the multipliers of the last run, and the row of the table."""
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
     solver = nlp_solver(problem, stage=stage)
@@ -52,12 +58,12 @@ def run_one(cfg, x0: np.ndarray, V: float, runs: int, build: str, stage: str = "
     tr = problem.solvers["transcription"]
     times, its, crit = [], [], None
     for _ in range(runs):
-        run = _ipopt(solver, tr, x0, V)
+        run = _ipopt(solver, tr, x0, V, duals if stage == "warm" else None)
         times.append(run.time_s)
         its.append(run.iterations)
         crit, status, x = run.objective, run.status, run.x
     jnnz, hnnz, shape = sparsity(solver)
-    return {
+    return run.duals, {
         "knots": problem.family.knots,
         "extra": problem.family.extra,
         "variables": problem.layout.size,
@@ -73,6 +79,7 @@ def run_one(cfg, x0: np.ndarray, V: float, runs: int, build: str, stage: str = "
         "status": status,
         "criterion": crit,
         "x": np.asarray(x).tolist(),
+        "stage": stage,
     }
 
 
@@ -85,9 +92,10 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument(
         "--stage",
-        default="refine",
-        choices=("cold", "refine"),
-        help="IPOPT options of the warm-started solves (refine: as the ladder)",
+        default="warm",
+        choices=("cold", "refine", "warm"),
+        help="how the warm-started solves start (warm: from the quartic's point and "
+        "multipliers, as the ladder)",
     )
     ap.add_argument("--json")
     args = ap.parse_args()
@@ -98,14 +106,14 @@ def main() -> None:
     V = args.speed
     quartic_cfg = rung_config(base, 0)
     qp = GaitProblem(quartic_cfg)
-    row0 = run_one(quartic_cfg, nominal_guess(qp, V), V, 1, args.build)
+    duals, row0 = run_one(quartic_cfg, nominal_guess(qp, V), V, 1, args.build)
     x_q = np.array(row0["x"])
     coeffs = qp.boundary_function()(x=x_q, V=V)["coeffs"]
     rows = [row0]
     for k in args.knots:
         cfg = rung_config(base, k)
         x0 = warm_start(x_q, qp.family, coeffs, GaitProblem(cfg))
-        rows.append(run_one(cfg, x0, V, args.runs, args.build, args.stage))
+        rows.append(run_one(cfg, x0, V, args.runs, args.build, args.stage, duals)[1])
     print(f"{args.mode} {V:g} m/s, build {args.build}, {os.cpu_count()} cores")
     print("  K  vars  instants  rows   jac nnz (per row)  hess nnz  build s  solve s  it  "
           "criterion")  # fmt: skip

@@ -7,7 +7,9 @@ of the solve time between IPOPT's own work and CasADi's functions (f, g, grad_f,
 jac_g, hess_l, from the solver's statistics). Medians and spreads of one run.
 ``screened`` is the default path of ``armswing-opt`` for one start: the compiled
 build, the start solved on the coarse screening grid, then refined on the full grid
-(its time is both IPOPT runs).
+from the screening's point and multipliers (its time is both IPOPT runs);
+``screened-point`` refines from the point alone, ``screened-adaptive`` screens with
+IPOPT's adaptive barrier.
 
 Baseline: SciPy's SLSQP with finite-difference gradients of numeric objective and
 constraint functions (what MATLAB's fmincon does by default, the paper's tool),
@@ -17,7 +19,7 @@ of IPOPT's optimum with constraints met to 1e-6, or at its own convergence.
 Usage::
 
     python benchmarks/bench_solve.py [--runs 5] [--modes swing held bound]
-        [--builds sx map compiled screened] [--floor 11 25 51]
+        [--builds sx map compiled screened screened-point] [--floor 11 25 51]
         [--baseline/--no-baseline] [--json out.json]
 """
 
@@ -47,6 +49,9 @@ SOLVE = importlib.import_module("armswing.gait.solve")  # the package also names
 
 FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
+#: the builds that run the default path (screening, then refinement)
+SCREENED = ("screened", "screened-adaptive", "screened-point")
+
 
 def one_run(mode: str, build: str, speed: float) -> dict:
     """Build the problem and its solver, then solve once from the nominal guess."""
@@ -74,17 +79,21 @@ def one_run(mode: str, build: str, speed: float) -> dict:
     }
 
 
-def one_run_screened(mode: str, speed: float, screen_options: dict | None = None) -> dict:
+def one_run_screened(
+    mode: str, speed: float, screen_options: dict | None = None, carry: bool = True
+) -> dict:
     """The default path of ``armswing-opt`` for one start: compiled build, the start
     screened on the coarse grid, then refined on the full grid (``screen_options``:
-    IPOPT options of the screening solve in place of ``SCREEN_OPTIONS``)."""
-    saved = SOLVE.SCREEN_OPTIONS
+    IPOPT options of the screening solve in place of ``SCREEN_OPTIONS``; ``carry``:
+    the refinement starts from the screening's multipliers, ``CARRY_MULTIPLIERS``)."""
+    saved = SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS
     if screen_options is not None:
         SOLVE.SCREEN_OPTIONS = screen_options
+    SOLVE.CARRY_MULTIPLIERS = carry
     try:
         return _one_run_screened(mode, speed)
     finally:
-        SOLVE.SCREEN_OPTIONS = saved
+        SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS = saved
 
 
 def _one_run_screened(mode: str, speed: float) -> dict:
@@ -152,53 +161,71 @@ def median_spread(values: list[float]) -> dict:
 
 
 def bench_builds(modes, builds, runs: int, speed: float) -> dict:
-    """Every (mode, build): ``runs`` repetitions, summarized."""
+    """Every (mode, build): ``runs`` repetitions, summarized. The builds of a mode take
+    turns (one run of each, ``runs`` times), so that a change in the machine's load
+    falls on all of them alike."""
     table = {}
     for mode in modes:
+
+        def run(build, mode=mode):
+            if build == "screened":
+                return one_run_screened(mode, speed)
+            if build == "screened-adaptive":
+                return one_run_screened(mode, speed, {"ipopt.mu_strategy": "adaptive"})
+            if build == "screened-point":  # the refinement without the multipliers
+                return one_run_screened(mode, speed, carry=False)
+            return one_run(mode, build, speed)
+
+        first = {}
         for build in builds:
-
-            def run(mode=mode, build=build):
-                if build == "screened":
-                    return one_run_screened(mode, speed)
-                if build == "screened-adaptive":
-                    return one_run_screened(mode, speed, {"ipopt.mu_strategy": "adaptive"})
-                return one_run(mode, build, speed)
-
-            if build in ("compiled", "screened", "screened-adaptive"):  # may pay the compiler
+            if build in ("compiled", *SCREENED):  # may pay the compiler
                 tic = time.perf_counter()
-                run()
-                first = time.perf_counter() - tic
-            samples = [run() for _ in range(runs)]
-            row = {
-                "build_s": median_spread([s["build_s"] for s in samples]),
-                "solve_s": median_spread([s["solve_s"] for s in samples]),
-                "iterations": samples[0]["iterations"],
-                "status": samples[0]["status"],
-                "criterion": samples[0]["criterion"],
-                "ipopt_own_s": statistics.median(s["ipopt_own_s"] for s in samples),
-                "split_s": {
-                    k: statistics.median(s["split_s"][k] for s in samples) for k in FUNCTIONS
-                },
-                "x": samples[0]["x"],
-            }
-            row["ipopt_own_per_iter_ms"] = 1e3 * row["ipopt_own_s"] / max(row["iterations"], 1)
-            if build.startswith("screened"):
-                for key in ("wall_s", "screen_s"):
-                    row[key] = median_spread([s[key] for s in samples])
-                row["screen_iterations"] = samples[0]["screen_iterations"]
-            if build in ("compiled", "screened", "screened-adaptive"):
-                row["first_call_s"] = first
-            table[f"{mode}/{build}"] = row
-            print(
-                f"{mode:6s} {build:9s} build {row['build_s']['median']:6.2f} s  "
-                f"solve {row['solve_s']['median']:6.2f} s "
-                f"[{row['solve_s']['min']:.2f}, {row['solve_s']['max']:.2f}]  "
-                f"{row['iterations']:4d} it  C = {row['criterion']:.6f}  "
-                f"IPOPT own {row['ipopt_own_per_iter_ms']:.1f} ms/it  "
-                f"hess {1e3 * row['split_s']['nlp_hess_l'] / max(row['iterations'], 1):.1f} ms/it",
-                flush=True,
-            )
+                run(build)
+                first[build] = time.perf_counter() - tic
+        samples: dict[str, list[dict]] = {build: [] for build in builds}
+        for _ in range(runs):
+            for build in builds:
+                samples[build].append(run(build))
+        for build in builds:
+            table[f"{mode}/{build}"] = _summary(samples[build], first.get(build))
+            _print_row(mode, build, table[f"{mode}/{build}"])
     return table
+
+
+def _summary(samples: list[dict], first: float | None) -> dict:
+    """Medians and spreads of one (mode, build)'s runs."""
+    row = {
+        "build_s": median_spread([s["build_s"] for s in samples]),
+        "solve_s": median_spread([s["solve_s"] for s in samples]),
+        "iterations": samples[0]["iterations"],
+        "status": samples[0]["status"],
+        "criterion": samples[0]["criterion"],
+        "ipopt_own_s": statistics.median(s["ipopt_own_s"] for s in samples),
+        "split_s": {k: statistics.median(s["split_s"][k] for s in samples) for k in FUNCTIONS},
+        "x": samples[0]["x"],
+    }
+    row["ipopt_own_per_iter_ms"] = 1e3 * row["ipopt_own_s"] / max(row["iterations"], 1)
+    if "screen_s" in samples[0]:
+        for key in ("wall_s", "screen_s"):
+            row[key] = median_spread([s[key] for s in samples])
+        row["screen_iterations"] = samples[0]["screen_iterations"]
+    if first is not None:
+        row["first_call_s"] = first
+    return row
+
+
+def _print_row(mode: str, build: str, row: dict) -> None:
+    print(
+        f"{mode:6s} {build:9s} build {row['build_s']['median']:6.2f} s  "
+        f"solve {row['solve_s']['median']:6.2f} s "
+        f"[{row['solve_s']['min']:.2f}, {row['solve_s']['max']:.2f}]  "
+        f"{row['iterations']:4d} it"
+        + (f" ({row['screen_iterations']} screening)" if "screen_iterations" in row else "")
+        + f"  C = {row['criterion']:.6f}  "
+        f"IPOPT own {row['ipopt_own_per_iter_ms']:.1f} ms/it  "
+        f"hess {1e3 * row['split_s']['nlp_hess_l'] / max(row['iterations'], 1):.1f} ms/it",
+        flush=True,
+    )
 
 
 def slsqp_baseline(mode: str, speed: float, target: float, match: float) -> dict:
