@@ -11,7 +11,7 @@ match.
 Usage::
 
     python benchmarks/bench_sweep.py [--starts 8] [--speeds 0.2 0.3 ...]
-        [--build compiled] [--workers 1 2] [--direct] [--keep DIR]
+        [--build compiled] [--search quick] [--workers 1 2] [--direct] [--keep DIR]
         [--json benchmarks/results_sweep.json]
 """
 
@@ -56,6 +56,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--starts", type=int, help="starts per case (default: the config's)")
     ap.add_argument("--speeds", type=float, nargs="+", help="speed axis (default: the config's)")
     ap.add_argument("--build", choices=["sx", "map", "compiled"])
+    ap.add_argument(
+        "--search",
+        choices=["quick", "thorough"],
+        help="the search preset (default: the config's); quick also turns the "
+        "cross-mode pass off, thorough turns it on",
+    )
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     ap.add_argument(
         "--direct",
@@ -77,6 +83,9 @@ def main(argv: list[str] | None = None) -> int:
         overrides["sweep.axes.speed"] = args.speeds
     if args.build:
         overrides["solver.build"] = args.build
+    if args.search:
+        overrides["solver.search"] = args.search
+        overrides["sweep.cross_mode"] = args.search == "thorough"
     runs = []
     with tempfile.TemporaryDirectory(prefix="armswing-bench-") as scratch:
         tmp = args.keep or scratch
