@@ -15,9 +15,9 @@ from conftest import SHIPPED, SMALL
 from armswing.cli import opt_main
 from armswing.config import ConfigError, apply_overrides, load_config
 from armswing.gait.guess import nominal_guess
-from armswing.gait.ladder import ladder_knots, warm_start
+from armswing.gait.ladder import ladder_knots, rung_config, warm_start
 from armswing.gait.layout import DecisionLayout
-from armswing.gait.paths import PathFamily, family_of
+from armswing.gait.paths import PathFamily, family_of, interior_knots
 from armswing.gait.problem import GaitProblem
 from armswing.gait.solve import solve
 from armswing.verify_cli import main as verify_main
@@ -56,10 +56,14 @@ def test_paths_absent_keeps_the_quartic_layout(small):
     assert problem.layout.size == 22 and problem.samples == 21
 
 
-@pytest.mark.parametrize(("knots", "degree"), [(1, 4), (2, 4), (7, 4), (3, 5), (0, 6)])
-def test_boundary_values_hold_for_any_corrections(knots, degree):
+@pytest.mark.parametrize(
+    ("family", "knots", "degree"),
+    [("bspline", 1, 4), ("bspline", 2, 4), ("bspline", 7, 4), ("bspline", 3, 5),
+     ("bspline", 0, 6), ("graded", 7, 4), ("graded", 4, 5)],
+)  # fmt: skip
+def test_boundary_values_hold_for_any_corrections(family, knots, degree):
     rng = np.random.default_rng(knots + 10 * degree)
-    fam = PathFamily("bspline", knots, degree)
+    fam = PathFamily(family, knots, degree)
     assert fam.extra == knots + degree - 4
     n, T = 8, 0.47
     q0, dq0, qm, q1, dq1 = (rng.normal(size=n) for _ in range(5))
@@ -105,6 +109,59 @@ def test_corrections_are_local_and_nest():
     t = np.linspace(0.0, 0.5, 37)
     for a, b in zip(coarse.evaluate(C, 0.5, t), fine.evaluate(C_fine, 0.5, t), strict=True):
         np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_graded_knots_cluster_at_the_ends_and_nest():
+    """The graded knots are symmetric about mid-step, shortest at the ends (the end
+    span of K = 15 is 6.5 times shorter than the even one's), and each rung's knots
+    hold the rung below's, so its corrections are fitted exactly (as the even ones)."""
+    for k in (1, 3, 7, 15):
+        s = interior_knots("graded", k)
+        np.testing.assert_allclose(s + s[::-1], 1.0, atol=1e-15)
+        spans = np.diff(np.r_[0.0, s, 1.0])
+        assert k == 1 or spans[0] < spans[len(spans) // 2]
+        assert set(np.round(interior_knots("graded", (k - 1) // 2), 12)) <= set(np.round(s, 12))
+    end = np.diff(np.r_[0.0, interior_knots("graded", 15)])[0]
+    assert 1 / 16 / end == pytest.approx(6.5, rel=0.01)
+    np.testing.assert_allclose(
+        PathFamily("graded", 7).breakpoints[1:-1], interior_knots("graded", 7)
+    )
+    coarse, fine = PathFamily("graded", 3), PathFamily("graded", 7)
+    rng = np.random.default_rng(5)
+    C = np.hstack([rng.normal(size=(8, 5)), rng.normal(size=(8, coarse.extra))])
+    C_fine = np.hstack([C[:, :5], fine.fit(coarse, C)])
+    t = np.linspace(0.0, 0.5, 41)
+    for a, b in zip(coarse.evaluate(C, 0.5, t), fine.evaluate(C_fine, 0.5, t), strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-9)
+    # one knot: at mid-step in both families, the same corrections
+    np.testing.assert_allclose(
+        PathFamily("graded", 1).basis_matrix(t),
+        PathFamily("bspline", 1).basis_matrix(t),
+        atol=1e-12,
+    )
+
+
+def test_the_ladder_keeps_a_graded_family(small):
+    cfg = apply_overrides(small, {"paths.family": "graded", "paths.knots": 7})
+    assert rung_config(cfg, 3).paths.family == "graded"
+    assert rung_config(cfg, 0).paths.family == "quartic"
+    assert rung_config(_bspline(small, 7), 3).paths.family == "bspline"
+
+
+def test_graded_corrections_from_the_quartic_optimum_are_no_worse(small, quartic):
+    q_problem, q_result = quartic
+    cfg = apply_overrides(
+        small, {"paths.family": "graded", "paths.knots": 3, "paths.span_intervals": 5}
+    )
+    problem = GaitProblem(cfg)
+    assert problem.samples == q_problem.samples  # same grid: criteria comparable
+    coeffs = q_problem.boundary_function()(x=np.array(q_result.params), V=0.8)["coeffs"]
+    x0 = warm_start(q_result.params, q_problem.family, coeffs, problem)
+    assert problem.evaluate(x0, 0.8).criterion == pytest.approx(q_result.criterion, rel=1e-9)
+    result = solve(problem, starts=0, initial_guesses=[x0])
+    assert result.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert result.criterion < 0.99 * q_result.criterion
+    assert result.paths["family"] == "graded"
 
 
 def test_ladder_rungs():

@@ -235,12 +235,14 @@ class Paths(_Section):
     """The family of joint paths (docs/parametrization.md, :mod:`armswing.gait.paths`)."""
 
     family: str | None = None
-    """``"quartic"`` (the paper's 4th-order polynomials) or ``"bspline"`` (the
-    quartic plus B-spline corrections that keep its five boundary values). None
+    """``"quartic"`` (the paper's 4th-order polynomials), ``"bspline"`` (the
+    quartic plus B-spline corrections that keep its five boundary values) or
+    ``"graded"`` (the same on knots clustered toward both ends of the step). None
     (YAML null, the default): the quartic when ``knots`` is 0 and ``degree`` 4,
     else ``"bspline"``."""
     knots: int = 0
-    """Evenly spaced interior knots ``K`` of the B-spline corrections; 0 to 63."""
+    """Interior knots ``K`` of the B-spline corrections (evenly spaced for
+    ``bspline``, graded for ``graded``); 0 to 63."""
     degree: int = 4
     """Degree of the B-spline corrections; 4 to 7 (``K + degree - 4`` corrections
     per joint)."""
@@ -266,7 +268,7 @@ class Paths(_Section):
             raise ConfigError(
                 _INIT,
                 "paths.family",
-                "'bspline' or null (the quartic has no knots and degree 4)",
+                "'bspline', 'graded' or null (the quartic has no knots and degree 4)",
                 f"'quartic' with knots {self.knots}, degree {self.degree}",
             )
 

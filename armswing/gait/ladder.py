@@ -42,13 +42,16 @@ def ladder_knots(knots: int) -> list[int]:
 
 
 def rung_config(config, knots: int):
-    """``config`` with the path family of rung ``knots`` (0: the quartic)."""
+    """``config`` with the path family of rung ``knots`` (0: the quartic): the
+    configuration's own family (``bspline`` when it names none or the quartic)."""
     from armswing.config import apply_overrides
 
+    family = config.paths.family
     if knots == 0 and config.paths.degree == 4:
         values = {"paths.family": "quartic", "paths.knots": 0}
     else:
-        values = {"paths.family": "bspline", "paths.knots": int(knots)}
+        richer = "bspline" if family in (None, "quartic") else family
+        values = {"paths.family": richer, "paths.knots": int(knots)}
     return apply_overrides(config, {**values, "paths.ladder": False})
 
 

@@ -19,6 +19,12 @@ so the boundary values are those of the quartic whatever the ``aⱼ``.
   ``φⱼ`` is so non-zero on at most ``2 (p + 1)`` knot spans, and a sample depends on
   at most ``p + 2`` of a joint's ``aⱼ``. ``E = K + p - 4``; with ``K = 0`` and
   ``p = 4`` the family is the quartic.
+- ``graded``: the same, on interior knots clustered toward both ends of the step,
+  ``s = (1 - cos πu) / 2`` for ``u`` evenly spaced (:func:`interior_knots`). The
+  optimal gaits put their sharpest features in the last percent of the step, before
+  the impact (docs/parametrization.md); there a graded family with ``K`` knots
+  resolves what the even one needs about ``2 K + 1`` for. Its knot sets nest like
+  the even ones' (``K = 1, 3, 7, …``), so the ladder's warm starts stay exact.
 
 The coefficient matrix of a path is ``(n, 5 + E)``: the quartic's five columns
 then the ``aⱼ``; :meth:`PathFamily.basis` gives the matching basis values.
@@ -36,7 +42,7 @@ from scipy.interpolate import BSpline, PPoly
 from armswing.gait import polynomial
 
 #: the families this package ships
-FAMILIES = ("quartic", "bspline")
+FAMILIES = ("quartic", "bspline", "graded")
 
 #: a family's corrections: ``(knots, degree) -> PPoly`` on ``[0, 1]`` with one
 #: column per correction (``c`` of shape ``(order, spans, E)``)
@@ -78,7 +84,7 @@ class PathFamily:
 
     Parameters
     ----------
-    name : {"quartic", "bspline"}
+    name : {"quartic", "bspline", "graded"} or a registered family
     knots : int
         Interior knots ``K`` (bspline; 0 for the quartic).
     degree : int
@@ -234,10 +240,32 @@ class PathFamily:
         return sol.T
 
 
-def _corrections(knots: int, degree: int) -> PPoly:
-    """The correction functions of a B-spline family as one vector-valued PPoly."""
+def interior_knots(family: str, knots: int) -> np.ndarray:
+    """The ``knots`` interior knots in ``s`` of a shipped B-spline family: evenly
+    spaced (``bspline``) or ``(1 - cos πu) / 2`` of the evenly spaced ``u``
+    (``graded``: clustered toward both ends, symmetric about ``1/2``)."""
+    u = np.arange(1, knots + 1) / (knots + 1)
+    if family == "bspline":
+        return u
+    if family == "graded":
+        return (1.0 - np.cos(np.pi * u)) / 2.0
+    raise ValueError(f"{family!r} has no knots of its own; expected 'bspline' or 'graded'")
+
+
+def _even(knots: int, degree: int) -> PPoly:
+    """The corrections of the ``bspline`` family."""
+    return _corrections(interior_knots("bspline", knots), degree)
+
+
+def _graded(knots: int, degree: int) -> PPoly:
+    """The corrections of the ``graded`` family."""
+    return _corrections(interior_knots("graded", knots), degree)
+
+
+def _corrections(interior: np.ndarray, degree: int) -> PPoly:
+    """The correction functions of the B-splines on ``interior`` knots, as one
+    vector-valued PPoly."""
     p = degree
-    interior = np.arange(1, knots + 1) / (knots + 1)
     t = np.r_[np.zeros(p + 1), interior, np.ones(p + 1)]
     M = t.size - p - 1
     at_mid = BSpline(t, np.eye(M), p)(0.5)
@@ -279,7 +307,8 @@ def _check_vanishing(name: str, pp: PPoly) -> None:
             )
 
 
-_CORRECTIONS["bspline"] = _corrections
+_CORRECTIONS["bspline"] = _even
+_CORRECTIONS["graded"] = _graded
 QUARTIC = PathFamily()
 
 
