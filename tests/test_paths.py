@@ -148,31 +148,25 @@ def test_the_ladder_keeps_a_graded_family(small):
     assert rung_config(_bspline(small, 7), 3).paths.family == "bspline"
 
 
-def test_graded_corrections_from_the_quartic_optimum_are_no_worse(small, quartic):
-    q_problem, q_result = quartic
-    cfg = apply_overrides(
-        small, {"paths.family": "graded", "paths.knots": 3, "paths.span_intervals": 5}
-    )
-    problem = GaitProblem(cfg)
-    assert problem.samples == q_problem.samples  # same grid: criteria comparable
-    coeffs = q_problem.boundary_function()(x=np.array(q_result.params), V=0.8)["coeffs"]
-    x0 = warm_start(q_result.params, q_problem.family, coeffs, problem)
-    assert problem.evaluate(x0, 0.8).criterion == pytest.approx(q_result.criterion, rel=1e-9)
-    result = solve(problem, starts=0, initial_guesses=[x0])
-    assert result.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-    assert result.criterion < 0.99 * q_result.criterion
-    assert result.paths["family"] == "graded"
-
-
 def test_ladder_rungs():
     assert ladder_knots(0) == [] and ladder_knots(1) == [1]
     assert ladder_knots(4) == [1, 3, 4] and ladder_knots(15) == [1, 3, 7, 15]
 
 
-def test_one_knot_from_the_quartic_optimum_is_no_worse(small, quartic):
+@pytest.mark.parametrize(
+    ("family", "knots", "span_intervals"), [("bspline", 1, 8), ("graded", 3, 5)]
+)
+def test_corrections_from_the_quartic_optimum_are_no_worse(
+    small, quartic, family, knots, span_intervals
+):
     q_problem, q_result = quartic
     assert q_result.success
-    problem = GaitProblem(_bspline(small, 1))
+    settings = {
+        "paths.family": family,
+        "paths.knots": knots,
+        "paths.span_intervals": span_intervals,
+    }
+    problem = GaitProblem(apply_overrides(small, settings))
     assert problem.samples == q_problem.samples  # same grid: criteria comparable
     coeffs = q_problem.boundary_function()(x=np.array(q_result.params), V=0.8)["coeffs"]
     x0 = warm_start(q_result.params, q_problem.family, coeffs, problem)
@@ -182,8 +176,10 @@ def test_one_knot_from_the_quartic_optimum_is_no_worse(small, quartic):
     assert result.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
     assert result.criterion <= q_result.criterion * (1 + 1e-9)
     assert result.criterion < 0.99 * q_result.criterion  # the corrections are used
-    assert result.paths["family"] == "bspline" and np.shape(result.paths["coefficients"]) == (8, 6)
-    assert len(result.params) == 22 + 8
+    extra = problem.family.extra
+    assert result.paths["family"] == family
+    assert np.shape(result.paths["coefficients"]) == (8, 5 + extra)
+    assert len(result.params) == 22 + 8 * extra
 
 
 def test_config_section_checks():
