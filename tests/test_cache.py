@@ -188,15 +188,24 @@ def test_leftovers_of_a_killed_build_are_removed_a_day_later(cache, monkeypatch)
 
 
 def test_a_compile_that_would_exhaust_the_memory_is_not_started(cache, monkeypatch):
+    """Refused for memory: nothing compiled, nothing left behind but a note of the C
+    code's size, so that the next run refuses at once without writing the C code
+    again; once the memory suffices, the compile runs and the note goes."""
     ran, real = [], compiled._compile
+    built, real_build = [], compiled._build
     monkeypatch.setattr(compiled, "available_memory", lambda: 1_000_000)  # 1 MB free
     monkeypatch.setattr(compiled, "_compile", lambda *a: (ran.append(a), real(*a)))
+    monkeypatch.setattr(compiled, "_build", lambda *a: (built.append(a), real_build(*a)))
     with pytest.warns(RuntimeWarning, match=r"would take about .* GB of memory"):
         assert compiled.compiled_or_none(tiny_nlp()) is None
-    assert ran == [] and leftovers(cache) == []
+    key = compiled.library_key(compiled.nlp_function(tiny_nlp()))
+    assert ran == [] and leftovers(cache) == [f"nlp_{key}.refused"] and len(built) == 1
+    with pytest.warns(RuntimeWarning, match=r"GB of memory.*as an earlier run found"):
+        assert compiled.compiled_or_none(tiny_nlp()) is None
+    assert len(built) == 1  # the C code was not written again
     monkeypatch.setattr(compiled, "available_memory", lambda: None)  # unknown: compile
     assert compiled.compiled_or_none(tiny_nlp()) is not None
-    assert len(ran) == 1
+    assert len(ran) == 1 and leftovers(cache) == []
 
 
 def test_a_terminated_background_compile_leaves_nothing_behind(cache, tmp_path, monkeypatch):

@@ -80,6 +80,15 @@ class BuildError(RuntimeError):
     """A library could not be built (compiler failure, full disk, …)."""
 
 
+class MemoryRefusedError(BuildError):
+    """A compile was not started: it would need more memory than is available
+    (``source_bytes``: the size of its C code)."""
+
+    def __init__(self, message: str, source_bytes: int) -> None:
+        super().__init__(message)
+        self.source_bytes = source_bytes
+
+
 def cache_dir() -> Path:
     """Folder of the compiled NLP libraries (``$ARMSWING_CACHE_DIR`` or ``~/.cache/armswing``)."""
     root = os.environ.get("ARMSWING_CACHE_DIR") or Path.home() / ".cache" / "armswing"
@@ -157,13 +166,15 @@ def file_digest(path: Path) -> str:
 
 
 def entry_paths(folder: Path, key: str) -> dict[str, Path]:
-    """The files of one cache entry: library, record, lock, failure note."""
+    """The files of one cache entry: library, record, lock, failure note, and the
+    note of a compile refused for memory (the size of its C code)."""
     stem = folder / f"nlp_{key}"
     return {
         "library": stem.with_suffix(".so"),
         "record": stem.with_suffix(".json"),
         "lock": stem.with_suffix(".lock"),
         "failed": stem.with_suffix(".failed"),
+        "refused": stem.with_suffix(".refused"),
     }
 
 
@@ -257,9 +268,35 @@ def build_library(fn: ca.Function, key: str, compiler: str, log: Log | None = No
         if library is not None:  # built by another process meanwhile
             return library
         with _locked(folder / "compiler.lock"):  # one compiler at a time per cache
-            _build(fn, key, compiler, paths, log)
+            try:
+                _build(fn, key, compiler, paths, log)
+            except MemoryRefusedError as exc:  # remembered: the next run need not write
+                with suppress(OSError):  # the C code again to find out
+                    note = json.dumps({"source_bytes": exc.source_bytes})
+                    tmp = folder / f".{paths['refused'].name}.{os.getpid()}.tmp"
+                    tmp.write_text(note, encoding="utf-8")
+                    os.replace(tmp, paths["refused"])
+                raise
         paths["failed"].unlink(missing_ok=True)
+        paths["refused"].unlink(missing_ok=True)
     return paths["library"]
+
+
+def still_refused(paths: dict[str, Path]) -> str | None:
+    """Why an earlier run refused to compile this entry for memory, when that still
+    holds with the memory available now (then no compile is started, and the C code
+    is not written again); None when there was no such refusal or memory now
+    suffices (the note is then removed)."""
+    try:
+        source_bytes = int(json.loads(paths["refused"].read_text(encoding="utf-8"))["source_bytes"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    try:
+        _check_memory(source_bytes)
+    except MemoryRefusedError as exc:
+        return f"{exc} (as an earlier run found)"
+    paths["refused"].unlink(missing_ok=True)
+    return None
 
 
 def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log) -> None:
@@ -325,9 +362,10 @@ def _check_memory(source_bytes: int) -> None:
     need = COMPILE_MEMORY_PER_BYTE * source_bytes
     free = available_memory()
     if free is not None and need > COMPILE_MEMORY_SHARE * free:
-        raise BuildError(
+        raise MemoryRefusedError(
             f"compiling its {source_bytes / 1e6:.0f} MB of C code would take about "
-            f"{need / 1e9:.1f} GB of memory, {free / 1e9:.1f} GB are available"
+            f"{need / 1e9:.1f} GB of memory, {free / 1e9:.1f} GB are available",
+            source_bytes,
         )
 
 
@@ -465,8 +503,11 @@ def lookup(
         library = verified_library(folder, key)
         if library is not None:
             return library, None
+        refused = None if compiler is None else still_refused(entry_paths(folder, key))
         if compiler is None:
             reason = "no C compiler was found (set CC or install gcc)"
+        elif refused is not None:
+            reason = refused
         elif background_enabled():
             failed = entry_paths(folder, key)["failed"]
             if failed.exists():
