@@ -89,11 +89,11 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     picks the options: ``"cold"`` (a generated start solved on the full grid),
     ``"screen"`` (a generated start on the screening grid, :data:`SCREEN_OPTIONS`; a
     looser tolerance there saved under 2 % of their iterations), ``"refine"`` (a
-    start at an optimum, :data:`REFINE_OPTIONS`) or ``"warm"`` (a start at an optimum
-    with its multipliers, :data:`armswing.gait.duals.WARM_OPTIONS`), each under the user's raw IPOPT
-    options; all share the compiled library. A process that started with ``sx``
-    while the library compiled switches to the library once it is ready (checked at
-    most every :data:`RECHECK_S` s), e.g. a sweep's worker.
+    start at an optimum, :data:`REFINE_OPTIONS`) or ``"warm"`` (a start at an
+    optimum with its multipliers, :data:`armswing.gait.duals.WARM_OPTIONS`), each
+    under the user's raw IPOPT options; all share the compiled library. A process
+    that started with ``sx`` while the library compiled switches to the library once
+    it is ready (checked at most every :data:`RECHECK_S` s), e.g. a sweep's worker.
     """
     cache = problem.solvers
     kind = f"ipopt_{stage}"
