@@ -47,6 +47,7 @@ from pathlib import Path
 import casadi as ca
 
 from armswing.heartbeat import heartbeat
+from armswing.io import atomic_write_json
 from armswing.threads import limit_openmp_threads
 
 #: C compiler flags; -O1 halves the Hessian's time against -O0 for 3x the compile time
@@ -272,10 +273,7 @@ def build_library(fn: ca.Function, key: str, compiler: str, log: Log | None = No
                 _build(fn, key, compiler, paths, log)
             except MemoryRefusedError as exc:  # remembered: the next run need not write
                 with suppress(OSError):  # the C code again to find out
-                    note = json.dumps({"source_bytes": exc.source_bytes})
-                    tmp = folder / f".{paths['refused'].name}.{os.getpid()}.tmp"
-                    tmp.write_text(note, encoding="utf-8")
-                    os.replace(tmp, paths["refused"])
+                    atomic_write_json(paths["refused"], {"source_bytes": exc.source_bytes})
                 raise
         paths["failed"].unlink(missing_ok=True)
         paths["refused"].unlink(missing_ok=True)
@@ -503,13 +501,13 @@ def lookup(
         library = verified_library(folder, key)
         if library is not None:
             return library, None
-        refused = None if compiler is None else still_refused(entry_paths(folder, key))
+        paths = entry_paths(folder, key)
         if compiler is None:
             reason = "no C compiler was found (set CC or install gcc)"
-        elif refused is not None:
+        elif (refused := still_refused(paths)) is not None:
             reason = refused
         elif background_enabled():
-            failed = entry_paths(folder, key)["failed"]
+            failed = paths["failed"]
             if failed.exists():
                 note = failed.read_text(encoding="utf-8", errors="replace").strip()[:300]
                 _warn(f"the last background compile of {what} failed ({note}); trying again")
