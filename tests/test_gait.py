@@ -13,9 +13,9 @@ import pytest
 
 from armswing import Biped, GaitProblem, load_config, load_result
 from armswing.gait.criterion import criterion_shares
+from armswing.gait.instants import quadrature_weights
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.polynomial import coefficients, evaluate
-from armswing.gait.problem import quadrature_weights
 from armswing.gait.trajectory import TrajectoryLayout
 
 FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}

@@ -26,9 +26,11 @@ from armswing.config.errors import _INIT, ConfigError
 __all__ = ["Arms", "Grid", "Limits", "Output", "Solver", "Verify"]
 
 Quadrature = Literal["simpson", "trapezoid"]
+Spacing = Literal["even", "graded"]
 Build = Literal["sx", "map", "compiled"]
 Search = Literal["quick", "thorough"]
 QUADRATURES: tuple[str, ...] = ("simpson", "trapezoid")
+SPACINGS: tuple[str, ...] = ("even", "graded")
 BUILDS: tuple[str, ...] = ("sx", "map", "compiled")
 SEARCHES: tuple[str, ...] = ("quick", "thorough")
 
@@ -137,16 +139,23 @@ class Grid(_Section):
     """Number of time samples over the step; >= 5, odd for Simpson quadrature."""
     quadrature: Quadrature = "simpson"
     """Integration rule of the cost: ``"simpson"`` or ``"trapezoid"``."""
+    spacing: Spacing = "even"
+    """Where the instants lie: ``"even"`` (evenly spaced, the paper's) or ``"graded"``
+    (``t / T = (1 - cos πu) / 2`` for evenly spaced ``u``: clustered toward both ends
+    of the step; the quadrature rule is applied in ``u``). See
+    :mod:`armswing.gait.instants`."""
     clearance_factor: int | None = None
     """The swing sole's clearance is also constrained at ``clearance_factor - 1``
     instants inside every interval (positions only, cheap); >= 1 (1: only at the
     constraint instants, as the paper). None (YAML null): 2 on grids of 41 instants
-    or more, else enough for 160 clearance intervals over the step (8 at 21)."""
+    or more, else enough for 160 clearance intervals over the step (8 at 21); on
+    ``spacing: graded`` π/2 times that, rounded up."""
 
     _KEY: ClassVar[str] = "grid"
     _CHECKS: ClassVar[dict[str, Check]] = {
         "samples": _integer(5, MAX_SAMPLES),
         "quadrature": _choice(QUADRATURES),
+        "spacing": _choice(SPACINGS),
         "clearance_factor": _optional_integer(1, 100),
     }
 

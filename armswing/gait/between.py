@@ -74,12 +74,12 @@ class DenseCheck:
 
 def dense_check(problem, x, V: float, count: int | None = None) -> DenseCheck:
     """The path constraints of ``problem`` at decision vector ``x``, speed ``V``, on
-    ``count`` evenly spaced instants (by default the verification grid,
+    ``count`` instants spaced as the problem's (by default the verification grid,
     :func:`armswing.gait.validity.verification_instants`, the finer of the two
     re-checks)."""
     cfg = problem.config
     count = verification_instants(cfg) if count is None else int(count)
-    s = np.linspace(0.0, 1.0, count)
+    s = problem.instants(count)
     b = problem.boundary_function()(x=np.asarray(x, dtype=float), V=V)
     C, T, d = np.array(b["coeffs"]), float(b["T"]), float(b["d"])
     out = problem.instant_function().map(count)(

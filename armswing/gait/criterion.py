@@ -9,17 +9,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from armswing.gait.instants import spacing_of, weights
 from armswing.gait.result import GaitResult
-from armswing.gait.transcription import quadrature_weights
 
 
-def joint_shares(tau: np.ndarray, period: float, step: float, rule: str) -> np.ndarray:
+def joint_shares(
+    tau: np.ndarray, period: float, step: float, rule: str, spacing: str = "even"
+) -> np.ndarray:
     """``(1/d) ∫₀ᵀ Γᵢ² dt`` for each joint ``i`` (N²·m·s).
 
     Parameters
     ----------
     tau : (N, n) array
-        Joint torques at ``N`` evenly spaced instants from 0 to ``T`` (N·m).
+        Joint torques at the ``N`` instants of a grid from 0 to ``T`` (N·m), spaced
+        by ``spacing`` (``grid.spacing``, :mod:`armswing.gait.instants`).
     period, step : float
         ``T`` (s) and ``d`` (m).
     rule : str
@@ -27,9 +30,8 @@ def joint_shares(tau: np.ndarray, period: float, step: float, rule: str) -> np.n
         to the trapezoidal rule.
     """
     tau = np.asarray(tau, dtype=float)
-    count = tau.shape[0]
-    weights = quadrature_weights(count, rule if count % 2 else "trapezoid")
-    return (weights @ tau**2) * float(period) / float(step)
+    w = weights(tau.shape[0], rule, spacing)
+    return (w @ tau**2) * float(period) / float(step)
 
 
 def criterion_shares(result: GaitResult) -> np.ndarray:
@@ -45,4 +47,5 @@ def criterion_shares(result: GaitResult) -> np.ndarray:
         raise ValueError("the result has no trajectory (trajectory.csv missing or empty)")
     grid = (result.config or {}).get("grid") or {}
     rule = grid.get("quadrature", "simpson") if isinstance(grid, dict) else "simpson"
-    return joint_shares(tau, result.period, result.step_length, str(rule))
+    spacing = spacing_of(result.config or {})
+    return joint_shares(tau, result.period, result.step_length, str(rule), spacing)

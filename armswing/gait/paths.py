@@ -40,6 +40,7 @@ import numpy as np
 from scipy.interpolate import BSpline, PPoly
 
 from armswing.gait import polynomial
+from armswing.gait.instants import cosine_map
 
 #: the families this package ships
 FAMILIES = ("quartic", "bspline", "graded")
@@ -248,7 +249,7 @@ def interior_knots(family: str, knots: int) -> np.ndarray:
     if family == "bspline":
         return u
     if family == "graded":
-        return (1.0 - np.cos(np.pi * u)) / 2.0
+        return cosine_map(u)
     raise ValueError(f"{family!r} has no knots of its own; expected 'bspline' or 'graded'")
 
 

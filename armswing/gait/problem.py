@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
+from armswing.gait import instants as grids
 from armswing.gait import polynomial
 from armswing.gait.constraints import (
     Group,
@@ -44,12 +45,7 @@ from armswing.gait.paths import QUARTIC, family_of, sampled_config
 from armswing.gait.records import BoundaryValues, Evaluation, Violation, keep_worst
 from armswing.gait.samples import ImpactSample, PathSample
 from armswing.gait.trajectory import TrajectoryLayout
-from armswing.gait.transcription import (
-    PARAMETERS,
-    GroupInfo,
-    Transcription,
-    quadrature_weights,
-)
+from armswing.gait.transcription import PARAMETERS, GroupInfo, Transcription
 from armswing.gait.user_constraints import apply_to
 from armswing.model.biped import Biped
 from armswing.model.geometry import max_reach
@@ -110,12 +106,13 @@ class GaitProblem:
         # the quartic keeps its original graph (coefficients and s into each instant)
         self._jets = self.family.name != "quartic"
         self.samples = int(config.grid.samples)
-        self.weights = quadrature_weights(self.samples, config.grid.quadrature)
+        self.spacing = grids.spacing_of(config)
+        self.weights = grids.weights(self.samples, config.grid.quadrature, self.spacing)
         self._user_path: list[UserConstraint] = []
         self._user_impact: list[UserConstraint] = []
         self._inverse_geometry = self.biped.reach_limited_geometry_function()
         if extra_s.size:  # an instant of the grid has every rule already
-            taken = np.linspace(0.0, 1.0, self.samples)
+            taken = self.instants()
             near = np.min(np.abs(extra_s[:, None] - taken[None, :]), axis=1) < 1e-12
             self.constraint_instants = extra_s[~near]
         self._reset()
@@ -446,18 +443,29 @@ class GaitProblem:
             self._cartesian = ca.Function("cartesian", [q], outs, ["q"], names)
         return self._cartesian
 
+    def instants(self, count: int | None = None) -> np.ndarray:
+        """The normalized instants ``t / T`` of the problem's grid (``grid.samples`` of
+        them, spaced by ``grid.spacing``), or of a grid of ``count`` instants spaced
+        the same way."""
+        return grids.instants(self.samples if count is None else int(count), self.spacing)
+
     def clearance_instants(self) -> np.ndarray:
         """Normalized instants between the constraint instants where the swing
         sole's clearance is also constrained (``grid.clearance_factor - 1`` inside
         each interval): clearance needs only positions, so a finer grid is cheap,
         and a foot that grazes the ground mid-swing would otherwise dip below it
         between the instants (3.5e-5 m at 21 instants, 2e-5 m with 2 more instants
-        in each interval; measured, swing 0.8 m/s)."""
+        in each interval; measured, swing 0.8 m/s). On graded instants the default
+        factor is π/2 times the even one, rounded up: their longest interval is π/2
+        times the even grid's (1.3e-5 m below at 41 instants with the even factor,
+        swing 0.8 m/s)."""
         N, f = self.samples, self.config.grid.clearance_factor
         if f is None:  # see FINE_ENOUGH
             f = FINE_FACTOR if N - 1 >= FINE_ENOUGH else math.ceil(CLEARANCE_INTERVALS / (N - 1))
+            if self.spacing == "graded":
+                f = math.ceil(f * math.pi / 2)
         f = int(f)
-        fine = np.linspace(0.0, 1.0, (N - 1) * f + 1)
+        fine = self.instants((N - 1) * f + 1)
         keep = np.ones(fine.size, dtype=bool)
         keep[::f] = False  # the constraint instants (and both ends) already have it
         return fine[keep]
@@ -465,9 +473,9 @@ class GaitProblem:
     def lowest_sole(self, x: Sequence[float], V: float, count: int) -> tuple[float, float]:
         """Lowest height of the swing heel or toe strictly inside the step, and when.
 
-        Judged on ``count`` evenly spaced instants of ``[0, T]`` (the end instants,
-        where the feet are on the ground by construction, excluded). Only positions
-        are evaluated, so a fine grid is cheap.
+        Judged on ``count`` instants of ``[0, T]`` spaced as the problem's own (the
+        end instants, where the feet are on the ground by construction, excluded).
+        Only positions are evaluated, so a fine grid is cheap.
 
         Returns
         -------
@@ -477,7 +485,7 @@ class GaitProblem:
             Normalized time ``t / T`` of that instant.
         """
         coeffs = self.boundary_function()(x=np.asarray(x, dtype=float), V=V)["coeffs"]
-        grid = np.linspace(0.0, 1.0, count)[1:-1]
+        grid = self.instants(count)[1:-1]
         sole = self.sole_function().map(grid.size)(
             self.sole_path(np.array(coeffs), grid), grid.reshape(1, -1)
         )
@@ -535,7 +543,7 @@ class GaitProblem:
         b = boundary(x=x, V=V, P=P)
         C, T, d = b["coeffs"], b["T"], b["d"]
         N = self.samples
-        s_row = np.linspace(0.0, 1.0, N).reshape(1, -1)
+        s_row = self.instants().reshape(1, -1)
         path = self.instant_path(C, s_row.ravel())
         g_all, g_int, cost, _, _ = instant.map(N, "serial")(path, T, s_row, d, V, P)
         f = ca.mtimes(cost, ca.DM(self.weights)) * T / d
@@ -579,7 +587,7 @@ class GaitProblem:
         )  # fmt: skip
         return self._transcriptions[build]
 
-    def _row_keys(self, instants: np.ndarray, between: np.ndarray) -> tuple:
+    def _row_keys(self, grid: np.ndarray, between: np.ndarray) -> tuple:
         """The name of every constraint row of :meth:`transcription`, in its order
         (:data:`armswing.gait.duals.RowKey`)."""
 
@@ -589,8 +597,8 @@ class GaitProblem:
         every = entries([i for i in self._path_infos if not i.interior])
         inner = entries([i for i in self._path_infos if i.interior])
         rows: list[tuple] = [("impact", *e) for e in entries(self._impact_infos)]
-        rows += [("path", instant_key(s), *e) for s in instants for e in every]
-        rows += [("interior", instant_key(s), *e) for s in instants[1:-1] for e in inner]
+        rows += [("path", instant_key(s), *e) for s in grid for e in every]
+        rows += [("interior", instant_key(s), *e) for s in grid[1:-1] for e in inner]
         rows += [("sole", instant_key(s), side) for s in between for side in ("heel", "toe")]
         extra = self.constraint_instants
         rows += [("path", instant_key(s), *e) for s in extra for e in every]
@@ -643,11 +651,11 @@ class GaitProblem:
         N = samples or self.samples
         b = {k: np.array(v, dtype=float) for k, v in self.boundary_function()(x=x, V=V).items()}
         C, T, d = b["coeffs"], b["T"].item(), b["d"].item()
-        s_grid = np.linspace(0.0, 1.0, N)
+        s_grid = self.instants(N)
         mapped = self.instant_function().map(N)
         out = mapped(self.instant_path(C, s_grid), T, s_grid.reshape(1, -1), d, V)
         g_all, g_int, cost, cost_arms, rows = (np.array(o, dtype=float) for o in out)
-        w = quadrature_weights(N, self.config.grid.quadrature if N % 2 else "trapezoid")
+        w = grids.weights(N, self.config.grid.quadrature, self.spacing)
         violations: dict[str, Violation] = {}
         pos = 0
         for info in self._impact_infos:

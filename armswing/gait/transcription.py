@@ -1,6 +1,5 @@
 """The NLP as IPOPT receives it: its symbols and bounds (:class:`Transcription`), the
-index of its constraint families (:class:`GroupInfo`), its parameters and the
-quadrature weights of the criterion."""
+index of its constraint families (:class:`GroupInfo`), and its parameters."""
 
 from __future__ import annotations
 
@@ -52,23 +51,3 @@ class Transcription:
     def parameters(self, V: float) -> np.ndarray:
         """The NLP's parameter vector at speed ``V``."""
         return np.concatenate([[float(V)], self.p_fixed])
-
-
-def quadrature_weights(samples: int, rule: str) -> np.ndarray:
-    """Weights on ``samples`` evenly spaced instants over ``[0, 1]``.
-
-    ``simpson`` is the composite Simpson rule (needs an odd number of instants),
-    ``trapezoid`` the composite trapezoidal rule.
-    """
-    h = 1.0 / (samples - 1)
-    if rule == "simpson":
-        if samples % 2 == 0:
-            raise ValueError("Simpson's rule needs an odd number of instants")
-        w = np.ones(samples)
-        w[1:-1:2], w[2:-1:2] = 4.0, 2.0
-        return w * h / 3.0
-    if rule == "trapezoid":
-        w = np.ones(samples)
-        w[[0, -1]] = 0.5
-        return w * h
-    raise ValueError(f"unknown quadrature {rule!r}; expected simpson or trapezoid")

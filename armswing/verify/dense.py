@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from armswing.config import Config
+from armswing.gait.instants import instants, spacing_of
 from armswing.gait.validity import clearance_tolerance, verification_instants
 from armswing.model.biped import Biped
 from armswing.model.indices import LEG_JOINTS, SWING_FOOT, extended_coordinates
@@ -86,10 +87,10 @@ class DenseSamples:
     toe2_y: np.ndarray
 
 
-def dense_samples(ref: Reference, biped: Biped, count: int) -> DenseSamples:
+def dense_samples(ref: Reference, biped: Biped, count: int, spacing: str = "even") -> DenseSamples:
     """Evaluate torques, reactions, ZMP, rates, joint angles and the swing foot on
-    ``count`` evenly spaced instants of ``[0, T]``."""
-    t = np.linspace(0.0, ref.T, count)
+    ``count`` instants of ``[0, T]`` spaced by ``spacing`` (``grid.spacing``)."""
+    t = instants(count, spacing, ref.T)
     q, dq, ddq = ref.at(t)
     tau, R1, zmp, rates, heel, toe = [], [], [], [], [], []
     anat: dict[str, list[float]] = {k: [] for k in biped.anatomical_names}
@@ -316,13 +317,14 @@ def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]
 
 
 def dense_check(ref: Reference, config: Config, biped: Biped) -> tuple[list[Margin], int]:
-    """Every constraint, path ones on ``(samples - 1) dense_factor + 1`` instants.
+    """Every constraint, path ones on ``(samples - 1) dense_factor + 1`` instants
+    (spaced as the optimizer's, so denser than its grid everywhere).
 
     Returns the margins and the number of instants.
     """
     from armswing.verify.user import user_margins
 
     count = dense_instants(config)
-    samples = dense_samples(ref, biped, count)
+    samples = dense_samples(ref, biped, count, spacing_of(config))
     margins = path_margins(samples, config, biped) + impact_margins(ref, config, biped)
     return margins + user_margins(ref, samples, config, biped), count
