@@ -2,7 +2,7 @@
 
     python scripts/make_parametrization.py compute [--modes swing,bound,held]
         [--speeds 0.4,0.8,1.2] [--max-knots 15] [--build sx] [--data FILE]
-        [--sweep DIR] [--knots-from FILE] [--reuse FILE] [--resume]
+        [--sweep DIR] [--knots-from FILE] [--reuse FILE] [--resume] [--set KEY=VALUE]
     python scripts/make_parametrization.py report [--data FILE] [--sweep-data FILE]
         [--md FILE] [--figures DIR]
 
@@ -144,6 +144,10 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
     clock = time.perf_counter()
     source = sweep_dir / "cases" / f"{mode}_v{v:.2f}"
     paper_problem = rungs.problem(0)
+    if paper_problem.spacing != "even":  # the quartic as the rest of the toolkit has it
+        from armswing.gait.problem import GaitProblem
+
+        paper_problem = GaitProblem(apply_overrides(paper_problem.config, {"grid.spacing": "even"}))
     origin = read_result_folder(source)
     paper = solve(paper_problem, speed=v, starts=0, initial_guesses=[origin.params])
     case["quartic_source"] = {"folder": f"results/sweep_paper/cases/{source.name}",
@@ -196,6 +200,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
 
 
 def compute(args: argparse.Namespace) -> int:
+    from armswing.cli_common import set_overrides
     from armswing.config import apply_overrides, load_config
     from armswing.gait.ladder import Rungs
 
@@ -213,6 +218,7 @@ def compute(args: argparse.Namespace) -> int:
         "modes": modes,
         "speeds": speeds,
         "cpus": os.cpu_count(),
+        "settings": set_overrides(args.sets),
     }
     data: dict[str, Any] = {"meta": meta, "cases": []}
     if path.is_file() and args.resume:
@@ -229,7 +235,8 @@ def compute(args: argparse.Namespace) -> int:
                 continue
             if mode not in ladders:
                 base = load_config(ROOT / "configs" / f"{mode}_0.8.yaml")
-                settings = {"solver.build": args.build, "solver.max_wall_time": args.max_wall_time}
+                settings = {"solver.build": args.build, "solver.max_wall_time": args.max_wall_time,
+                            **set_overrides(args.sets)}  # fmt: skip
                 base = apply_overrides(base, settings)
                 ladders[mode] = (base, Rungs(base))
             base, rungs = ladders[mode]
@@ -702,6 +709,8 @@ def _sweep_section(args: argparse.Namespace, figs: Path) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from armswing.cli_common import add_set_option
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
     c = sub.add_parser("compute", help="solve the study's cases")
@@ -723,6 +732,7 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--extend", action="store_true",
                    help="with --resume: solve again, up to --max-knots, the cases that "
                         "reached a lower top rung before converging")  # fmt: skip
+    add_set_option(c, "every case's configuration")
     r = sub.add_parser("report", help="write docs/parametrization.md from the data")
     r.add_argument("--data", default=str(DATA))
     r.add_argument("--md", default=str(MD))

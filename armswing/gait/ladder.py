@@ -351,7 +351,8 @@ def climb_ladder(
             rung(k, result)
         if not result.success:
             if log is not None:
-                log(f"ladder: K = {k} found no feasible optimum; stopping there")
+                why = next((s.reason for s in result.starts if s.reason), result.message)
+                log(f"ladder: K = {k} found no feasible optimum ({why}); stopping there")
             ladder.failed = step
             break
         ladder.climb.append(step)
