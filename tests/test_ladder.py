@@ -109,3 +109,34 @@ def test_the_climb_stops_at_a_small_drop_and_rises_are_named():
     assert not stop([rung(0, 100.0), rung(1, 100.1)])  # a rise is no convergence
     seq = [rung(0, 100.0), rung(1, 90.0), rung(3, 91.0), rung(7, 95.0, ok=False)]
     assert rises(seq) == [2]
+
+
+def test_a_rung_that_rose_gets_two_more_starts(monkeypatch):
+    """A rung whose optimum comes out above the rung below's (which its family
+    contains) is solved again from more starts, and the lowest feasible is kept;
+    a rung below its predecessor is left as the climb found it."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    def result(c):
+        return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
+
+    problem = object()
+    rungs = SimpleNamespace(like=lambda k, other: problem)
+    climb = [ladder.Rung(k, result(c), problem) for k, c in ((0, 10.0), (1, 12.0), (3, 8.0))]
+    asked = []
+
+    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None):
+        asked.append(own.knots)
+        return [
+            ("next rung fitted down", result(9.0)),
+            ("previous rung, point alone", result(11.0)),
+        ]
+
+    monkeypatch.setattr(ladder, "rescue_tries", fake_rescue)
+    rungs.from_rung = lambda *a, **k: result(12.0)  # the climb's start again: the same rise
+    out = ladder.common_phase(rungs, climb, 0.8)
+    assert asked == [1]
+    assert [r.result.criterion for r in out] == [10.0, 9.0, 8.0]
+    assert out[1].start == "next rung fitted down" and not rises(out)

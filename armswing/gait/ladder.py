@@ -64,6 +64,14 @@ def warm_start(params, source: PathFamily, coeffs, target_problem) -> np.ndarray
     return source_layout.with_extra(params, target_problem.family.extra, values)
 
 
+def laid_in(result, source, target, V: float) -> np.ndarray:
+    """``result``'s decision vector (an optimum of problem ``source`` at speed ``V``)
+    laid out for problem ``target``'s family (:func:`warm_start`)."""
+    x = np.asarray(result.params, dtype=float)
+    coeffs = source.boundary_function()(x=x, V=V)["coeffs"]
+    return warm_start(x, source.family, coeffs, target)
+
+
 #: a rung whose optimum fails the validity rules between the instants even with
 #: constraint-only instants there is solved again on a grid twice as fine, at most
 #: this many times
@@ -154,10 +162,7 @@ class Rungs:
         the rungs of a ladder share their constraint rows)."""
         from armswing.gait.solve import solve
 
-        x_prev = np.asarray(prev_result.params, dtype=float)
-        coeffs = prev_problem.boundary_function()(x=x_prev, V=V)["coeffs"]
-        x0 = warm_start(x_prev, prev_problem.family, coeffs, problem)
-        start = WarmStart(x0, prev_result.duals)
+        start = WarmStart(laid_in(prev_result, prev_problem, problem, V), prev_result.duals)
         return solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
                      log=log)  # fmt: skip
 
@@ -182,7 +187,9 @@ class Rung:
 
     ``start`` says where the reported optimum came from: ``"climb"`` (the climb's
     own solve), ``"previous rung"`` (the common phase, from the rung below laid in)
-    or ``"own optimum"`` (the common phase, from the climb's optimum).
+    or ``"own optimum"`` (the common phase, from the climb's optimum); for a rung that
+    came out above the one below, also ``"previous rung, point alone"`` or ``"next
+    rung fitted down"`` (:func:`rescue_tries`).
     """
 
     knots: int
@@ -236,7 +243,8 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
     """Every rung of ``climb`` on its last rung's problem (grid and constraint-only
     instants). A rung climbed on that very problem from the rung below as reported is
     kept; any other is solved there from the reported rung below (laid in) and from
-    its own climb optimum, the lower feasible one kept.
+    its own climb optimum, the lower feasible one kept; one still above the rung below
+    gets the two starts of :func:`rescue_tries`.
 
     A solve that needs constraint-only instants the others lack (:meth:`Rungs.settle`)
     starts the phase again with them (:data:`COMMON_PASSES` passes at most).
@@ -249,7 +257,8 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
         out, restart, same = [], None, True
         for own in climb:
             problem = rungs.like(own.knots, top)
-            if same and own.problem is problem:
+            rose = bool(out) and own.result.criterion > out[-1].result.criterion
+            if same and own.problem is problem and not rose:
                 out.append(own)
                 continue
             same = False
@@ -273,6 +282,10 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
                     break
                 good = [(name, res)]
             name, res = min(good, key=lambda t: t[1].criterion)
+            if out and res.criterion > out[-1].result.criterion:  # left the basin: more starts
+                more = rescue_tries(rungs, problem, V, out[-1], climb, own, progress, log)
+                good += [t for t in more if t[1].success]
+                name, res = min(good, key=lambda t: t[1].criterion)
             out.append(Rung(own.knots, res, problem, name, time.perf_counter() - tic))
             if not res.success:
                 break
@@ -283,6 +296,27 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
             log(f"ladder: common phase again on {top.samples} instants with "
                 f"{top.constraint_instants.size} constraint-only instant(s)")  # fmt: skip
     return out
+
+
+def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung], own: Rung,
+                 progress=None, log=None) -> list[tuple[str, object]]:  # fmt: skip
+    """Two more starts for a rung whose optimum came out above the rung below's (whose
+    point its family contains, so IPOPT left that basin): the rung below's point
+    without its multipliers (IPOPT's own barrier path from there), and the climb's
+    next richer rung fitted down to this family (least squares), when there is one."""
+    from armswing.gait.solve import solve
+
+    if log is not None:
+        log(f"ladder: K = {own.knots} came out above K = {below.knots}; two more starts")
+    x0 = laid_in(below.result, below.problem, problem, V)
+    tries = [("previous rung, point alone", solve(problem, speed=V, starts=0,
+              initial_guesses=[x0], progress=progress, log=log))]  # fmt: skip
+    above = [r for r in climb if r.knots > own.knots]
+    if above:
+        x1 = laid_in(above[0].result, above[0].problem, problem, V)
+        tries.append(("next rung fitted down", solve(problem, speed=V, starts=0,
+                      initial_guesses=[x1], progress=progress, log=log)))  # fmt: skip
+    return tries
 
 
 def rises(sequence: list[Rung]) -> list[int]:
