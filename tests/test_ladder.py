@@ -140,3 +140,34 @@ def test_a_rung_that_rose_gets_two_more_starts(monkeypatch):
     assert asked == [1]
     assert [r.result.criterion for r in out] == [10.0, 9.0, 8.0]
     assert out[1].start == "next rung fitted down" and not rises(out)
+
+
+def test_a_rung_lost_from_its_warm_start_is_solved_once_more_from_the_point(monkeypatch):
+    """When the warm start with multipliers ends without a feasible optimum, the climb
+    tries the previous point alone before giving up on the rung."""
+    import importlib
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    solve_module = importlib.import_module("armswing.gait.solve")
+
+    lost = SimpleNamespace(success=False, criterion=1e4)
+    found = SimpleNamespace(success=True, criterion=5.0)
+    rungs = ladder.Rungs.__new__(ladder.Rungs)
+    problem = object()
+    monkeypatch.setattr(rungs, "like", lambda k, other: problem, raising=False)
+    monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: lost, raising=False)
+    monkeypatch.setattr(rungs, "settle", lambda p, V, r, *a: (r, p), raising=False)
+    monkeypatch.setattr(ladder, "laid_in", lambda *a: "x0")
+    calls = []
+
+    def fake_solve(p, speed, starts=0, initial_guesses=(), **kw):
+        calls.append(list(initial_guesses))
+        return found
+
+    monkeypatch.setattr(solve_module, "solve", fake_solve)
+    result, got = rungs.climb(3, 0.8, SimpleNamespace(), object())
+    assert calls == [["x0"]] and result is found and got is problem
+    monkeypatch.setattr(solve_module, "solve", lambda *a, **k: lost)
+    assert rungs.climb(3, 0.8, SimpleNamespace(), object())[0] is lost

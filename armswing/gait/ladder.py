@@ -150,11 +150,27 @@ class Rungs:
         """Solve rung ``knots`` at speed ``V`` from ``prev_result`` (of ``prev_problem``),
         on at least the previous grid and with its constraint-only instants.
 
-        Returns ``(result, problem)`` after :meth:`settle`.
+        Returns ``(result, problem)`` after :meth:`settle`; when that finds no feasible
+        optimum, the rung is solved once more from the previous point without its
+        multipliers (and settled again).
         """
+        from armswing.gait.solve import solve
+
         problem = self.like(knots, prev_problem)
         result = self.from_rung(problem, V, prev_result, prev_problem, progress, log)
-        return self.settle(problem, V, result, progress, log)
+        result, problem = self.settle(problem, V, result, progress, log)
+        if result.success:
+            return result, problem
+        # IPOPT lost its way from the warm start: once more from the point alone, on
+        # the problem constraint generation left (its constraint-only instants)
+        if log is not None:
+            log(f"ladder: K = {knots} found no feasible optimum from the rung below and "
+                "its multipliers; once more from the point alone")  # fmt: skip
+        x0 = laid_in(prev_result, prev_problem, problem, V)
+        again = solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
+                      log=log)  # fmt: skip
+        again, settled = self.settle(problem, V, again, progress, log)
+        return (again, settled) if again.success else (result, problem)
 
     def from_rung(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
         """One warm start of ``problem`` from ``prev_result`` of ``prev_problem`` (its
