@@ -66,7 +66,8 @@ def test_bad_spacing_names_the_key():
 
 @pytest.fixture(scope="module")
 def graded_optimum():
-    cfg = load_config("configs/bound_0.8.yaml", {**FAST, "grid.samples": 31, "grid.spacing": "graded"})
+    settings = {**FAST, "grid.samples": 31, "grid.spacing": "graded"}
+    cfg = load_config("configs/bound_0.8.yaml", settings)
     problem = GaitProblem(cfg)
     return problem, problem.solve()
 
