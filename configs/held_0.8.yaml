@@ -61,7 +61,8 @@ arms:
 grid:
   samples: 51                # time samples over the step, >= 5, odd for simpson
   quadrature: simpson        # simpson | trapezoid
-  clearance_factor: null     # extra clearance instants per interval (null: only on grids < 41 instants)
+  spacing: even              # even | graded (instants clustered toward both ends of the step)
+  clearance_factor: null     # clearance sub-intervals per interval (null: 2 from 41 instants, else 160 over the step)
 
 solver:
   starts: 8                  # multi-start initial guesses, >= 1
