@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from armswing.gait.instants import spacing_of, weights
+from armswing.gait.instants import weights
 from armswing.gait.result import GaitResult
 
 
@@ -46,6 +46,7 @@ def criterion_shares(result: GaitResult) -> np.ndarray:
     if tau.shape[0] < 2:
         raise ValueError("the result has no trajectory (trajectory.csv missing or empty)")
     grid = (result.config or {}).get("grid") or {}
-    rule = grid.get("quadrature", "simpson") if isinstance(grid, dict) else "simpson"
-    spacing = spacing_of(result.config or {})
-    return joint_shares(tau, result.period, result.step_length, str(rule), spacing)
+    if not isinstance(grid, dict):
+        grid = {}
+    rule, spacing = grid.get("quadrature", "simpson"), grid.get("spacing", "even")
+    return joint_shares(tau, result.period, result.step_length, str(rule), str(spacing))

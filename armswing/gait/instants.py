@@ -35,6 +35,11 @@ def _check(spacing: str) -> None:
         raise ValueError(f"unknown grid spacing {spacing!r}; expected one of {SPACINGS}")
 
 
+def _fractions(count: int) -> np.ndarray:
+    """``u = k / (count - 1)``, each an exact fraction, so that grids nest in ``u``."""
+    return np.arange(count) / (count - 1)
+
+
 def instants(count: int, spacing: str = "even", end: float = 1.0) -> np.ndarray:
     """The ``count`` instants of a grid over ``[0, end]`` (normalized time ``t / T``
     by default; ``end = T`` for times), both ends included."""
@@ -43,7 +48,7 @@ def instants(count: int, spacing: str = "even", end: float = 1.0) -> np.ndarray:
         raise ValueError(f"a grid needs at least 2 instants, got {count}")
     if spacing == "even":
         return np.linspace(0.0, end, count)
-    s = cosine_map(np.arange(count) / (count - 1))  # exact fractions: grids nest
+    s = cosine_map(_fractions(count))
     s[0], s[-1] = 0.0, 1.0
     return s * end
 
@@ -78,17 +83,6 @@ def weights(count: int, rule: str, spacing: str = "even") -> np.ndarray:
     rule = rule if (rule != "simpson" or count % 2) else "trapezoid"
     w = quadrature_weights(count, rule)
     if spacing == "graded":
-        w = w * (np.pi / 2.0) * np.sin(np.pi * np.arange(count) / (count - 1))
+        w = w * (np.pi / 2.0) * np.sin(np.pi * _fractions(count))
         w[[0, -1]] = 0.0
     return w
-
-
-def spacing_of(config) -> str:
-    """``grid.spacing`` of a configuration or of a result's stored configuration
-    (a dict); ``"even"`` when it has none (files written before the key existed)."""
-    grid = getattr(config, "grid", None)
-    if grid is None and isinstance(config, dict):
-        grid = config.get("grid")
-    if isinstance(grid, dict):
-        return str(grid.get("spacing", "even"))
-    return str(getattr(grid, "spacing", "even"))

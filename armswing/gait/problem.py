@@ -106,7 +106,7 @@ class GaitProblem:
         # the quartic keeps its original graph (coefficients and s into each instant)
         self._jets = self.family.name != "quartic"
         self.samples = int(config.grid.samples)
-        self.spacing = grids.spacing_of(config)
+        self.spacing = config.grid.spacing
         self.weights = grids.weights(self.samples, config.grid.quadrature, self.spacing)
         self._user_path: list[UserConstraint] = []
         self._user_impact: list[UserConstraint] = []

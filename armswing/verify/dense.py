@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from armswing.config import Config
-from armswing.gait.instants import instants, spacing_of
+from armswing.gait.instants import instants
 from armswing.gait.validity import clearance_tolerance, verification_instants
 from armswing.model.biped import Biped
 from armswing.model.indices import LEG_JOINTS, SWING_FOOT, extended_coordinates
@@ -325,6 +325,6 @@ def dense_check(ref: Reference, config: Config, biped: Biped) -> tuple[list[Marg
     from armswing.verify.user import user_margins
 
     count = dense_instants(config)
-    samples = dense_samples(ref, biped, count, spacing_of(config))
+    samples = dense_samples(ref, biped, count, config.grid.spacing)
     margins = path_margins(samples, config, biped) + impact_margins(ref, config, biped)
     return margins + user_margins(ref, samples, config, biped), count
