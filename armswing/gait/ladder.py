@@ -274,13 +274,14 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
         for own in climb:
             problem = rungs.like(own.knots, top)
             rose = bool(out) and own.result.criterion > out[-1].result.criterion
-            if same and own.problem is problem and not rose:
+            climbed_here = same and own.problem is problem  # from the reported rung below
+            if climbed_here and not rose:
                 out.append(own)
                 continue
             same = False
             tic = time.perf_counter()
             tries: list[tuple[str, object]] = []
-            if out:
+            if out and not climbed_here:  # (else the climb made that very solve)
                 below = out[-1]
                 tries.append(("previous rung", rungs.from_rung(
                     problem, V, below.result, below.problem, progress, log)))  # fmt: skip
