@@ -111,6 +111,24 @@ def test_the_climb_stops_at_a_small_drop_and_rises_are_named():
     assert rises(seq) == [2]
 
 
+def test_ladder_problems_perturb_the_constraint_block_but_the_quartic_does_not(small):
+    """Every problem of the ladder above the configured quartic carries
+    :data:`LADDER_IPOPT` into its IPOPT options (IPOPT's own option table accepts
+    it), the configured quartic is left as the user wrote it, and a user's own
+    setting of the same option wins."""
+    from armswing.config import apply_overrides
+    from armswing.gait.ladder import LADDER_IPOPT, Rungs
+    from armswing.gait.solve import ipopt_options
+
+    rungs = Rungs(small)
+    assert rungs.problem(0).config.solver.ipopt == small.solver.ipopt
+    for problem in (rungs.problem(1), rungs.problem(0, 41), rungs.problem(0, None, [0.3])):
+        opts = ipopt_options(problem.config.solver)
+        assert opts["ipopt.perturb_always_cd"] == LADDER_IPOPT["perturb_always_cd"] == "yes"
+    mine = Rungs(apply_overrides(small, {"solver.ipopt.perturb_always_cd": "no"}))
+    assert ipopt_options(mine.problem(3).config.solver)["ipopt.perturb_always_cd"] == "no"
+
+
 def test_a_rung_that_rose_gets_two_more_starts(monkeypatch):
     """A rung whose optimum comes out above the rung below's (which its family
     contains) is solved again from more starts, and the lowest feasible is kept;

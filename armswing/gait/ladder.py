@@ -79,6 +79,16 @@ REFINEMENTS = 2
 #: passes of the common phase at most (a pass that needs constraint-only instants
 #: the others lack starts the phase again with them)
 COMMON_PASSES = 3
+#: raw IPOPT options of every problem of the ladder but the configured quartic (the
+#: user's own ``solver.ipopt`` entries win): on the ladder's fine grids a rule active
+#: where the gait touches its limit (the sole skimming the ground, a knee at its
+#: range) is sampled at many neighbouring instants whose rows are nearly dependent,
+#: and IPOPT's iteration matrix then nearly singular without IPOPT noticing. Measured
+#: on held 0.8 m/s, the quartic on 257 graded instants from the paper grid's optimum:
+#: first steps of length 6e3, restoration, and 1054.2 after 879 iterations; with a
+#: permanent perturbation of the constraint block 642.846 after 102. Swing and bound
+#: at 0.8 m/s, K = 0 to 7: the same optima, iterations within 8 %.
+LADDER_IPOPT = {"perturb_always_cd": "yes"}
 
 
 def _key(knots: int, samples: int, instants: np.ndarray) -> tuple:
@@ -106,6 +116,10 @@ class Rungs:
             cfg = apply_overrides(cfg, {"grid.samples": int(samples)})
         cfg = sampled_config(cfg)
         instants = np.unique(np.asarray(instants, dtype=float))
+        if knots > 0 or cfg.grid.samples > self.config.grid.samples or instants.size:
+            own = dict(cfg.solver.ipopt)
+            extra = {f"solver.ipopt.{k}": v for k, v in LADDER_IPOPT.items() if k not in own}
+            cfg = apply_overrides(cfg, extra) if extra else cfg
         key = _key(knots, cfg.grid.samples, instants)
         if key not in self._problems:
             self._problems[key] = GaitProblem(cfg, constraint_instants=instants)
