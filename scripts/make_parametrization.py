@@ -289,6 +289,18 @@ def _final(case: dict) -> dict | None:
     return good[-1] if good else None
 
 
+def _standing(case: dict) -> str:
+    """Empty for a case that converged without a rise, else why its last rung is only an
+    upper bound on the optimum of the top family (which contains every rung below)."""
+    rf, good = _final(case), [r for r in case.get("rungs", []) if r["success"]]
+    low = min(good, key=lambda r: r["criterion"]) if good else None
+    if low is not None and rf is not None and low["criterion"] < rf["criterion"]:
+        return f"rose: K = {low['knots']} gave {_num(low['criterion'])}"
+    if not case.get("stopped", "").startswith("converged"):
+        return "not converged"
+    return ""
+
+
 def _rows(cases: list[dict], which: str) -> list[dict]:
     """Summary-like rows (mode, speed, criterion …) for the claims of
     ``make_reproduction``: ``which`` is "quartic" (the paper's grid) or "converged"."""
@@ -510,8 +522,7 @@ INTRO = [
     "",
     "Rules broken between the instants: after each solve the path constraints are "
     "re-checked on the verification grid (20 times denser); where one is broken, "
-    "the dense instants where the violation is above half the tolerance (in "
-    "the study's run, only the local peaks among them: see the note below) "
+    "the dense instants where the violation is above half the tolerance "
     "become constraint-only instants (every path rule, no quadrature "
     "weight: `GaitProblem(constraint_instants=…)`, armswing/gait/between.py) and "
     "the rung is solved again from its optimum, until the re-check passes. A "
@@ -590,21 +601,31 @@ def report(args: argparse.Namespace) -> int:
             out.append(f"| {c['mode']} | {c['speed']:g} | {_cell(r0)} | - | - | - | - |")
             continue
         cost = 100.0 * (r0["criterion"] / rf["criterion"] - 1.0)
-        costs.setdefault(c["mode"], []).append(100.0 * (1 - rf["criterion"] / r0["criterion"]))
+        standing = _standing(c)
+        if not standing:
+            costs.setdefault(c["mode"], []).append(100.0 * (1 - rf["criterion"] / r0["criterion"]))
         s0 = 100.0 * r0["criterion_arms"] / r0["criterion"]
         sf = 100.0 * rf["criterion_arms"] / rf["criterion"]
         d0 = c["quartic"]["step_length"]
         df = c.get("converged", c["quartic"])["step_length"]
         out.append(
             f"| {c['mode']} | {c['speed']:g} | {_num(r0['criterion'])} | "
-            f"{_num(rf['criterion'])} ({rf['knots']}) | {cost:+.1f} % | "
-            f"{s0:.1f} % → {sf:.1f} % | {d0:.3f} → {df:.3f} |"
+            f"{_num(rf['criterion'])} ({rf['knots']}{'; ' + standing if standing else ''}) | "
+            f"{cost:+.1f} % | {s0:.1f} % → {sf:.1f} % | {d0:.3f} → {df:.3f} |"
         )
-    out += ["", "Share of each mode's quartic criterion that the restriction costs "
-            "(1 - converged / quartic, the quartic on the paper's grid):", ""]  # fmt: skip
-    for mode, vals in sorted(costs.items()):
-        out.append(f"- {mode}: {min(vals):.1f} % to {max(vals):.1f} % over "
-                   f"{len(vals)} speed(s)")  # fmt: skip
+    out += ["", "The last feasible rung of each case; where it says \"rose\" or \"not "
+            "converged\", that rung is only an upper bound on the optimum of its family "
+            "(which contains every rung below it, so \"rose\" names a lower gait of the "
+            "same family that IPOPT did not keep). Share of each mode's quartic criterion "
+            "that the restriction costs (1 - converged / quartic, the quartic on the "
+            "paper's grid), over the cases that converged without a rise:", ""]  # fmt: skip
+    for mode in sorted({c["mode"] for c in cases}):
+        vals = costs.get(mode, [])
+        if vals:
+            out.append(f"- {mode}: {min(vals):.1f} % to {max(vals):.1f} % over "
+                       f"{len(vals)} speed(s)")  # fmt: skip
+        else:
+            out.append(f"- {mode}: no case converged without a rise")
     grid_effect = [
         100.0 * (c["rungs"][0]["criterion"] / c["paper"]["criterion"] - 1.0)
         for c in cases if c.get("rungs") and c["rungs"][0]["success"] and c.get("paper")
@@ -622,7 +643,7 @@ def report(args: argparse.Namespace) -> int:
                 "hide torque between the instants."]  # fmt: skip
     rose = [c for c in cases if c.get("rises")]
     out += ["", "Rungs whose criterion rose above the rung below (IPOPT left its "
-            "start's basin from both starts): "
+            "start's basin from every start): "
             + (", ".join(f"{c['mode']} {c['speed']:g} at K = {c['rises']}" for c in rose)
                or "none") + "."]  # fmt: skip
     out += [
@@ -632,8 +653,9 @@ def report(args: argparse.Namespace) -> int:
         "The five claims of docs/reproduction.md, decided by the same rules "
         "(scripts/make_reproduction.py) on the speeds computed here only "
         f"({', '.join(f'{v:g}' for v in meta['speeds'])} m/s), once on the quartic "
-        "optima and once on the converged ones. Claim 5's shoulder-torque peaks "
-        "are not part of the rule and are left out.",
+        "optima and once on the converged ones (each case's last feasible rung: an "
+        "upper bound where the table above says rose or not converged). Claim 5's "
+        "shoulder-torque peaks are not part of the rule and are left out.",
         "",
     ]
     out += _claims_table(_claims(_rows(cases, "quartic")), _claims(_rows(cases, "converged")))
