@@ -168,8 +168,6 @@ class Rungs:
         optimum, the rung is solved once more from the previous point without its
         multipliers (and settled again).
         """
-        from armswing.gait.solve import solve
-
         problem = self.like(knots, prev_problem)
         result = self.from_rung(problem, V, prev_result, prev_problem, progress, log)
         result, problem = self.settle(problem, V, result, progress, log)
@@ -180,9 +178,7 @@ class Rungs:
         if log is not None:
             log(f"ladder: K = {knots} found no feasible optimum from the rung below and "
                 "its multipliers; once more from the point alone")  # fmt: skip
-        x0 = laid_in(prev_result, prev_problem, problem, V)
-        again = solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
-                      log=log)  # fmt: skip
+        again = self.from_point(problem, V, prev_result, prev_problem, progress, log)
         again, settled = self.settle(problem, V, again, progress, log)
         return (again, settled) if again.success else (result, problem)
 
@@ -194,6 +190,15 @@ class Rungs:
 
         start = WarmStart(laid_in(prev_result, prev_problem, problem, V), prev_result.duals)
         return solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
+                     log=log)  # fmt: skip
+
+    def from_point(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
+        """One start of ``problem`` from ``prev_result``'s point laid in (as
+        :meth:`from_rung`) without its multipliers: IPOPT's own barrier path from there."""
+        from armswing.gait.solve import solve
+
+        x0 = laid_in(prev_result, prev_problem, problem, V)
+        return solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
                      log=log)  # fmt: skip
 
 
@@ -335,18 +340,14 @@ def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung]
     point its family contains, so IPOPT left that basin): the rung below's point
     without its multipliers (IPOPT's own barrier path from there), and the climb's
     next richer rung fitted down to this family (least squares), when there is one."""
-    from armswing.gait.solve import solve
-
     if log is not None:
         log(f"ladder: K = {own.knots} came out above K = {below.knots}; two more starts")
-    x0 = laid_in(below.result, below.problem, problem, V)
-    tries = [("previous rung, point alone", solve(problem, speed=V, starts=0,
-              initial_guesses=[x0], progress=progress, log=log))]  # fmt: skip
+    tries = [("previous rung, point alone", rungs.from_point(
+        problem, V, below.result, below.problem, progress, log))]  # fmt: skip
     above = [r for r in climb if r.knots > own.knots]
     if above:
-        x1 = laid_in(above[0].result, above[0].problem, problem, V)
-        tries.append(("next rung fitted down", solve(problem, speed=V, starts=0,
-                      initial_guesses=[x1], progress=progress, log=log)))  # fmt: skip
+        tries.append(("next rung fitted down", rungs.from_point(
+            problem, V, above[0].result, above[0].problem, progress, log)))  # fmt: skip
     return tries
 
 
