@@ -116,12 +116,12 @@ class Rungs:
             cfg = apply_overrides(cfg, {"grid.samples": int(samples)})
         cfg = sampled_config(cfg)
         instants = np.unique(np.asarray(instants, dtype=float))
-        if knots > 0 or cfg.grid.samples > self.config.grid.samples or instants.size:
-            own = dict(cfg.solver.ipopt)
-            extra = {f"solver.ipopt.{k}": v for k, v in LADDER_IPOPT.items() if k not in own}
-            cfg = apply_overrides(cfg, extra) if extra else cfg
         key = _key(knots, cfg.grid.samples, instants)
         if key not in self._problems:
+            if knots > 0 or cfg.grid.samples > self.config.grid.samples or instants.size:
+                own = dict(cfg.solver.ipopt)  # (checking IPOPT options runs IPOPT: once)
+                extra = {f"solver.ipopt.{k}": v for k, v in LADDER_IPOPT.items() if k not in own}
+                cfg = apply_overrides(cfg, extra) if extra else cfg
             self._problems[key] = GaitProblem(cfg, constraint_instants=instants)
         return self._problems[key]
 
