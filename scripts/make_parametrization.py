@@ -196,6 +196,10 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
                    f"problem the last drop is {last:.2f} %")  # fmt: skip
     if case["rises"]:
         stopped += "; rose at K = " + ", ".join(str(k) for k in case["rises"])
+    lowest = min(good, key=lambda r: r.result.criterion) if good else None
+    if lowest is not None and lowest is not good[-1]:  # not converged: a lower rung below
+        stopped = (f"not converged: K = {lowest.knots} gave {lowest.result.criterion:.6g}, "
+                   f"below the last rung's {crit[-1]:.6g} ({stopped})")  # fmt: skip
     case.update(finished=True, stopped=stopped, wall_s=time.perf_counter() - clock)
     return case
 
@@ -248,6 +252,7 @@ def compute(args: argparse.Namespace) -> int:
             else:
                 steps = [int(k) for k in args.rungs.split(",")] if args.rungs else None
                 case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps)
+                case["commit"] = meta["commit"]
                 rungs.forget_instants()
             data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]
             data["cases"].append(case)

@@ -129,7 +129,7 @@ def test_ladder_problems_perturb_the_constraint_block_but_the_quartic_does_not(s
     assert ipopt_options(mine.problem(3).config.solver)["ipopt.perturb_always_cd"] == "no"
 
 
-def test_a_rung_that_rose_gets_two_more_starts(monkeypatch):
+def test_a_rung_that_rose_gets_more_starts(monkeypatch):
     """A rung whose optimum comes out above the rung below's (which its family
     contains) is solved again from more starts, and the lowest feasible is kept;
     a rung below its predecessor is left as the climb found it."""
@@ -160,9 +160,12 @@ def test_a_rung_that_rose_gets_two_more_starts(monkeypatch):
     assert out[1].start == "next rung fitted down" and not rises(out)
 
 
-def test_a_rung_lost_from_its_warm_start_is_solved_once_more_from_the_point(monkeypatch):
+def test_a_rung_lost_from_its_warm_start_is_solved_from_the_point_then_in_a_trust_region(
+    monkeypatch,
+):
     """When the warm start with multipliers ends without a feasible optimum, the climb
-    tries the previous point alone before giving up on the rung."""
+    tries the previous point alone, then that point in a trust region, before giving
+    up on the rung."""
     import importlib
     from types import SimpleNamespace
 
@@ -188,4 +191,8 @@ def test_a_rung_lost_from_its_warm_start_is_solved_once_more_from_the_point(monk
     result, got = rungs.climb(3, 0.8, SimpleNamespace(), object())
     assert calls == [["x0"]] and result is found and got is problem
     monkeypatch.setattr(solve_module, "solve", lambda *a, **k: lost)
+    boxed = []
+    monkeypatch.setattr(rungs, "trusted", lambda *a, **k: boxed.append(a) or found, raising=False)
+    assert rungs.climb(3, 0.8, SimpleNamespace(), object())[0] is found and len(boxed) == 1
+    monkeypatch.setattr(rungs, "trusted", lambda *a, **k: lost, raising=False)
     assert rungs.climb(3, 0.8, SimpleNamespace(), object())[0] is lost

@@ -166,7 +166,8 @@ class Rungs:
 
         Returns ``(result, problem)`` after :meth:`settle`; when that finds no feasible
         optimum, the rung is solved once more from the previous point without its
-        multipliers (and settled again).
+        multipliers (and settled again), and then from that point in a trust region
+        (:meth:`trusted`).
         """
         problem = self.like(knots, prev_problem)
         result = self.from_rung(problem, V, prev_result, prev_problem, progress, log)
@@ -180,7 +181,14 @@ class Rungs:
                 "its multipliers; once more from the point alone")  # fmt: skip
         again = self.from_point(problem, V, prev_result, prev_problem, progress, log)
         again, settled = self.settle(problem, V, again, progress, log)
-        return (again, settled) if again.success else (result, problem)
+        if again.success:
+            return again, settled
+        if log is not None:
+            log(f"ladder: K = {knots} found no feasible optimum from the point alone either; "
+                "in a trust region around it")  # fmt: skip
+        boxed = self.trusted(problem, V, prev_result, prev_problem, progress, log)
+        boxed, settled = self.settle(problem, V, boxed, progress, log)
+        return (boxed, settled) if boxed.success else (result, problem)
 
     def from_rung(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
         """One warm start of ``problem`` from ``prev_result`` of ``prev_problem`` (its
@@ -200,6 +208,15 @@ class Rungs:
         x0 = laid_in(prev_result, prev_problem, problem, V)
         return solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
                      log=log)  # fmt: skip
+
+    def trusted(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
+        """``problem`` solved from ``prev_result``'s point laid in (as :meth:`from_point`)
+        in boxes around it, moved and widened while the optimum lies on them
+        (:func:`armswing.gait.trust.trust_region`)."""
+        from armswing.gait.trust import trust_region
+
+        x0 = laid_in(prev_result, prev_problem, problem, V)
+        return trust_region(problem, V, x0, progress, log)
 
 
 @dataclass(frozen=True)
@@ -224,7 +241,7 @@ class Rung:
     own solve), ``"previous rung"`` (the common phase, from the rung below laid in)
     or ``"own optimum"`` (the common phase, from the climb's optimum); for a rung that
     came out above the one below, also ``"previous rung, point alone"`` or ``"next
-    rung fitted down"`` (:func:`rescue_tries`).
+    rung fitted down"`` or ``"previous rung, trust region"`` (:func:`rescue_tries`).
     """
 
     knots: int
@@ -336,14 +353,18 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
 
 def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung], own: Rung,
                  progress=None, log=None) -> list[tuple[str, object]]:  # fmt: skip
-    """Two more starts for a rung whose optimum came out above the rung below's (whose
+    """More starts for a rung whose optimum came out above the rung below's (whose
     point its family contains, so IPOPT left that basin): the rung below's point
-    without its multipliers (IPOPT's own barrier path from there), and the climb's
-    next richer rung fitted down to this family (least squares), when there is one."""
+    without its multipliers (IPOPT's own barrier path from there), the same point in a
+    trust region (:meth:`Rungs.trusted`, which keeps IPOPT in that basin), and the
+    climb's next richer rung fitted down to this family (least squares), when there
+    is one."""
     if log is not None:
-        log(f"ladder: K = {own.knots} came out above K = {below.knots}; two more starts")
+        log(f"ladder: K = {own.knots} came out above K = {below.knots}; more starts")
     tries = [("previous rung, point alone", rungs.from_point(
         problem, V, below.result, below.problem, progress, log))]  # fmt: skip
+    tries.append(("previous rung, trust region", rungs.trusted(
+        problem, V, below.result, below.problem, progress, log)))  # fmt: skip
     above = [r for r in climb if r.knots > own.knots]
     if above:
         tries.append(("next rung fitted down", rungs.from_point(

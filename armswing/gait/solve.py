@@ -146,18 +146,23 @@ def _switch_when_ready(problem, log) -> None:
         log(f"the C library of the {problem.samples}-instant NLP is ready; using it from now on")
 
 
-def _ipopt(solver, tr, x0: np.ndarray, V: float, duals: Duals | None = None) -> IpoptRun:
+def _ipopt(solver, tr, x0: np.ndarray, V: float, duals: Duals | None = None,
+           radius: float | None = None) -> IpoptRun:  # fmt: skip
     """One IPOPT run from ``x0`` at speed ``V`` (and from the multipliers ``duals``,
-    for a solver of the ``"warm"`` stage)."""
+    for a solver of the ``"warm"`` stage), within ``radius`` of ``x0`` if given (the
+    box is a bound of the call, not of the NLP: nothing is rebuilt)."""
     # a recorded signal is raised before IPOPT starts as well as after it returns, so
     # that one swallowed while CasADi built the solver cannot start another IPOPT run
     interrupts.check()
     tic = time.perf_counter()
     x0 = np.clip(x0, tr.lbx, tr.ubx)
+    lbx, ubx = tr.lbx, tr.ubx
+    if radius is not None:
+        lbx, ubx = np.maximum(lbx, x0 - radius), np.minimum(ubx, x0 + radius)
     start = {}
     if duals is not None:
         start["lam_g0"], start["lam_x0"] = duals.onto(tr.rows, tr.lbx.size)
-    sol = solver(x0=x0, p=tr.parameters(V), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg, **start)
+    sol = solver(x0=x0, p=tr.parameters(V), lbx=lbx, ubx=ubx, lbg=tr.lbg, ubg=tr.ubg, **start)
     interrupts.check()  # IPOPT swallows Ctrl-C: raise it again here
     elapsed = time.perf_counter() - tic
     stats = solver.stats()
@@ -208,7 +213,8 @@ def solve(
         Extra starting points (warm starts), e.g. the decision vector of an
         earlier result (``GaitResult.params``); they are tried first. A
         :class:`~armswing.gait.duals.WarmStart` also carries the multipliers of the
-        solve it came from (e.g. ``GaitResult.duals``), which IPOPT starts from.
+        solve it came from (e.g. ``GaitResult.duals``), which IPOPT starts from, and may confine
+        the solve to a box around its point (``radius``, a trust region).
     progress : callable, optional
         Called with each :class:`StartOutcome` as it is settled.
     log : callable, optional
@@ -233,6 +239,7 @@ def solve(
 
     warm = [g if isinstance(g, WarmStart) else WarmStart(g) for g in initial_guesses]
     duals = {i: w.duals for i, w in enumerate(warm) if w.duals is not None}
+    radii = {i: w.radius for i, w in enumerate(warm) if w.radius is not None}
     points = [(np.asarray(w.params, dtype=float), "warm") for w in warm]
     points += [(np.asarray(g, dtype=float), origin) for g, origin in seeds]
     if k > 0:
@@ -252,10 +259,11 @@ def solve(
             plain = problem.plain_problem() if origin.startswith("seed:") else None
             before = None if plain is None else run.pre_solve(plain, x0)
             start = x0 if before is None or not np.all(np.isfinite(before.x)) else before.x
+            box = radii.get(i)
             if i in duals and CARRY_MULTIPLIERS:
-                run.full(i, origin, start, before, options="warm", duals=duals[i])
+                run.full(i, origin, start, before, options="warm", duals=duals[i], radius=box)
             else:
-                run.full(i, origin, start, before, options="refine")
+                run.full(i, origin, start, before, options="refine", radius=box)
     screen = problem.screening_problem() if cold else None
     if screen is None:
         for i in cold:
@@ -376,11 +384,13 @@ class _Runner:
         screened: ScreenRecord | None = None,
         options: str = "cold",
         duals: Duals | None = None,
+        radius: float | None = None,
     ) -> None:
         """Solve on the full grid from the start's own point (``options``: the
         :func:`nlp_solver` stage; ``"refine"`` for a point that is an earlier optimum,
-        ``"warm"`` for one with its multipliers ``duals``)."""
-        self._settle(i, origin, x0, "full", screened, options, duals)
+        ``"warm"`` for one with its multipliers ``duals``), within ``radius`` of it if
+        given."""
+        self._settle(i, origin, x0, "full", screened, options, duals, radius)
 
     def refine(self, i: int, origin: str, screened: ScreenRecord) -> None:
         """Solve on the full grid from the start's screened optimum (and from its
@@ -397,10 +407,11 @@ class _Runner:
             max_violation=None, success=False, stage="screened", screen=screened.public(),
         ))  # fmt: skip
 
-    def _settle(self, i, origin, x0, stage, screened, options: str, duals=None) -> None:
+    def _settle(self, i, origin, x0, stage, screened, options: str, duals=None,
+                radius=None) -> None:  # fmt: skip
         problem, V = self.problem, self.V
         solver = nlp_solver(problem, self.log, options)
-        run = _ipopt(solver, problem.solvers["transcription"], x0, V, duals)
+        run = _ipopt(solver, problem.solvers["transcription"], x0, V, duals, radius)
         x, status, its, elapsed = run.x, run.status, run.iterations, run.time_s
         criterion, worst = math.nan, math.inf
         grid_eval: Evaluation | None = None

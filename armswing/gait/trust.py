@@ -1,0 +1,98 @@
+"""A solve confined to a box around its start, moved and widened until it is not
+needed: a trust region for the warm starts IPOPT loses its way from.
+
+On the ladder's fine grids a warm start from the rung below can lead IPOPT far from
+its start (long first steps through a nearly singular iteration matrix) into a
+higher basin or into infeasibility, although the start itself is feasible and its
+family contains it. Confined to a box of half-width ``r`` around the start, IPOPT
+cannot take those steps. Each solve in the box that is feasible and lower becomes
+the new centre; the box doubles while the optimum lies on it and halves after a
+solve that is not kept. An optimum strictly inside the box satisfies the problem's
+own optimality conditions (the box's multipliers are zero there), so it is an
+optimum of the problem, not of the box.
+
+Measured on held 0.8 m/s, K = 3 from K = 1 on 257 graded instants (where the plain
+warm start ended infeasible after 1000 iterations): 571.106 with r = 0.05 (box on the
+optimum, 279 iterations), 571.105 with r = 0.1 (inside, 202 iterations).
+
+The box is a bound of the IPOPT call (:class:`armswing.gait.duals.WarmStart`
+``radius``), not of the NLP: no graph is rebuilt.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from armswing.gait.duals import WarmStart
+
+#: half-width of the first box, in the decision vector's own units (rad, rad/s, m, s)
+RADIUS = 0.1
+#: solves in a box at most
+STEPS = 8
+#: the box is not made narrower than this (a solve not kept at this width ends it)
+MIN_RADIUS = 0.1 / 8
+#: an optimum this close to the box (as a share of ``r``) lies on it
+ON_BOX = 1e-3
+
+
+def trust_region(
+    problem,
+    V: float,
+    x0,
+    progress: Callable | None = None,
+    log: Callable[[str], None] | None = None,
+    radius: float = RADIUS,
+):
+    """Solve ``problem`` at speed ``V`` from ``x0`` in boxes around the current point.
+
+    A solve is kept when IPOPT converged (on the problem's instants) to a lower
+    criterion than the last kept; whether it keeps the rules between the instants is
+    its ``success``, which the caller mends (:meth:`armswing.gait.ladder.Rungs.settle`).
+
+    Returns
+    -------
+    GaitResult
+        The last kept solve, else the first; its ``search["trust_region"]`` lists each
+        solve's ``radius``, ``criterion``, ``success``, ``converged``, ``kept`` and
+        ``on_box`` (the optimum on the box: an optimum of the box only, its criterion
+        an upper bound of the basin's), and ``search["trust_region_inside"]`` whether
+        the kept one lies inside its box.
+    """
+    from armswing.gait.between import repairable
+    from armswing.gait.solve import solve
+
+    x = np.asarray(x0, dtype=float)
+    kept, first, steps = None, None, []
+    for _ in range(STEPS):
+        result = solve(problem, speed=V, starts=0, initial_guesses=[WarmStart(x, radius=radius)],
+                       progress=progress, log=log)  # fmt: skip
+        first = first or result
+        moved = float(np.max(np.abs(np.asarray(result.params) - x))) if result.params else np.inf
+        on_box = moved >= (1.0 - ON_BOX) * radius
+        lower = kept is None or result.criterion < kept.criterion
+        keep = bool(repairable(result) and lower)
+        steps.append({
+            "radius": radius, "criterion": float(result.criterion),
+            "success": bool(result.success), "converged": repairable(result), "kept": keep,
+            "on_box": bool(on_box),
+        })  # fmt: skip
+        if log is not None:
+            log(f"trust region r = {radius:g}: {result.criterion:.6g}, "
+                f"{'converged' if repairable(result) else result.status}"
+                f"{', on the box' if on_box else ''}{', kept' if keep else ''}")  # fmt: skip
+        if keep:
+            kept, x = result, np.asarray(result.params, dtype=float)
+            if not on_box:
+                break
+            radius *= 2.0
+        else:
+            radius /= 2.0
+            if radius < MIN_RADIUS:
+                break
+    out = kept or first
+    last = next((s for s in reversed(steps) if s["kept"]), None)
+    inside = last is not None and not last["on_box"]
+    out.search = {**out.search, "trust_region": steps, "trust_region_inside": inside}
+    return out

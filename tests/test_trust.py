@@ -1,0 +1,54 @@
+"""The trust region: a solve confined to a box around its start (armswing.gait.trust)."""
+
+from __future__ import annotations
+
+import importlib
+from itertools import pairwise
+
+import numpy as np
+
+from armswing.gait.duals import WarmStart
+from armswing.gait.guess import nominal_guess
+from armswing.gait.ladder import Rungs, laid_in
+from armswing.gait.trust import trust_region
+
+V = 0.8
+
+
+def _solve(problem, x0):
+    solve = importlib.import_module("armswing.gait.solve").solve
+    return solve(problem, speed=V, starts=0, initial_guesses=[x0])
+
+
+def test_a_box_holds_the_solve_and_the_trust_region_ends_at_the_problems_optimum(small):
+    """K = 1 on 41 instants from the quartic optimum laid in (a feasible point whose
+    optimum is far: its corrections move by more than 1): a solve with ``radius`` r
+    moves every variable by at most r, and here reaches the box; the trust region
+    widens the box while its optimum lies on it, every kept solve lower than the one
+    before, and ends inside the box at the optimum of the unboxed problem (the same
+    criterion and point as an unboxed solve from the same start)."""
+    rungs = Rungs(small)
+    p0, p1 = rungs.problem(0, 41), rungs.problem(1, 41)
+    quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
+    assert quartic.success
+    x0 = laid_in(quartic, p0, p1, V)
+
+    r = 0.05
+    boxed = _solve(p1, WarmStart(x0, radius=r))
+    step = np.abs(np.asarray(boxed.params) - x0)
+    assert np.max(step) <= r + 1e-6  # (IPOPT relaxes its bounds by 1e-8 relative)
+    assert np.max(step) >= 0.999 * r
+
+    out = trust_region(p1, V, x0, radius=r)
+    steps = out.search["trust_region"]
+    assert steps[0]["on_box"] and steps[0]["kept"] and steps[-1]["kept"]
+    assert [s["radius"] for s in steps] == [r * 2**i for i in range(len(steps))]
+    kept = [s["criterion"] for s in steps]
+    assert all(b < a for a, b in pairwise(kept))
+    assert out.search["trust_region_inside"] and not steps[-1]["on_box"]
+
+    free = _solve(p1, x0)
+    assert free.success and out.success
+    assert abs(out.criterion - free.criterion) <= 1e-6 * free.criterion
+    np.testing.assert_allclose(out.params, free.params, atol=1e-3)
+    assert out.criterion < quartic.criterion
