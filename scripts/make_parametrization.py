@@ -131,13 +131,11 @@ def _drop(a: float, b: float) -> float:
     return 100.0 * (a - b) / a
 
 
-def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path,
-               steps: list[int] | None = None) -> dict:  # fmt: skip
-    """One case: the thorough sweep's quartic optimum at ``v`` polished on the
-    paper's grid, then the ladder up to ``max_knots`` (stopping at convergence):
-    the rungs ``steps`` that are at most ``max_knots`` (by default ``1, 3, 7, …``)."""
+def paper_quartic(rungs, mode: str, v: float, sweep_dir: Path) -> tuple[Any, Any, dict]:
+    """The thorough sweep's quartic optimum at ``v`` polished on the paper's grid
+    (even instants, as the rest of the toolkit has it): ``(result, problem, case)``,
+    ``case`` a new case record with its ``paper`` and ``quartic`` entries."""
     from armswing.config import apply_overrides
-    from armswing.gait.ladder import CommonStop, climb_ladder, ladder_knots
     from armswing.gait.result_file import read_result_folder
     from armswing.gait.solve import solve
 
@@ -145,7 +143,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
     clock = time.perf_counter()
     source = sweep_dir / "cases" / f"{mode}_v{v:.2f}"
     paper_problem = rungs.problem(0)
-    if paper_problem.spacing != "even":  # the quartic as the rest of the toolkit has it
+    if paper_problem.spacing != "even":
         from armswing.gait.problem import GaitProblem
 
         paper_problem = GaitProblem(apply_overrides(paper_problem.config, {"grid.spacing": "even"}))
@@ -156,6 +154,19 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
     case["paper"] = _rung_record(0, paper, paper_problem, time.perf_counter() - clock)
     case["quartic"] = _gait_record(paper, paper_problem)
     print(f"{mode} {v:g} quartic (paper grid): {paper.criterion:.6g} {paper.success}", flush=True)
+    return paper, paper_problem, case
+
+
+def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path,
+               steps: list[int] | None = None) -> dict:  # fmt: skip
+    """One case: the thorough sweep's quartic optimum at ``v`` polished on the
+    paper's grid, then the ladder up to ``max_knots`` (stopping at convergence):
+    the rungs ``steps`` that are at most ``max_knots`` (by default ``1, 3, 7, …``)."""
+    from armswing.config import apply_overrides
+    from armswing.gait.ladder import CommonStop, climb_ladder, ladder_knots
+
+    clock = time.perf_counter()
+    paper, paper_problem, case = paper_quartic(rungs, mode, v, sweep_dir)
     if not paper.success:
         case.update(finished=True, stopped="the quartic optimum is not a gait here")
         return case
@@ -775,14 +786,26 @@ def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[st
         caveat = ["", f"This sweep is of the previous edition: the {edition_text(meta)}, "
                   f"not this page's {edition_text(study)}; the sweep with this page's "
                   "family was not computed in the time we had."]  # fmt: skip
+    when = (f"computed at commit `{meta['commit']}`, {meta['started']} to "
+            f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`")  # fmt: skip
+    if meta.get("method") == "continuation":
+        how = (f"Each mode's top family of the {edition_text(meta)} ({tops}: where its study "
+               "cases ended), on the study's grid, at every speed of the paper "
+               f"(`scripts/parametrization_sweep.py`, {when}). The study's cases are copied; "
+               "every other speed is solved, nearest to one already solved first, from the "
+               "optimum of that neighbouring speed (speed continuation) and from the quartic "
+               "optimum at its own speed laid into the family, the lower feasible one kept. "
+               "The ladder is not climbed there, so convergence in K is checked at the "
+               "study's speeds only: elsewhere the criterion is an upper bound of the "
+               "family's optimum (marked).")  # fmt: skip
+    else:
+        how = (f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
+               f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as "
+               f"above{_rungs_note(meta, cases)} ({when}).")  # fmt: skip
     out = [
         "## The sweep over the paper's speeds",
         "",
-        f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
-        f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as above"
-        + _rungs_note(meta, cases)
-        + f" (computed at commit `{meta['commit']}`, {meta['started']} to "
-        f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`).",
+        how,
         *caveat,
         "",
         "| mode | V (m/s) | quartic | converged (K) | quartic above converged | stopped because |",
@@ -795,8 +818,10 @@ def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[st
                        f"{c.get('stopped', 'not finished')} |")  # fmt: skip
             continue
         cost = 100.0 * (r0["criterion"] / rf["criterion"] - 1.0)
+        flag = _standing(c)
+        bound = "" if not flag else " (upper bound" + (f"; {flag})" if "rose" in flag else ")")
         out.append(f"| {c['mode']} | {c['speed']:g} | {_num(r0['criterion'])} | "
-                   f"{_cell(rf)} ({rf['knots']}) | {cost:+.1f} % | "
+                   f"{_cell(rf)} ({rf['knots']}){bound} | {cost:+.1f} % | "
                    f"{c.get('stopped', '')} |")  # fmt: skip
     for c in cases:
         if not c.get("rises"):

@@ -196,3 +196,32 @@ def test_a_rung_lost_from_its_warm_start_is_solved_from_the_point_then_in_a_trus
     assert rungs.climb(3, 0.8, SimpleNamespace(), object())[0] is found and len(boxed) == 1
     monkeypatch.setattr(rungs, "trusted", lambda *a, **k: lost, raising=False)
     assert rungs.climb(3, 0.8, SimpleNamespace(), object())[0] is lost
+
+
+def test_a_climbed_rung_above_the_one_below_is_solved_again_in_a_trust_region(monkeypatch):
+    """A feasible optimum above the previous rung's (whose point the family holds) gets
+    one more solve in a trust region; the lower of the two is kept."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    below = SimpleNamespace(success=True, criterion=10.0)
+    rose = SimpleNamespace(success=True, criterion=12.0)
+    rungs = ladder.Rungs.__new__(ladder.Rungs)
+    problem = object()
+    monkeypatch.setattr(rungs, "like", lambda k, other: problem, raising=False)
+    monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: rose, raising=False)
+    monkeypatch.setattr(rungs, "settle", lambda p, V, r, *a: (r, p), raising=False)
+    for boxed, want in ((SimpleNamespace(success=True, criterion=9.5), "boxed"),
+                        (SimpleNamespace(success=True, criterion=13.0), "rose"),
+                        (SimpleNamespace(success=False, criterion=1.0), "rose")):  # fmt: skip
+        asked = []
+        monkeypatch.setattr(rungs, "trusted", lambda *a, b=boxed, n=asked, **k: n.append(1) or b,
+                            raising=False)  # fmt: skip
+        got = rungs.climb(3, 0.8, below, object())[0]
+        assert asked == [1] and got is (boxed if want == "boxed" else rose)
+    lower = SimpleNamespace(success=True, criterion=9.0)
+    monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: lower, raising=False)
+    monkeypatch.setattr(rungs, "trusted", lambda *a, **k: pytest.fail("not needed"),
+                        raising=False)  # fmt: skip
+    assert rungs.climb(3, 0.8, below, object())[0] is lower

@@ -164,14 +164,25 @@ class Rungs:
         """Solve rung ``knots`` at speed ``V`` from ``prev_result`` (of ``prev_problem``),
         on at least the previous grid and with its constraint-only instants.
 
-        Returns ``(result, problem)`` after :meth:`settle`; when that finds no feasible
-        optimum, the rung is solved once more from the previous point without its
-        multipliers (and settled again), and then from that point in a trust region
-        (:meth:`trusted`).
+        Returns ``(result, problem)`` after :meth:`settle`. An optimum above the
+        previous one is solved once more in a trust region around the previous point
+        (:meth:`trusted`), the lower kept. When there is no feasible optimum, the rung is
+        solved once more from the previous point without its multipliers (and settled
+        again), and then from that point in a trust region.
         """
         problem = self.like(knots, prev_problem)
         result = self.from_rung(problem, V, prev_result, prev_problem, progress, log)
         result, problem = self.settle(problem, V, result, progress, log)
+        if result.success and result.criterion > prev_result.criterion:
+            # above the rung below, whose point this family contains: IPOPT left its basin
+            if log is not None:
+                log(f"ladder: K = {knots} came out above the rung below "
+                    f"({result.criterion:.6g} > {prev_result.criterion:.6g}); "
+                    "once more in a trust region around the rung below's point")  # fmt: skip
+            boxed = self.trusted(problem, V, prev_result, prev_problem, progress, log)
+            boxed, settled = self.settle(problem, V, boxed, progress, log)
+            if boxed.success and boxed.criterion < result.criterion:
+                return boxed, settled
         if result.success:
             return result, problem
         # IPOPT lost its way from the warm start: once more from the point alone, on
