@@ -568,7 +568,8 @@ def report(args: argparse.Namespace) -> int:
         "",
         *_intro(meta, cases),
         f"Computed at commit `{meta['commit']}`, {meta['started']} to "
-        f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`, "
+        f"{meta.get('finished', '(unfinished)')}{_recomputed(meta, cases)}, "
+        f"`solver.build: {meta['build']}`, "
         f"IPOPT's wall-time limit {meta.get('max_wall_time', 120):g} s per solve, on a "
         f"machine with {meta['cpus']} cores shared with other jobs. Every gait "
         "passed the validity rules of the search (`success`) and `armswing-verify`'s "
@@ -714,6 +715,16 @@ def report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _recomputed(meta: dict, cases: list[dict]) -> str:
+    """Which cases were computed again at a later commit (their own ``commit``)."""
+    later: dict[str, list[str]] = {}
+    for c in cases:
+        if c.get("commit", meta["commit"]) != meta["commit"]:
+            later.setdefault(c["commit"], []).append(f"{c['mode']} {c['speed']:g}")
+    return "".join(f" ({', '.join(names)} computed again at commit `{commit}`)"
+                   for commit, names in later.items())  # fmt: skip
+
+
 def _rungs_note(meta: dict, cases: list[dict]) -> str:
     """How the sweep's own cases climbed, when ``--rungs`` chose the rungs."""
     if not meta.get("rungs"):
@@ -788,20 +799,9 @@ def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[st
                   "family was not computed in the time we had."]  # fmt: skip
     when = (f"computed at commit `{meta['commit']}`, {meta['started']} to "
             f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`")  # fmt: skip
-    if meta.get("method") == "continuation":
-        how = (f"Each mode's top family of the {edition_text(meta)} ({tops}: where its study "
-               "cases ended), on the study's grid, at every speed of the paper "
-               f"(`scripts/parametrization_sweep.py`, {when}). The study's cases are copied; "
-               "every other speed is solved, nearest to one already solved first, from the "
-               "optimum of that neighbouring speed (speed continuation) and from the quartic "
-               "optimum at its own speed laid into the family, the lower feasible one kept. "
-               "The ladder is not climbed there, so convergence in K is checked at the "
-               "study's speeds only: elsewhere the criterion is an upper bound of the "
-               "family's optimum (marked).")  # fmt: skip
-    else:
-        how = (f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
-               f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as "
-               f"above{_rungs_note(meta, cases)} ({when}).")  # fmt: skip
+    how = (f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
+           f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as "
+           f"above{_rungs_note(meta, cases)} ({when}).")  # fmt: skip
     out = [
         "## The sweep over the paper's speeds",
         "",

@@ -27,12 +27,14 @@ import numpy as np
 
 from armswing.gait.duals import WarmStart
 
-#: half-width of the first box, in the decision vector's own units (rad, rad/s, m, s)
-RADIUS = 0.1
+#: half-width of the first box, in the decision vector's own units (rad, rad/s, m, s).
+#: Held 0.8 m/s, K = 3 on 257 graded instants from K = 1: a first box of 0.1 ended at
+#: IPOPT's iteration limit (3326.7), one of 0.05 at 571.106
+RADIUS = 0.05
 #: solves in a box at most
 STEPS = 8
 #: the box is not made narrower than this (a solve not kept at this width ends it)
-MIN_RADIUS = 0.1 / 8
+MIN_RADIUS = RADIUS / 4
 #: an optimum this close to the box (as a share of ``r``) lies on it
 ON_BOX = 1e-3
 
