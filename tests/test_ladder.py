@@ -160,6 +160,19 @@ def test_a_rung_that_rose_gets_more_starts(monkeypatch):
     assert out[1].start == "next rung fitted down" and not rises(out)
 
 
+def _climbing(monkeypatch, warm):
+    """A :class:`Rungs` whose warm start from the rung below gives ``warm`` and whose
+    settling keeps every result as it is: ``(rungs, problem)``."""
+    from armswing.gait import ladder
+
+    rungs = ladder.Rungs.__new__(ladder.Rungs)
+    problem = object()
+    monkeypatch.setattr(rungs, "like", lambda k, other: problem, raising=False)
+    monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: warm, raising=False)
+    monkeypatch.setattr(rungs, "settle", lambda p, V, r, *a: (r, p), raising=False)
+    return rungs, problem
+
+
 def test_a_rung_lost_from_its_warm_start_is_solved_from_the_point_then_in_a_trust_region(
     monkeypatch,
 ):
@@ -175,11 +188,7 @@ def test_a_rung_lost_from_its_warm_start_is_solved_from_the_point_then_in_a_trus
 
     lost = SimpleNamespace(success=False, criterion=1e4)
     found = SimpleNamespace(success=True, criterion=5.0)
-    rungs = ladder.Rungs.__new__(ladder.Rungs)
-    problem = object()
-    monkeypatch.setattr(rungs, "like", lambda k, other: problem, raising=False)
-    monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: lost, raising=False)
-    monkeypatch.setattr(rungs, "settle", lambda p, V, r, *a: (r, p), raising=False)
+    rungs, problem = _climbing(monkeypatch, lost)
     monkeypatch.setattr(ladder, "laid_in", lambda *a: "x0")
     calls = []
 
@@ -203,15 +212,9 @@ def test_a_climbed_rung_above_the_one_below_is_solved_again_in_a_trust_region(mo
     one more solve in a trust region; the lower of the two is kept."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
-
     below = SimpleNamespace(success=True, criterion=10.0)
     rose = SimpleNamespace(success=True, criterion=12.0)
-    rungs = ladder.Rungs.__new__(ladder.Rungs)
-    problem = object()
-    monkeypatch.setattr(rungs, "like", lambda k, other: problem, raising=False)
-    monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: rose, raising=False)
-    monkeypatch.setattr(rungs, "settle", lambda p, V, r, *a: (r, p), raising=False)
+    rungs, _ = _climbing(monkeypatch, rose)
     for boxed, want in ((SimpleNamespace(success=True, criterion=9.5), "boxed"),
                         (SimpleNamespace(success=True, criterion=13.0), "rose"),
                         (SimpleNamespace(success=False, criterion=1.0), "rose")):  # fmt: skip

@@ -179,27 +179,29 @@ class Rungs:
                 log(f"ladder: K = {knots} came out above the rung below "
                     f"({result.criterion:.6g} > {prev_result.criterion:.6g}); "
                     "once more in a trust region around the rung below's point")  # fmt: skip
-            boxed = self.trusted(problem, V, prev_result, prev_problem, progress, log)
-            boxed, settled = self.settle(problem, V, boxed, progress, log)
+            boxed, settled = self._again(self.trusted, problem, V, prev_result, prev_problem,
+                                         progress, log)  # fmt: skip
             if boxed.success and boxed.criterion < result.criterion:
                 return boxed, settled
         if result.success:
             return result, problem
-        # IPOPT lost its way from the warm start: once more from the point alone, on
-        # the problem constraint generation left (its constraint-only instants)
-        if log is not None:
-            log(f"ladder: K = {knots} found no feasible optimum from the rung below and "
-                "its multipliers; once more from the point alone")  # fmt: skip
-        again = self.from_point(problem, V, prev_result, prev_problem, progress, log)
-        again, settled = self.settle(problem, V, again, progress, log)
-        if again.success:
-            return again, settled
-        if log is not None:
-            log(f"ladder: K = {knots} found no feasible optimum from the point alone either; "
-                "in a trust region around it")  # fmt: skip
-        boxed = self.trusted(problem, V, prev_result, prev_problem, progress, log)
-        boxed, settled = self.settle(problem, V, boxed, progress, log)
-        return (boxed, settled) if boxed.success else (result, problem)
+        # IPOPT lost its way from the warm start: once more from the point alone, then in
+        # a trust region, on the problem constraint generation left (its instants)
+        for start, how in ((self.from_point, "from the point alone"),
+                           (self.trusted, "in a trust region around the point")):  # fmt: skip
+            if log is not None:
+                log(f"ladder: K = {knots} found no feasible optimum yet; once more {how}")
+            again, settled = self._again(start, problem, V, prev_result, prev_problem,
+                                         progress, log)  # fmt: skip
+            if again.success:
+                return again, settled
+        return result, problem
+
+    def _again(self, start, problem, V: float, prev_result, prev_problem, progress, log):
+        """One more solve of ``problem`` by ``start`` (:meth:`from_point` or
+        :meth:`trusted`) from ``prev_result``, then :meth:`settle`: ``(result, problem)``."""
+        result = start(problem, V, prev_result, prev_problem, progress, log)
+        return self.settle(problem, V, result, progress, log)
 
     def from_rung(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
         """One warm start of ``problem`` from ``prev_result`` of ``prev_problem`` (its
