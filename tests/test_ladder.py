@@ -173,38 +173,21 @@ def _climbing(monkeypatch, warm):
     return rungs, problem
 
 
-def test_a_rung_lost_from_its_warm_start_is_solved_from_the_point_then_in_a_trust_region(
-    monkeypatch,
-):
+def test_a_rung_lost_from_its_warm_start_is_solved_again_in_a_trust_region(monkeypatch):
     """When the warm start with multipliers ends without a feasible optimum, the climb
-    tries the previous point alone, then that point in a trust region, before giving
-    up on the rung."""
-    import importlib
+    solves the rung once more in a trust region around the previous point (settled
+    with trust-region re-solves) before giving up on it."""
     from types import SimpleNamespace
-
-    from armswing.gait import ladder
-
-    solve_module = importlib.import_module("armswing.gait.solve")
 
     lost = SimpleNamespace(success=False, criterion=1e4)
     found = SimpleNamespace(success=True, criterion=5.0)
     rungs, problem = _climbing(monkeypatch, lost)
-    monkeypatch.setattr(ladder, "laid_in", lambda *a: "x0")
-    calls = []
-
-    def fake_solve(p, speed, starts=0, initial_guesses=(), **kw):
-        calls.append(list(initial_guesses))
-        return found
-
-    monkeypatch.setattr(solve_module, "solve", fake_solve)
-    result, got = rungs.climb(3, 0.8, SimpleNamespace(), object())
-    assert calls == [["x0"]] and result is found and got is problem
-    monkeypatch.setattr(solve_module, "solve", lambda *a, **k: lost)
-    boxed = []
-    monkeypatch.setattr(rungs, "trusted", lambda *a, **k: boxed.append(a) or found, raising=False)
-    assert rungs.climb(3, 0.8, SimpleNamespace(), object())[0] is found and len(boxed) == 1
-    monkeypatch.setattr(rungs, "trusted", lambda *a, **k: lost, raising=False)
-    assert rungs.climb(3, 0.8, SimpleNamespace(), object())[0] is lost
+    below = SimpleNamespace(success=True, criterion=6.0)
+    for boxed, want in ((found, found), (lost, lost)):
+        asked = []
+        monkeypatch.setattr(rungs, "boxed", lambda *a, b=boxed, n=asked, **k: n.append(1)
+                            or (b, problem), raising=False)  # fmt: skip
+        assert rungs.climb(3, 0.8, below, object()) == (want, problem) and asked == [1]
 
 
 def test_a_climbed_rung_above_the_one_below_is_solved_again_in_a_trust_region(monkeypatch):
@@ -214,17 +197,17 @@ def test_a_climbed_rung_above_the_one_below_is_solved_again_in_a_trust_region(mo
 
     below = SimpleNamespace(success=True, criterion=10.0)
     rose = SimpleNamespace(success=True, criterion=12.0)
-    rungs, _ = _climbing(monkeypatch, rose)
+    rungs, problem = _climbing(monkeypatch, rose)
     for boxed, want in ((SimpleNamespace(success=True, criterion=9.5), "boxed"),
                         (SimpleNamespace(success=True, criterion=13.0), "rose"),
                         (SimpleNamespace(success=False, criterion=1.0), "rose")):  # fmt: skip
         asked = []
-        monkeypatch.setattr(rungs, "trusted", lambda *a, b=boxed, n=asked, **k: n.append(1) or b,
-                            raising=False)  # fmt: skip
+        monkeypatch.setattr(rungs, "boxed", lambda *a, b=boxed, n=asked, **k: n.append(1)
+                            or (b, problem), raising=False)  # fmt: skip
         got = rungs.climb(3, 0.8, below, object())[0]
         assert asked == [1] and got is (boxed if want == "boxed" else rose)
     lower = SimpleNamespace(success=True, criterion=9.0)
     monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: lower, raising=False)
-    monkeypatch.setattr(rungs, "trusted", lambda *a, **k: pytest.fail("not needed"),
+    monkeypatch.setattr(rungs, "boxed", lambda *a, **k: pytest.fail("not needed"),
                         raising=False)  # fmt: skip
     assert rungs.climb(3, 0.8, below, object())[0] is lower

@@ -52,3 +52,29 @@ def test_a_box_holds_the_solve_and_the_trust_region_ends_at_the_problems_optimum
     assert abs(out.criterion - free.criterion) <= 1e-6 * free.criterion
     np.testing.assert_allclose(out.params, free.params, atol=1e-3)
     assert out.criterion < quartic.criterion
+
+
+def test_constraint_generation_re_solves_through_the_given_trust_region(small):
+    """K = 1 on the paper's 21 instants breaks the sole rule between the instants; with
+    ``resolve`` a trust region, each re-solve of constraint generation is one (its
+    problem has the added constraint-only instants), and the mended optimum keeps every
+    rule on the dense grid."""
+    from armswing.gait.between import dense_check, enforce_between
+
+    rungs = Rungs(small)
+    p0, p1 = rungs.problem(0), rungs.problem(1, 21)
+    quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
+    x0 = laid_in(quartic, p0, p1, V)
+    first = trust_region(p1, V, x0, radius=0.05)
+    assert not first.success and dense_check(p1, np.asarray(first.params), V).worst > 1.0
+    asked = []
+
+    def resolve(problem, result):
+        asked.append(problem.constraint_instants.size)
+        return trust_region(problem, V, result.params)
+
+    mended, problem = enforce_between(p1, first, V, resolve=resolve)
+    assert asked and asked[0] > 0
+    assert mended.success and mended.search["trust_region"]
+    assert dense_check(problem, np.asarray(mended.params), V).worst <= 1.0
+    assert problem.constraint_instants.size >= asked[0]

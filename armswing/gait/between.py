@@ -112,9 +112,14 @@ def enforce_between(
     rounds: int = ROUNDS,
     progress: Callable | None = None,
     log: Callable[[str], None] | None = None,
+    resolve: Callable | None = None,
 ):
     """Solve ``problem`` again from ``result`` with constraint-only instants where
     its optimum breaks a path rule on the dense grid, until it breaks none.
+
+    ``resolve(problem, result)`` makes each re-solve (by default one warm start from
+    the point and its multipliers; the ladder passes a trust region for an optimum
+    found in one, so that the re-solve stays in its basin).
 
     Returns ``(result, problem)``: unchanged when the optimum already passes the
     dense check (or IPOPT did not converge there); otherwise the last re-solve and
@@ -137,6 +142,9 @@ def enforce_between(
             log(f"between the instants: {fam} broken by {check.worst:.2g} x its tolerance "
                 f"at t = {s:.4f} T; {new.size} constraint-only instant(s) added")  # fmt: skip
         problem = problem.with_constraint_instants(new)
+        if resolve is not None:
+            result = resolve(problem, result)
+            continue
         start = WarmStart(x, result.duals)  # the instants added have no multiplier yet
         result = solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
                        log=log)  # fmt: skip

@@ -138,15 +138,17 @@ class Rungs:
         key = _key(problem.family.knots, problem.samples, problem.constraint_instants)
         self._problems.setdefault(key, problem)
 
-    def settle(self, problem, V: float, result, progress=None, log=None):
+    def settle(self, problem, V: float, result, progress=None, log=None, resolve=None):
         """``result`` of ``problem`` made feasible between the instants: constraint
-        generation, then (as a last resort) a grid twice as fine, :data:`REFINEMENTS`
-        times at most. Returns ``(result, problem)``."""
+        generation (each re-solve by ``resolve``, see
+        :func:`armswing.gait.between.enforce_between`), then (as a last resort) a grid
+        twice as fine, :data:`REFINEMENTS` times at most. Returns ``(result, problem)``."""
         from armswing.gait.between import enforce_between, repairable
         from armswing.gait.solve import solve
 
         for attempt in range(REFINEMENTS + 1):
-            result, problem = enforce_between(problem, result, V, progress=progress, log=log)
+            result, problem = enforce_between(problem, result, V, progress=progress, log=log,
+                                              resolve=resolve)  # fmt: skip
             self.adopt(problem)
             if result.success or not repairable(result) or attempt == REFINEMENTS:
                 break
@@ -165,43 +167,25 @@ class Rungs:
         on at least the previous grid and with its constraint-only instants.
 
         Returns ``(result, problem)`` after :meth:`settle`. An optimum above the
-        previous one is solved once more in a trust region around the previous point
-        (:meth:`trusted`), the lower kept. When there is no feasible optimum, the rung is
-        solved once more from the previous point without its multipliers (and settled
-        again), and then from that point in a trust region.
+        previous one, or none feasible, gets one more solve in a trust region around the
+        previous point (:meth:`boxed`); the lower feasible one is kept.
         """
         problem = self.like(knots, prev_problem)
         result = self.from_rung(problem, V, prev_result, prev_problem, progress, log)
         result, problem = self.settle(problem, V, result, progress, log)
-        if result.success and result.criterion > prev_result.criterion:
-            # above the rung below, whose point this family contains: IPOPT left its basin
-            if log is not None:
-                log(f"ladder: K = {knots} came out above the rung below "
-                    f"({result.criterion:.6g} > {prev_result.criterion:.6g}); "
-                    "once more in a trust region around the rung below's point")  # fmt: skip
-            boxed, settled = self._again(self.trusted, problem, V, prev_result, prev_problem,
-                                         progress, log)  # fmt: skip
-            if boxed.success and boxed.criterion < result.criterion:
-                return boxed, settled
-        if result.success:
+        if result.success and result.criterion <= prev_result.criterion:
             return result, problem
-        # IPOPT lost its way from the warm start: once more from the point alone, then in
-        # a trust region, on the problem constraint generation left (its instants)
-        for start, how in ((self.from_point, "from the point alone"),
-                           (self.trusted, "in a trust region around the point")):  # fmt: skip
-            if log is not None:
-                log(f"ladder: K = {knots} found no feasible optimum yet; once more {how}")
-            again, settled = self._again(start, problem, V, prev_result, prev_problem,
-                                         progress, log)  # fmt: skip
-            if again.success:
-                return again, settled
+        # above the rung below (whose point this family contains: IPOPT left its basin),
+        # or lost: once more in a trust region around the rung below's point
+        if log is not None:
+            what = (f"came out above the rung below ({result.criterion:.6g} > "
+                    f"{prev_result.criterion:.6g})" if result.success
+                    else "found no feasible optimum from the rung below")  # fmt: skip
+            log(f"ladder: K = {knots} {what}; once more in a trust region around its point")
+        boxed, settled = self.boxed(problem, V, prev_result, prev_problem, progress, log)
+        if boxed.success and (not result.success or boxed.criterion < result.criterion):
+            return boxed, settled
         return result, problem
-
-    def _again(self, start, problem, V: float, prev_result, prev_problem, progress, log):
-        """One more solve of ``problem`` by ``start`` (:meth:`from_point` or
-        :meth:`trusted`) from ``prev_result``, then :meth:`settle`: ``(result, problem)``."""
-        result = start(problem, V, prev_result, prev_problem, progress, log)
-        return self.settle(problem, V, result, progress, log)
 
     def from_rung(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
         """One warm start of ``problem`` from ``prev_result`` of ``prev_problem`` (its
@@ -230,6 +214,18 @@ class Rungs:
 
         x0 = laid_in(prev_result, prev_problem, problem, V)
         return trust_region(problem, V, x0, progress, log)
+
+    def boxed(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
+        """:meth:`trusted`, then :meth:`settle` with every re-solve a trust region around
+        the optimum it mends (an unboxed re-solve can leave the basin the box found).
+        Returns ``(result, problem)``."""
+        from armswing.gait.trust import trust_region
+
+        def resolve(p, r):
+            return trust_region(p, V, r.params, progress, log)
+
+        result = self.trusted(problem, V, prev_result, prev_problem, progress, log)
+        return self.settle(problem, V, result, progress, log, resolve=resolve)
 
 
 @dataclass(frozen=True)
