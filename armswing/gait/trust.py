@@ -11,9 +11,10 @@ solve that is not kept. An optimum strictly inside the box satisfies the problem
 own optimality conditions (the box's multipliers are zero there), so it is an
 optimum of the problem, not of the box.
 
-Measured on held 0.8 m/s, K = 3 from K = 1 on 257 graded instants (where the plain
-warm start ended infeasible after 1000 iterations): 571.106 with r = 0.05 (box on the
-optimum, 279 iterations), 571.105 with r = 0.1 (inside, 202 iterations).
+Measured on held 0.8 m/s, K = 3 from K = 1's 589.415 on 257 graded instants (where
+the plain warm start ended infeasible after 1000 iterations): 571.106 with r = 0.05
+(on the box), 567.606 with r = 0.1 around it (on the box), 566.572 with r = 0.2
+(inside: an optimum of the K = 3 problem).
 
 The box is a bound of the IPOPT call (:class:`armswing.gait.duals.WarmStart`
 ``radius``), not of the NLP: no graph is rebuilt.
