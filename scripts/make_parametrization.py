@@ -797,15 +797,14 @@ def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[st
         caveat = ["", f"This sweep is of the previous edition: the {edition_text(meta)}, "
                   f"not this page's {edition_text(study)}; the sweep with this page's "
                   "family was not computed in the time we had."]  # fmt: skip
-    when = (f"computed at commit `{meta['commit']}`, {meta['started']} to "
-            f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`")  # fmt: skip
-    how = (f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
-           f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as "
-           f"above{_rungs_note(meta, cases)} ({when}).")  # fmt: skip
     out = [
         "## The sweep over the paper's speeds",
         "",
-        how,
+        f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
+        f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as above"
+        + _rungs_note(meta, cases)
+        + f" (computed at commit `{meta['commit']}`, {meta['started']} to "
+        f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`).",
         *caveat,
         "",
         "| mode | V (m/s) | quartic | converged (K) | quartic above converged | stopped because |",

@@ -74,16 +74,16 @@ def trust_region(
         first = first or result
         moved = float(np.max(np.abs(np.asarray(result.params) - x))) if result.params else np.inf
         on_box = moved >= (1.0 - ON_BOX) * radius
-        lower = kept is None or result.criterion < kept.criterion
-        keep = bool(repairable(result) and lower)
+        converged = repairable(result)
+        keep = converged and (kept is None or result.criterion < kept.criterion)
         steps.append({
             "radius": radius, "criterion": float(result.criterion),
-            "success": bool(result.success), "converged": repairable(result), "kept": keep,
+            "success": bool(result.success), "converged": converged, "kept": keep,
             "on_box": bool(on_box),
         })  # fmt: skip
         if log is not None:
             log(f"trust region r = {radius:g}: {result.criterion:.6g}, "
-                f"{'converged' if repairable(result) else result.status}"
+                f"{'converged' if converged else result.status}"
                 f"{', on the box' if on_box else ''}{', kept' if keep else ''}")  # fmt: skip
         if keep:
             kept, x = result, np.asarray(result.params, dtype=float)
