@@ -78,3 +78,27 @@ def test_constraint_generation_re_solves_through_the_given_trust_region(small):
     assert mended.success and mended.search["trust_region"]
     assert dense_check(problem, np.asarray(mended.params), V).worst <= 1.0
     assert problem.constraint_instants.size >= asked[0]
+
+
+def test_a_box_solve_stops_at_its_iteration_cap_and_is_not_kept(small, monkeypatch):
+    """With :data:`BOX_MAX_ITER` at 2, every box solve of K = 1 from the quartic
+    optimum laid in stops after at most 2 iterations, unconverged and not kept, so the
+    box halves down to its narrowest; an unboxed solve of the same problem is not
+    capped and converges."""
+    from armswing.gait.trust import MIN_RADIUS, RADIUS
+
+    solve_module = importlib.import_module("armswing.gait.solve")
+    monkeypatch.setattr(solve_module, "BOX_MAX_ITER", 2)
+    rungs = Rungs(small)
+    p0, p1 = rungs.problem(0, 41), rungs.problem(1, 41)
+    quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
+    x0 = laid_in(quartic, p0, p1, V)
+
+    out = trust_region(p1, V, x0)
+    steps = out.search["trust_region"]
+    assert [s["radius"] for s in steps] == [RADIUS, RADIUS / 2, MIN_RADIUS]
+    assert all(s["iterations"] <= 2 and not s["converged"] and not s["kept"] for s in steps)
+    assert not out.search["trust_region_inside"]
+
+    free = _solve(p1, x0)
+    assert free.success and free.iterations > 2

@@ -65,6 +65,12 @@ SCREEN_OPTIONS: dict = {"ipopt.mu_init": 1e-4}
 #: :data:`REFINE_OPTIONS` (benchmarks/bench_solve.py compares both)
 CARRY_MULTIPLIERS = True
 
+#: iterations of a solve confined to a box (:mod:`armswing.gait.trust`) at most: a
+#: box solve that does not converge is not kept and the box is halved, so one that
+#: ran on to IPOPT's wall-time limit only delayed that (on the study's 257-instant
+#: problems, widened boxes that failed ran into the 600 s limit)
+BOX_MAX_ITER = 500
+
 #: seconds between two looks for a library compiling in the background
 RECHECK_S = 5.0
 
@@ -91,7 +97,9 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     looser tolerance there saved under 2 % of their iterations), ``"refine"`` (a
     start at an optimum, :data:`REFINE_OPTIONS`) or ``"warm"`` (a start at an
     optimum with its multipliers, :data:`armswing.gait.duals.WARM_OPTIONS`), each
-    under the user's raw IPOPT options; all share the compiled library. A process
+    under the user's raw IPOPT options, and with the suffix ``"_boxed"`` (a solve in a
+    trust region's box) at most :data:`BOX_MAX_ITER` iterations; all share the
+    compiled library. A process
     that started with ``sx`` while the library compiled switches to the library once
     it is ready (checked at most every :data:`RECHECK_S` s), e.g. a sweep's worker.
     """
@@ -100,9 +108,12 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     _switch_when_ready(problem, log)
     if kind not in cache:
         tic = time.perf_counter()
+        base, boxed = stage.removesuffix("_boxed"), stage.endswith("_boxed")
         extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS,
-                 "warm": WARM_OPTIONS}[stage]  # fmt: skip
+                 "warm": WARM_OPTIONS}[base]  # fmt: skip
         opts = {**extra, **ipopt_options(problem.config.solver)}
+        if boxed:
+            opts["ipopt.max_iter"] = min(int(opts["ipopt.max_iter"]), BOX_MAX_ITER)
         if "library" not in cache:
             build, library = problem.config.solver.build, None
             if build == "compiled":
@@ -410,7 +421,7 @@ class _Runner:
     def _settle(self, i, origin, x0, stage, screened, options: str, duals=None,
                 radius=None) -> None:  # fmt: skip
         problem, V = self.problem, self.V
-        solver = nlp_solver(problem, self.log, options)
+        solver = nlp_solver(problem, self.log, options if radius is None else f"{options}_boxed")
         run = _ipopt(solver, problem.solvers["transcription"], x0, V, duals, radius)
         x, status, its, elapsed = run.x, run.status, run.iterations, run.time_s
         criterion, worst = math.nan, math.inf

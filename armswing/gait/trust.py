@@ -17,7 +17,8 @@ the plain warm start ended infeasible after 1000 iterations): 571.106 with r = 0
 (inside: an optimum of the K = 3 problem).
 
 The box is a bound of the IPOPT call (:class:`armswing.gait.duals.WarmStart`
-``radius``), not of the NLP: no graph is rebuilt.
+``radius``), not of the NLP: no graph is rebuilt. A box solve makes at most
+:data:`armswing.gait.solve.BOX_MAX_ITER` iterations.
 """
 
 from __future__ import annotations
@@ -58,7 +59,8 @@ def trust_region(
     -------
     GaitResult
         The last kept solve, else the first; its ``search["trust_region"]`` lists each
-        solve's ``radius``, ``criterion``, ``success``, ``converged``, ``kept`` and
+        solve's ``radius``, ``criterion``, ``success``, ``converged``, ``kept``,
+        ``iterations`` (at most :data:`armswing.gait.solve.BOX_MAX_ITER`) and
         ``on_box`` (the optimum on the box: an optimum of the box only, its criterion
         an upper bound of the basin's), and ``search["trust_region_inside"]`` whether
         the kept one lies inside its box.
@@ -79,11 +81,11 @@ def trust_region(
         steps.append({
             "radius": radius, "criterion": float(result.criterion),
             "success": bool(result.success), "converged": converged, "kept": keep,
-            "on_box": bool(on_box),
+            "on_box": bool(on_box), "iterations": int(result.iterations),
         })  # fmt: skip
         if log is not None:
             log(f"trust region r = {radius:g}: {result.criterion:.6g}, "
-                f"{'converged' if converged else result.status}"
+                f"{'converged' if converged else result.status} ({result.iterations} it)"
                 f"{', on the box' if on_box else ''}{', kept' if keep else ''}")  # fmt: skip
         if keep:
             kept, x = result, np.asarray(result.params, dtype=float)
