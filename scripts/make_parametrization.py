@@ -32,6 +32,7 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -158,10 +159,14 @@ def paper_quartic(rungs, mode: str, v: float, sweep_dir: Path) -> tuple[Any, Any
 
 
 def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path,
-               steps: list[int] | None = None) -> dict:  # fmt: skip
+               steps: list[int] | None = None,
+               save: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
     """One case: the thorough sweep's quartic optimum at ``v`` polished on the
     paper's grid, then the ladder up to ``max_knots`` (stopping at convergence):
-    the rungs ``steps`` that are at most ``max_knots`` (by default ``1, 3, 7, …``)."""
+    the rungs ``steps`` that are at most ``max_knots`` (by default ``1, 3, 7, …``).
+    ``save`` is called with the unfinished case after each rung of the climb (its
+    ``climb_so_far``: K, criterion, success, solve time), so that a run stopped on
+    the way keeps what it measured."""
     from armswing.config import apply_overrides
     from armswing.gait.ladder import CommonStop, climb_ladder, ladder_knots
 
@@ -174,12 +179,19 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
     def report(knots: int, result) -> None:
         print(f"{mode} {v:g} climb K={knots}: {result.criterion:.6g} {result.success} "
               f"({result.solve_time_total_s:.1f} s)", flush=True)  # fmt: skip
+        case.setdefault("climb_so_far", []).append({
+            "knots": knots, "criterion": result.criterion, "success": bool(result.success),
+            "solve_time_s": result.solve_time_total_s,
+        })  # fmt: skip
+        if save is not None:
+            save(case)
 
     cfg = apply_overrides(base, {"speed": v})
     stop = CommonStop(CONVERGED_PCT)
     knots = ladder_knots(max_knots) if not steps else [k for k in steps if k <= max_knots]
     ladder = climb_ladder(cfg, knots, start=paper, log=_log, rung=report,
                           stop=stop, rungs=rungs)  # fmt: skip
+    case.pop("climb_so_far", None)
     case["climb"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start, check=False)
                      for r in ladder.climb]  # fmt: skip
     case["rungs"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start)
@@ -262,7 +274,8 @@ def compute(args: argparse.Namespace) -> int:
                 case = {**done[0], "reused": args.reuse}
             else:
                 steps = [int(k) for k in args.rungs.split(",")] if args.rungs else None
-                case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps)
+                case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps,
+                                  save=_keep_unfinished(data, path, meta["commit"]))  # fmt: skip
                 case["commit"] = meta["commit"]
                 rungs.forget_instants()
             data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]
@@ -272,6 +285,28 @@ def compute(args: argparse.Namespace) -> int:
     data["meta"]["finished"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     _save(data, path)
     return 0
+
+
+def _keep_unfinished(data: dict, path: Path, commit: str) -> Callable[[dict], None]:
+    """A ``save`` for :func:`solve_case`: ``data`` written to ``path`` with the
+    unfinished case in place of any earlier one of its mode and speed."""
+
+    def save(case: dict) -> None:
+        key = (case["mode"], case["speed"])
+        others = [c for c in data["cases"] if (c["mode"], c["speed"]) != key]
+        _save({**data, "cases": [*others, {**case, "commit": commit}]}, path)
+
+    return save
+
+
+def _so_far(case: dict) -> str:
+    """What an unfinished case's climb had reached when its run stopped."""
+    climb = [r for r in case.get("climb_so_far", []) if r["success"]]
+    if not climb:
+        return "not finished"
+    top = climb[-1]
+    return (f"not finished: the climb had reached K = {top['knots']} "
+            f"({top['criterion']:.6g}; not re-checked)")  # fmt: skip
 
 
 def _unconverged(case: dict, top: int) -> bool:
@@ -590,7 +625,7 @@ def report(args: argparse.Namespace) -> int:
             by_k.setdefault(c["failed"]["knots"], c["failed"])
         top = _top(c)
         cells = [_cell(by_k.get(k)) for k in ks]
-        stopped = c.get("stopped", "not finished")
+        stopped = c.get("stopped") or _so_far(c)
         if "reached before convergence" in stopped and top is not None:
             stopped += f"; K = {2 * top['knots'] + 1} not computed (out of time)"
         out.append(

@@ -29,3 +29,29 @@ def test_a_case_whose_lower_rung_lies_below_its_last_is_an_upper_bound():
         "rose: K = 1"
     )
     assert mp._standing(case([(0, 10.0), (1, 9.0)], "K = 1 reached")) == "not converged"
+
+
+def test_an_unfinished_case_is_kept_on_disk_in_place_of_its_earlier_record(tmp_path):
+    """The compute step's ``save`` writes the data with the unfinished case in place of
+    the earlier record of its mode and speed (other cases untouched), and the report
+    says how far its climb had come."""
+    import json
+
+    mp = _load("make_parametrization")
+    path = tmp_path / "study.json"
+    other = {"mode": "swing", "speed": 0.8, "finished": True, "stopped": "converged"}
+    old = {"mode": "held", "speed": 1.2, "finished": True, "stopped": "rose"}
+    data = {"meta": {"commit": "abc"}, "cases": [other, old]}
+    save = mp._keep_unfinished(data, path, "def")
+    case = {"mode": "held", "speed": 1.2, "finished": False,
+            "climb_so_far": [{"knots": 1, "criterion": 1575.04, "success": True},
+                             {"knots": 3, "criterion": 1474.42, "success": True},
+                             {"knots": 7, "criterion": 2000.0, "success": False}]}  # fmt: skip
+    save(case)
+    stored = json.loads(path.read_text(encoding="utf-8"))
+    assert stored["cases"] == [other, {**case, "commit": "def"}]
+    assert data["cases"] == [other, old]  # (the run's own record is the caller's)
+    assert mp._so_far(case) == (
+        "not finished: the climb had reached K = 3 (1474.42; not re-checked)"
+    )
+    assert mp._so_far({"mode": "held"}) == "not finished"
