@@ -70,7 +70,6 @@ def test_onto_moves_multipliers_by_name():
     np.testing.assert_array_equal(lam_x, [0.5, 0.0])
     _, lam_x = duals.onto([("a",)], 3)  # another decision vector: no box multipliers
     np.testing.assert_array_equal(lam_x, np.zeros(3))
-    assert duals.shared([("a",), ("z",)]) == 1
 
 
 def _first_dual_infeasibility(problem, x, duals, V: float = 0.8) -> float:

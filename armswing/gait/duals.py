@@ -72,10 +72,6 @@ class Duals:
         lam_x = self.lam_x.copy() if self.lam_x.size == size else np.zeros(size)
         return lam_g, lam_x
 
-    def shared(self, rows: Sequence[RowKey]) -> int:
-        """How many of ``rows`` have a multiplier here."""
-        return len(set(self.rows).intersection(rows))
-
 
 @dataclass(frozen=True)
 class WarmStart:

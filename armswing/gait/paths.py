@@ -253,14 +253,13 @@ def interior_knots(family: str, knots: int) -> np.ndarray:
     raise ValueError(f"{family!r} has no knots of its own; expected 'bspline' or 'graded'")
 
 
-def _even(knots: int, degree: int) -> PPoly:
-    """The corrections of the ``bspline`` family."""
-    return _corrections(interior_knots("bspline", knots), degree)
+def _builtin(family: str) -> Corrections:
+    """The corrections of the built-in B-spline ``family`` (its :func:`interior_knots`)."""
 
+    def corrections(knots: int, degree: int) -> PPoly:
+        return _corrections(interior_knots(family, knots), degree)
 
-def _graded(knots: int, degree: int) -> PPoly:
-    """The corrections of the ``graded`` family."""
-    return _corrections(interior_knots("graded", knots), degree)
+    return corrections
 
 
 def _corrections(interior: np.ndarray, degree: int) -> PPoly:
@@ -308,8 +307,7 @@ def _check_vanishing(name: str, pp: PPoly) -> None:
             )
 
 
-_CORRECTIONS["bspline"] = _even
-_CORRECTIONS["graded"] = _graded
+_CORRECTIONS.update({family: _builtin(family) for family in ("bspline", "graded")})
 QUARTIC = PathFamily()
 
 

@@ -553,9 +553,24 @@ class GaitProblem:
             hi = [np.full(i.size, i.upper) for i in infos]
             return np.concatenate(lo or [np.empty(0)]), np.concatenate(hi or [np.empty(0)])
 
-        imp_lo, imp_hi = bounds(self._impact_infos)
-        all_lo, all_hi = bounds([i for i in self._path_infos if not i.interior])
-        int_lo, int_hi = bounds([i for i in self._path_infos if i.interior])
+        def entries(infos: list[GroupInfo]) -> list[tuple[str, int]]:
+            return [(i.name, j) for i in infos for j in range(i.size)]
+
+        every = [i for i in self._path_infos if not i.interior]
+        inner = [i for i in self._path_infos if i.interior]
+
+        def rows_at(infos: list[GroupInfo], kind: str, at: np.ndarray) -> tuple:
+            lo, hi = bounds(infos)
+            names = [(kind, instant_key(s), *e) for s in at for e in entries(infos)]
+            return np.tile(lo, len(at)), np.tile(hi, len(at)), names
+
+        # each block of rows with its bounds and its rows' names
+        # (:data:`armswing.gait.duals.RowKey`), in the NLP's order
+        impact = self._impact_infos
+        blocks = [(b["g_impact"], *bounds(impact), [("impact", *e) for e in entries(impact)])]
+        grid = s_row.ravel()
+        blocks.append((ca.vec(g_all), *rows_at(every, "path", grid)))
+        blocks.append((ca.vec(g_int[:, 1 : N - 1]), *rows_at(inner, "interior", grid[1:-1])))
         between = self.clearance_instants()
         if self.constraint_instants.size:  # a constraint-only instant has clearance too
             gap = np.abs(between[:, None] - self.constraint_instants[None, :])
@@ -565,45 +580,28 @@ class GaitProblem:
             sole = self.sole_function().map(between.size, "serial")(
                 self.sole_path(C, between), between.reshape(1, -1)
             )
-        g = ca.vertcat(b["g_impact"], ca.vec(g_all), ca.vec(g_int[:, 1 : N - 1]), ca.vec(sole))
-        clear_lo, clear_hi = np.zeros(2 * between.size), np.full(2 * between.size, np.inf)
-        lbg = np.concatenate([imp_lo, np.tile(all_lo, N), np.tile(int_lo, N - 2), clear_lo])
-        ubg = np.concatenate([imp_hi, np.tile(all_hi, N), np.tile(int_hi, N - 2), clear_hi])
+        blocks.append((ca.vec(sole), np.zeros(2 * between.size), np.full(2 * between.size, np.inf),
+                       [("sole", instant_key(s), side) for s in between
+                        for side in ("heel", "toe")]))  # fmt: skip
         extra_s = self.constraint_instants
         if extra_s.size:  # constraint-only instants: every path family, no weight
             M = extra_s.size
             e_all, e_int, _, _, _ = instant.map(M, "serial")(
                 self.instant_path(C, extra_s), T, extra_s.reshape(1, -1), d, V, P
             )
-            g = ca.vertcat(g, ca.vec(e_all), ca.vec(e_int))
-            lbg = np.concatenate([lbg, np.tile(all_lo, M), np.tile(int_lo, M)])
-            ubg = np.concatenate([ubg, np.tile(all_hi, M), np.tile(int_hi, M)])
+            blocks.append((ca.vec(e_all), *rows_at(every, "path", extra_s)))
+            blocks.append((ca.vec(e_int), *rows_at(inner, "interior", extra_s)))
+        g = ca.vertcat(*(bl[0] for bl in blocks))
+        lbg = np.concatenate([bl[1] for bl in blocks])
+        ubg = np.concatenate([bl[2] for bl in blocks])
+        rows = tuple(key for bl in blocks for key in bl[3])
+        assert g.size1() == lbg.size == len(rows), "row names out of step with the rows"
         lbx, ubx = self.variable_bounds()
-        rows = self._row_keys(s_row.ravel(), between)
-        assert len(rows) == lbg.size, "row names out of step with the constraint rows"
         self._transcriptions[build] = Transcription(
             x=x, p=p, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx,
             p_fixed=self.parameter_values(), rows=rows,
         )  # fmt: skip
         return self._transcriptions[build]
-
-    def _row_keys(self, grid: np.ndarray, between: np.ndarray) -> tuple:
-        """The name of every constraint row of :meth:`transcription`, in its order
-        (:data:`armswing.gait.duals.RowKey`)."""
-
-        def entries(infos: list[GroupInfo]) -> list[tuple[str, int]]:
-            return [(i.name, j) for i in infos for j in range(i.size)]
-
-        every = entries([i for i in self._path_infos if not i.interior])
-        inner = entries([i for i in self._path_infos if i.interior])
-        rows: list[tuple] = [("impact", *e) for e in entries(self._impact_infos)]
-        rows += [("path", instant_key(s), *e) for s in grid for e in every]
-        rows += [("interior", instant_key(s), *e) for s in grid[1:-1] for e in inner]
-        rows += [("sole", instant_key(s), side) for s in between for side in ("heel", "toe")]
-        extra = self.constraint_instants
-        rows += [("path", instant_key(s), *e) for s in extra for e in every]
-        rows += [("interior", instant_key(s), *e) for s in extra for e in inner]
-        return tuple(rows)
 
     def variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Box bounds of the decision vector.
