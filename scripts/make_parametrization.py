@@ -219,9 +219,9 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
                    f"problem the last drop is {last:.2f} %")  # fmt: skip
     if case["rises"]:
         stopped += "; rose at K = " + ", ".join(str(k) for k in case["rises"])
-    lowest = min(good, key=lambda r: r.result.criterion) if good else None
-    if lowest is not None and lowest is not good[-1]:  # not converged: a lower rung below
-        stopped = (f"not converged: K = {lowest.knots} gave {lowest.result.criterion:.6g}, "
+    low = _below_last([(r.knots, r.result.criterion) for r in good])
+    if low is not None:  # not converged: a lower rung below the last
+        stopped = (f"not converged: K = {low[0]} gave {low[1]:.6g}, "
                    f"below the last rung's {crit[-1]:.6g} ({stopped})")  # fmt: skip
     case.update(finished=True, stopped=stopped, wall_s=time.perf_counter() - clock)
     return case
@@ -340,13 +340,20 @@ def _final(case: dict) -> dict | None:
     return good[-1] if good else None
 
 
+def _below_last(rungs: list[tuple[int, float]]) -> tuple[int, float] | None:
+    """The lowest of the feasible ``(K, criterion)`` rungs when it lies below the last
+    (whose family contains it: the last is then only an upper bound), else None."""
+    low = min(rungs, key=lambda r: r[1], default=None)
+    return low if low is not None and low[1] < rungs[-1][1] else None
+
+
 def _standing(case: dict) -> str:
     """Empty for a case that converged without a rise, else why its last rung is only an
     upper bound on the optimum of the top family (which contains every rung below)."""
-    rf, good = _final(case), [r for r in case.get("rungs", []) if r["success"]]
-    low = min(good, key=lambda r: r["criterion"]) if good else None
-    if low is not None and rf is not None and low["criterion"] < rf["criterion"]:
-        return f"rose: K = {low['knots']} gave {_num(low['criterion'])}"
+    good = [r for r in case.get("rungs", []) if r["success"]]
+    low = _below_last([(r["knots"], r["criterion"]) for r in good])
+    if low is not None:
+        return f"rose: K = {low[0]} gave {_num(low[1])}"
     if not case.get("stopped", "").startswith("converged"):
         return "not converged"
     return ""
