@@ -347,6 +347,20 @@ def _below_last(rungs: list[tuple[int, float]]) -> tuple[int, float] | None:
     return low if low is not None and low[1] < rungs[-1][1] else None
 
 
+def _quadrature(cases: list[dict]) -> list[str]:
+    """Lines of the page: each case's last feasible rung's criterion by adaptive
+    quadrature (``armswing-verify``) against the reported one (the sum over the
+    instants): whether the richer paths hide torque between the instants."""
+    finals = [f for f in map(_final, cases) if f is not None and f.get("criterion_quad")]
+    quad = [100.0 * (f["criterion_quad"] / f["criterion"] - 1.0) for f in finals]
+    if not quad:
+        return []
+    return ["", "Each case's last feasible rung's criterion by adaptive quadrature "
+            "(`armswing-verify`) against the reported one (the sum over the instants), "
+            f"over the {len(quad)} cases that record it: {min(quad):+.1e} % to "
+            f"{max(quad):+.1e} %."]  # fmt: skip
+
+
 def _standing(case: dict) -> str:
     """Empty for a case that converged without a rise, else why its last rung is only an
     upper bound on the optimum of the top family (which contains every rung below)."""
@@ -693,13 +707,7 @@ def report(args: argparse.Namespace) -> int:
         out += ["", "The quartic on the ladder's grid against the paper's grid (the finer "
                 "grid's quadrature and constraints): "
                 f"{min(grid_effect):+.2f} % to {max(grid_effect):+.2f} %."]  # fmt: skip
-    dense = [100.0 * (c["converged"]["criterion_dense"] / c["converged"]["criterion"] - 1.0)
-             for c in cases if "criterion_dense" in c.get("converged", {})]  # fmt: skip
-    if dense:
-        out += ["", "The converged gaits' criterion on a grid 20 times denser than the "
-                "ladder's (Simpson's rule), against the reported one: "
-                f"{min(dense):+.3f} % to {max(dense):+.3f} %: the richer paths do not "
-                "hide torque between the instants."]  # fmt: skip
+    out += _quadrature(cases)
     rose = [c for c in cases if c.get("rises")]
     out += ["", "Rungs whose criterion rose above the rung below (IPOPT left its "
             "start's basin from every start): "
@@ -876,12 +884,7 @@ def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[st
                 f"the climb, before the instants that later rungs needed: {climb}. The "
                 "value in the table is the top rung's, above the quartic's: not a "
                 "converged value."]  # fmt: skip
-    finals = [f for f in map(_final, cases) if f is not None and f.get("criterion_quad")]
-    quad = [100.0 * (f["criterion_quad"] / f["criterion"] - 1.0) for f in finals]
-    if quad:
-        out += ["", "The converged criterion by adaptive quadrature (`armswing-verify`) "
-                f"against the reported one, over the {len(quad)} cases that record it: "
-                f"{min(quad):+.3f} % to {max(quad):+.3f} %."]  # fmt: skip
+    out += _quadrature(cases)
     name = _sweep_figure(cases, figs)
     if name:
         out += ["", f"![criterion against speed, quartic and converged](figures/{name})"]
