@@ -88,7 +88,7 @@ def main() -> None:
     ap.add_argument("--mode", default="swing")
     ap.add_argument("--speed", type=float, default=0.8)
     ap.add_argument("--knots", type=int, nargs="+", default=[1, 2, 4, 7])
-    ap.add_argument("--build", default="sx", choices=("sx", "map", "compiled"))
+    ap.add_argument("--build", default="sx", choices=("sx", "map", "jit", "compiled"))
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument(
         "--stage",

@@ -55,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--config", default="configs/sweep_paper.yaml")
     ap.add_argument("--starts", type=int, help="starts per case (default: the config's)")
     ap.add_argument("--speeds", type=float, nargs="+", help="speed axis (default: the config's)")
-    ap.add_argument("--build", choices=["sx", "map", "compiled"])
+    ap.add_argument("--build", choices=["sx", "map", "jit", "compiled"])
     ap.add_argument(
         "--search",
         choices=["quick", "thorough"],

@@ -909,7 +909,7 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--modes", default="swing,bound,held")
     c.add_argument("--speeds", default="0.4,0.8,1.2")
     c.add_argument("--max-knots", type=int, default=15)
-    c.add_argument("--build", default="sx", choices=("sx", "map", "compiled"))
+    c.add_argument("--build", default="sx", choices=("sx", "map", "jit", "compiled"))
     c.add_argument("--data", default=str(DATA))
     c.add_argument("--resume", action="store_true", help="keep the finished cases of --data")
     c.add_argument("--max-wall-time", type=float, default=300.0,

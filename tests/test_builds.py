@@ -160,3 +160,31 @@ def test_a_library_compiled_in_the_background_is_picked_up(monkeypatch, tmp_path
     assert cache["transcription"] is problem.transcription("compiled")
     assert not any(k.startswith("ipopt_") for k in cache)  # rebuilt from the library
     assert "is ready" in lines[-1]
+
+
+@pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")
+def test_jit_build_reaches_the_same_optimum_and_shares_its_kernel(reference):
+    """``jit`` is the map graph with the per-instant kernel compiled just in time: the
+    same optimum as ``sx`` (IPOPT's iterates agree to rounding), and a problem on
+    another grid gets the very same compiled kernel (nothing compiled again)."""
+    from armswing.gait.jit import jit_kernel
+
+    _, _, _, solver_sx, sol_sx = reference
+    problem, tr, _, solver_j, sol_j = solve_from_nominal("jit")
+    assert solver_j.stats()["return_status"] == solver_sx.stats()["return_status"]
+    assert float(sol_j["f"]) == pytest.approx(float(sol_sx["f"]), rel=1e-8)
+    np.testing.assert_allclose(np.array(sol_j["x"]), np.array(sol_sx["x"]), atol=1e-6)
+    other = GaitProblem(load_config("configs/bound_0.8.yaml", {**SMALL, "grid.samples": 15}))
+    kernel = jit_kernel(problem._instant_parametric())
+    assert jit_kernel(other._instant_parametric()) is kernel
+    assert any(name.startswith(("fwd", "adj")) for name in kernel.cache())
+
+
+def test_jit_build_without_a_compiler_is_the_map_build(monkeypatch):
+    from armswing.gait import jit
+
+    monkeypatch.setattr(jit, "c_compiler", lambda: None)
+    problem = GaitProblem(load_config("configs/bound_0.8.yaml", SMALL))
+    kernel = problem._instant_parametric()
+    with pytest.warns(UserWarning, match="solver.build: jit needs a C compiler"):
+        assert jit.jit_kernel(kernel) is kernel

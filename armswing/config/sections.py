@@ -27,11 +27,11 @@ __all__ = ["Arms", "Grid", "Limits", "Output", "Solver", "Verify"]
 
 Quadrature = Literal["simpson", "trapezoid"]
 Spacing = Literal["even", "graded"]
-Build = Literal["sx", "map", "compiled"]
+Build = Literal["sx", "map", "jit", "compiled"]
 Search = Literal["quick", "thorough"]
 QUADRATURES: tuple[str, ...] = ("simpson", "trapezoid")
 SPACINGS: tuple[str, ...] = ("even", "graded")
-BUILDS: tuple[str, ...] = ("sx", "map", "compiled")
+BUILDS: tuple[str, ...] = ("sx", "map", "jit", "compiled")
 SEARCHES: tuple[str, ...] = ("quick", "thorough")
 
 #: largest grid (instants per step) and count (starts, refinements, simulated steps):
@@ -205,7 +205,10 @@ class Solver(_Section):
     at least 4 refinements, and the other arm modes' optima as extra starts)."""
     build: Build = "compiled"
     """NLP construction: ``"sx"`` (every instant inlined into one SX graph),
-    ``"map"`` (one per-instant kernel mapped over the instants, MX graph) or
+    ``"map"`` (one per-instant kernel mapped over the instants, MX graph), ``"jit"``
+    (``map`` with the kernel and its derivatives compiled just in time, shared by the
+    process's problems: for large grids and path families; ``map`` with a warning
+    without a C compiler) or
     ``"compiled"`` (the mapped NLP compiled to C once and cached on disk; the
     fastest per solve; falls back to ``"sx"`` with a warning without a C compiler)."""
     ipopt: IpoptOptions = field(default_factory=IpoptOptions)

@@ -526,10 +526,11 @@ class GaitProblem:
         heights at the :meth:`clearance_instants`, then (if any) every path family
         at the :attr:`constraint_instants` (``g_all`` then ``g_interior``).
         ``solver.build`` picks the graph type:
-        ``sx`` inlines every instant into one SX graph; ``map`` and ``compiled``
-        call the per-instant function through ``Function.map`` in an MX graph
-        (``compiled`` then hands the NLP's functions to the C compiler, see
-        :mod:`armswing.gait.compiled`). The parameter vector is ``(V, *PARAMETERS)``
+        ``sx`` inlines every instant into one SX graph; ``map``, ``jit`` and
+        ``compiled`` call the per-instant function through ``Function.map`` in an MX
+        graph (``jit`` with the function compiled just in time,
+        :mod:`armswing.gait.jit`; ``compiled`` then hands the NLP's functions to the C
+        compiler, see :mod:`armswing.gait.compiled`). The parameter vector is ``(V, *PARAMETERS)``
         (:meth:`Transcription.parameters`): the graph, and so the compiled library,
         does not depend on their values.
         """
@@ -537,6 +538,10 @@ class GaitProblem:
         if build in self._transcriptions:
             return self._transcriptions[build]
         boundary, instant = self._boundary_parametric(), self._instant_parametric()
+        if build == "jit":
+            from armswing.gait.jit import jit_kernel
+
+            instant = jit_kernel(instant)
         sym = ca.SX if build == "sx" else ca.MX
         x, p = sym.sym("x", self.layout.size), sym.sym("p", 1 + len(PARAMETERS))
         V, P = p[0], p[1:]

@@ -131,6 +131,8 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
         else:
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
             what = f"building the {problem.samples}-instant NLP's graph and its derivatives"
+            if problem.config.solver.build == "jit":
+                what += " (compiling the per-instant kernel's derivatives it needs)"
             with heartbeat(log, what):
                 cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
             elapsed = time.perf_counter() - tic
