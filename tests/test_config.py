@@ -193,7 +193,7 @@ BAD_CASES = {
     "samples < 5": (BASE + "grid:\n  samples: 3\n", "grid.samples"),
     "even samples simpson": (BASE + "grid:\n  samples: 50\n", "grid.samples"),
     "unknown quadrature": (BASE + "grid:\n  quadrature: gauss\n", "grid.quadrature"),
-    "unknown build": (BASE + "solver:\n  build: jit\n", "solver.build"),
+    "unknown build": (BASE + "solver:\n  build: llvm\n", "solver.build"),
     "unknown mode": ("mode: flap\nspeed: 0.8\n", "mode"),
     "missing mode": ("speed: 0.8\n", "mode"),
     "missing speed": ("mode: held\n", "speed"),
