@@ -276,7 +276,7 @@ def compute(args: argparse.Namespace) -> int:
                 steps = [int(k) for k in args.rungs.split(",")] if args.rungs else None
                 case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps,
                                   save=_keep_unfinished(data, path, meta["commit"]))  # fmt: skip
-                case["commit"] = meta["commit"]
+                case.update(commit=meta["commit"], build=meta["build"])
                 rungs.forget_instants()
             data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]
             data["cases"].append(case)
@@ -766,13 +766,18 @@ def report(args: argparse.Namespace) -> int:
 
 
 def _recomputed(meta: dict, cases: list[dict]) -> str:
-    """Which cases were computed again at a later commit (their own ``commit``)."""
-    later: dict[str, list[str]] = {}
+    """Which cases were computed again at a later commit (their own ``commit``), and
+    with which build where it is not the run's."""
+    later: dict[tuple[str, str], list[str]] = {}
     for c in cases:
-        if c.get("commit", meta["commit"]) != meta["commit"]:
-            later.setdefault(c["commit"], []).append(f"{c['mode']} {c['speed']:g}")
-    return "".join(f" ({', '.join(names)} computed again at commit `{commit}`)"
-                   for commit, names in later.items())  # fmt: skip
+        commit, build = c.get("commit", meta["commit"]), c.get("build", meta["build"])
+        if commit != meta["commit"]:
+            later.setdefault((commit, build), []).append(f"{c['mode']} {c['speed']:g}")
+    return "".join(
+        f" ({', '.join(names)} computed again at commit `{commit}`"
+        + (f" with `solver.build: {build}`" if build != meta["build"] else "") + ")"
+        for (commit, build), names in later.items()
+    )  # fmt: skip
 
 
 def _rungs_note(meta: dict, cases: list[dict]) -> str:

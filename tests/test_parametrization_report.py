@@ -55,3 +55,17 @@ def test_an_unfinished_case_is_kept_on_disk_in_place_of_its_earlier_record(tmp_p
         "not finished: the climb had reached K = 3 (1474.42; not re-checked)"
     )
     assert mp._so_far({"mode": "held"}) == "not finished"
+
+
+def test_cases_computed_again_are_named_with_their_commit_and_other_build():
+    mp = _load("make_parametrization")
+    meta = {"commit": "aaa", "build": "map"}
+    cases = [
+        {"mode": "swing", "speed": 0.4},
+        {"mode": "held", "speed": 1.2, "commit": "bbb", "build": "map"},
+        {"mode": "held", "speed": 0.8, "commit": "bbb", "build": "jit"},
+    ]
+    assert mp._recomputed(meta, cases) == (
+        " (held 1.2 computed again at commit `bbb`)"
+        " (held 0.8 computed again at commit `bbb` with `solver.build: jit`)"
+    )
