@@ -6,6 +6,8 @@ fastest); its library is cached, so later runs of the suite pay no compiler.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -15,10 +17,11 @@ from armswing.gait.guess import nominal_guess
 from armswing.gait.solve import nlp_solver
 
 SMALL = {"grid.samples": 11, "solver.starts": 1}
+CONFIG = Path(__file__).resolve().parents[1] / "configs" / "bound_0.8.yaml"
 
 
 def solve_from_nominal(build: str):
-    problem = GaitProblem(load_config("configs/bound_0.8.yaml", {**SMALL, "solver.build": build}))
+    problem = GaitProblem(load_config(CONFIG, {**SMALL, "solver.build": build}))
     tr = problem.transcription(build)
     x0 = nominal_guess(problem, 0.8)
     solver = nlp_solver(problem)
@@ -163,18 +166,22 @@ def test_a_library_compiled_in_the_background_is_picked_up(monkeypatch, tmp_path
 
 
 @pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")
-def test_jit_build_reaches_the_same_optimum_and_shares_its_kernel(reference):
+def test_jit_build_reaches_the_same_optimum_and_shares_its_kernel(reference, tmp_path,
+                                                                 monkeypatch):  # fmt: skip
     """``jit`` is the map graph with the per-instant kernel compiled just in time: the
-    same optimum as ``sx`` (IPOPT's iterates agree to rounding), and a problem on
-    another grid gets the very same compiled kernel (nothing compiled again)."""
+    same optimum as ``sx`` (IPOPT's iterates agree to rounding), no file written in
+    the working folder, and a problem on another grid gets the very same compiled
+    kernel (nothing compiled again)."""
     from armswing.gait.jit import jit_kernel
 
     _, _, _, solver_sx, sol_sx = reference
+    monkeypatch.chdir(tmp_path)
     problem, tr, _, solver_j, sol_j = solve_from_nominal("jit")
+    assert list(tmp_path.iterdir()) == []
     assert solver_j.stats()["return_status"] == solver_sx.stats()["return_status"]
     assert float(sol_j["f"]) == pytest.approx(float(sol_sx["f"]), rel=1e-8)
     np.testing.assert_allclose(np.array(sol_j["x"]), np.array(sol_sx["x"]), atol=1e-6)
-    other = GaitProblem(load_config("configs/bound_0.8.yaml", {**SMALL, "grid.samples": 15}))
+    other = GaitProblem(load_config(CONFIG, {**SMALL, "grid.samples": 15}))
     kernel = jit_kernel(problem._instant_parametric())
     assert jit_kernel(other._instant_parametric()) is kernel
     assert any(name.startswith(("fwd", "adj")) for name in kernel.cache())
@@ -184,7 +191,7 @@ def test_jit_build_without_a_compiler_is_the_map_build(monkeypatch):
     from armswing.gait import jit
 
     monkeypatch.setattr(jit, "c_compiler", lambda: None)
-    problem = GaitProblem(load_config("configs/bound_0.8.yaml", SMALL))
+    problem = GaitProblem(load_config(CONFIG, SMALL))
     kernel = problem._instant_parametric()
     with pytest.warns(UserWarning, match="solver.build: jit needs a C compiler"):
         assert jit.jit_kernel(kernel) is kernel

@@ -11,35 +11,54 @@ returns a copy compiled by CasADi's ``jit`` (``shell`` compiler, the system's C
 compiler), whose derivative functions are compiled the same way when first asked for,
 and shares it between problems by the kernel's own serialized graph. Unlike the
 ``compiled`` build's libraries, nothing is cached on disk: each process compiles
-the kernel and each new derivative again (tens of seconds each).
+the kernel and each new derivative again (tens of seconds each), in a private
+temporary folder removed when the process ends.
 """
 
 from __future__ import annotations
 
+import atexit
 import hashlib
+import shutil
+import tempfile
 import warnings
-from collections.abc import Callable
 
 import casadi as ca
 
 from armswing.gait.compiled import c_compiler
 
-#: flags of the kernel's compilation (``-O1``: measured on held 0.8 m/s, K = 3 on
-#: 257 graded instants, 0.38 s per iteration against the ``map`` build's 0.97 s)
+#: flags of the kernel's compilation (``-O1``: held 0.8 m/s, K = 3 on 257 graded
+#: instants, 0.449 s per iteration against the ``map`` build's 1.091 s;
+#: benchmarks/bench_iteration.py)
 FLAGS = ("-O1",)
 
 _KERNELS: dict[str, ca.Function] = {}
+_FOLDER: list[str] = []
+
+
+def _folder() -> str:
+    """This process's private folder for the compiler's files (removed at exit)."""
+    if not _FOLDER:
+        folder = tempfile.mkdtemp(prefix="armswing-jit-")
+        atexit.register(shutil.rmtree, folder, ignore_errors=True)
+        _FOLDER.append(folder)
+    return _FOLDER[0]
 
 
 def jit_options(compiler: str) -> dict:
     """CasADi options of a Function compiled just in time by ``compiler``, and of its
-    derivatives."""
-    flags = {"compiler": compiler, "flags": list(FLAGS), "verbose": False}
-    jit = {"jit": True, "compiler": "shell", "jit_options": flags}
+    derivatives, every file in :func:`_folder`."""
+    folder = _folder()
+    # (the folder goes as a whole at exit: CasADi, whose functions outlive the atexit
+    # handlers, is not to remove its files one by one)
+    shell = {"compiler": compiler, "flags": list(FLAGS), "verbose": False,
+             "directory": folder + "/", "cleanup": False}  # fmt: skip
+    jit = {"jit": True, "compiler": "shell", "jit_options": shell,
+           "jit_name": "kernel", "jit_cleanup": False}  # fmt: skip
     return {**jit, "der_options": jit}
 
 
-def jit_kernel(kernel: ca.Function, log: Callable[[str], None] | None = None) -> ca.Function:
+def jit_kernel(kernel: ca.Function) -> ca.Function:
     """``kernel`` (an SX function) compiled just in time, one copy per process for
     every equal graph; ``kernel`` itself, with a warning, when no C compiler is found."""
     compiler = c_compiler()
@@ -49,9 +68,6 @@ def jit_kernel(kernel: ca.Function, log: Callable[[str], None] | None = None) ->
         return kernel
     key = hashlib.sha256(kernel.serialize().encode()).hexdigest()
     if key not in _KERNELS:
-        if log is not None:
-            log(f"compiling the per-instant kernel '{kernel.name()}' and its derivatives "
-                "(once per process)")  # fmt: skip
         ins = kernel.sx_in()
         _KERNELS[key] = ca.Function(kernel.name(), ins, kernel(*ins), kernel.name_in(),
                                     kernel.name_out(), jit_options(compiler))  # fmt: skip
