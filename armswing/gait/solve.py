@@ -68,7 +68,8 @@ CARRY_MULTIPLIERS = True
 #: iterations of a solve confined to a box (:mod:`armswing.gait.trust`) at most: a
 #: box solve that does not converge is not kept and the box is halved, so one that
 #: ran on to IPOPT's wall-time limit only delayed that (on the study's 257-instant
-#: problems, widened boxes that failed ran into the 600 s limit)
+#: problems, widened boxes that failed ran into the 600 s limit; the box solves the
+#: climbs of held 0.8, held 1.2 and bound 1.2 m/s kept took 39 to 492 iterations)
 BOX_MAX_ITER = 500
 
 #: seconds between two looks for a library compiling in the background
