@@ -274,9 +274,10 @@ def compute(args: argparse.Namespace) -> int:
                 case = {**done[0], "reused": args.reuse}
             else:
                 steps = [int(k) for k in args.rungs.split(",")] if args.rungs else None
+                stamp = {"commit": meta["commit"], "build": meta["build"]}
                 case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps,
-                                  save=_keep_unfinished(data, path, meta["commit"]))  # fmt: skip
-                case.update(commit=meta["commit"], build=meta["build"])
+                                  save=_keep_unfinished(data, path, stamp))  # fmt: skip
+                case.update(stamp)
                 rungs.forget_instants()
             data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]
             data["cases"].append(case)
@@ -287,14 +288,15 @@ def compute(args: argparse.Namespace) -> int:
     return 0
 
 
-def _keep_unfinished(data: dict, path: Path, commit: str) -> Callable[[dict], None]:
+def _keep_unfinished(data: dict, path: Path, stamp: dict) -> Callable[[dict], None]:
     """A ``save`` for :func:`solve_case`: ``data`` written to ``path`` with the
-    unfinished case in place of any earlier one of its mode and speed."""
+    unfinished case (and ``stamp``: its commit and build) in place of any earlier one
+    of its mode and speed."""
 
     def save(case: dict) -> None:
         key = (case["mode"], case["speed"])
         others = [c for c in data["cases"] if (c["mode"], c["speed"]) != key]
-        _save({**data, "cases": [*others, {**case, "commit": commit}]}, path)
+        _save({**data, "cases": [*others, {**case, **stamp}]}, path)
 
     return save
 

@@ -42,14 +42,14 @@ def test_an_unfinished_case_is_kept_on_disk_in_place_of_its_earlier_record(tmp_p
     other = {"mode": "swing", "speed": 0.8, "finished": True, "stopped": "converged"}
     old = {"mode": "held", "speed": 1.2, "finished": True, "stopped": "rose"}
     data = {"meta": {"commit": "abc"}, "cases": [other, old]}
-    save = mp._keep_unfinished(data, path, "def")
+    save = mp._keep_unfinished(data, path, {"commit": "def", "build": "jit"})
     case = {"mode": "held", "speed": 1.2, "finished": False,
             "climb_so_far": [{"knots": 1, "criterion": 1575.04, "success": True},
                              {"knots": 3, "criterion": 1474.42, "success": True},
                              {"knots": 7, "criterion": 2000.0, "success": False}]}  # fmt: skip
     save(case)
     stored = json.loads(path.read_text(encoding="utf-8"))
-    assert stored["cases"] == [other, {**case, "commit": "def"}]
+    assert stored["cases"] == [other, {**case, "commit": "def", "build": "jit"}]
     assert data["cases"] == [other, old]  # (the run's own record is the caller's)
     assert mp._so_far(case) == (
         "not finished: the climb had reached K = 3 (1474.42; not re-checked)"
