@@ -84,7 +84,7 @@ SAME_POINT = 1e-2
 SAME_CRITERION = 1e-5
 
 
-def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
+def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> ca.Function:
     """The IPOPT solver of ``problem`` (created once and cached on the problem).
 
     ``solver.build``: ``sx`` and ``map`` hand CasADi's graph to IPOPT; ``compiled``
@@ -98,20 +98,19 @@ def nlp_solver(problem, log=None, stage: str = "cold") -> ca.Function:
     looser tolerance there saved under 2 % of their iterations), ``"refine"`` (a
     start at an optimum, :data:`REFINE_OPTIONS`) or ``"warm"`` (a start at an
     optimum with its multipliers, :data:`armswing.gait.duals.WARM_OPTIONS`), each
-    under the user's raw IPOPT options, and with the suffix ``"_boxed"`` (a solve in a
-    trust region's box) at most :data:`BOX_MAX_ITER` iterations; all share the
-    compiled library. A process
+    under the user's raw IPOPT options, and with ``boxed`` (a solve in a trust
+    region's box) at most :data:`BOX_MAX_ITER` iterations; all share the compiled
+    library. A process
     that started with ``sx`` while the library compiled switches to the library once
     it is ready (checked at most every :data:`RECHECK_S` s), e.g. a sweep's worker.
     """
     cache = problem.solvers
-    kind = f"ipopt_{stage}"
+    kind = f"ipopt_{stage}_boxed" if boxed else f"ipopt_{stage}"
     _switch_when_ready(problem, log)
     if kind not in cache:
         tic = time.perf_counter()
-        base, boxed = stage.removesuffix("_boxed"), stage.endswith("_boxed")
         extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS,
-                 "warm": WARM_OPTIONS}[base]  # fmt: skip
+                 "warm": WARM_OPTIONS}[stage]  # fmt: skip
         opts = {**extra, **ipopt_options(problem.config.solver)}
         if boxed:
             opts["ipopt.max_iter"] = min(int(opts["ipopt.max_iter"]), BOX_MAX_ITER)
@@ -424,7 +423,7 @@ class _Runner:
     def _settle(self, i, origin, x0, stage, screened, options: str, duals=None,
                 radius=None) -> None:  # fmt: skip
         problem, V = self.problem, self.V
-        solver = nlp_solver(problem, self.log, options if radius is None else f"{options}_boxed")
+        solver = nlp_solver(problem, self.log, options, boxed=radius is not None)
         run = _ipopt(solver, problem.solvers["transcription"], x0, V, duals, radius)
         x, status, its, elapsed = run.x, run.status, run.iterations, run.time_s
         criterion, worst = math.nan, math.inf
