@@ -18,6 +18,7 @@ temporary folder removed when the process ends.
 from __future__ import annotations
 
 import atexit
+import functools
 import hashlib
 import shutil
 import tempfile
@@ -33,16 +34,14 @@ from armswing.gait.compiled import c_compiler
 FLAGS = ("-O1",)
 
 _KERNELS: dict[str, ca.Function] = {}
-_FOLDER: list[str] = []
 
 
+@functools.cache
 def _folder() -> str:
     """This process's private folder for the compiler's files (removed at exit)."""
-    if not _FOLDER:
-        folder = tempfile.mkdtemp(prefix="armswing-jit-")
-        atexit.register(shutil.rmtree, folder, ignore_errors=True)
-        _FOLDER.append(folder)
-    return _FOLDER[0]
+    folder = tempfile.mkdtemp(prefix="armswing-jit-")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    return folder
 
 
 def jit_options(compiler: str) -> dict:
