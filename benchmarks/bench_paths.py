@@ -33,6 +33,7 @@ os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")
 import numpy as np
 
 from armswing import GaitProblem, load_config
+from armswing.config import BUILDS
 from armswing.gait.guess import nominal_guess
 from armswing.gait.ladder import rung_config, warm_start
 from armswing.gait.solve import _ipopt, nlp_solver
@@ -88,7 +89,7 @@ def main() -> None:
     ap.add_argument("--mode", default="swing")
     ap.add_argument("--speed", type=float, default=0.8)
     ap.add_argument("--knots", type=int, nargs="+", default=[1, 2, 4, 7])
-    ap.add_argument("--build", default="sx", choices=("sx", "map", "jit", "compiled"))
+    ap.add_argument("--build", default="sx", choices=BUILDS)
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument(
         "--stage",

@@ -23,7 +23,7 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 ROOT = Path(__file__).resolve().parents[1]
 
-from armswing.config import load_config  # noqa: E402
+from armswing.config import BUILDS, load_config  # noqa: E402
 from armswing.gait.problem import GaitProblem  # noqa: E402
 
 #: (label, overrides) of the cases, beside every arm mode
@@ -61,7 +61,7 @@ def run(mode: str, overrides: dict, preset: str, build: str) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--build", default="sx", choices=["sx", "map", "jit", "compiled"])
+    ap.add_argument("--build", default="sx", choices=BUILDS)
     ap.add_argument("--json", type=Path, help="write the raw numbers here")
     ap.add_argument("--cases", type=int, default=len(CASES), help="first K cases only")
     ap.add_argument("--resume", action="store_true", help="keep the cases already in --json")

@@ -30,6 +30,7 @@ from pathlib import Path
 # foreground at first use (benchmarks/bench_cold.py measures the first run)
 os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")
 
+from armswing.config import BUILDS
 from armswing.sweep import load_summary, load_sweep, run_sweep
 
 
@@ -55,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--config", default="configs/sweep_paper.yaml")
     ap.add_argument("--starts", type=int, help="starts per case (default: the config's)")
     ap.add_argument("--speeds", type=float, nargs="+", help="speed axis (default: the config's)")
-    ap.add_argument("--build", choices=["sx", "map", "jit", "compiled"])
+    ap.add_argument("--build", choices=BUILDS)
     ap.add_argument(
         "--search",
         choices=["quick", "thorough"],

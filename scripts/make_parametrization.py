@@ -909,6 +909,7 @@ def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[st
 
 def main(argv: list[str] | None = None) -> int:
     from armswing.cli_common import add_set_option
+    from armswing.config import BUILDS
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -916,7 +917,7 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--modes", default="swing,bound,held")
     c.add_argument("--speeds", default="0.4,0.8,1.2")
     c.add_argument("--max-knots", type=int, default=15)
-    c.add_argument("--build", default="sx", choices=("sx", "map", "jit", "compiled"))
+    c.add_argument("--build", default="sx", choices=BUILDS)
     c.add_argument("--data", default=str(DATA))
     c.add_argument("--resume", action="store_true", help="keep the finished cases of --data")
     c.add_argument("--max-wall-time", type=float, default=300.0,
