@@ -15,7 +15,9 @@ optimum, until the criterion falls by less than :data:`CONVERGED_PCT` % in one
 refinement. Every reported gait is re-checked by ``armswing-verify`` without
 simulation (dense re-check, cyclicity, record, criterion) and judged by the
 validity rules (``success``). Cases go speed by speed, and the data file is
-written after each, so an interrupted run keeps whole speeds. With
+written after each, and after each rung of a case's climb with that rung's problem,
+point and multipliers: ``--resume`` goes on with an interrupted case from the last
+rung its climb kept (the rungs below are not solved again). With
 ``--knots-from`` (a study's data) each mode climbs to the K its study cases
 ended at: the sweep over the paper's speeds (``--reuse`` copies the study's cases).
 
@@ -160,25 +162,45 @@ def paper_quartic(rungs, mode: str, v: float, sweep_dir: Path) -> tuple[Any, Any
 
 def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path,
                steps: list[int] | None = None,
-               save: Callable[[dict], None] | None = None) -> dict:  # fmt: skip
+               save: Callable[[dict], None] | None = None,
+               unfinished: dict | None = None) -> dict:  # fmt: skip
     """One case: the thorough sweep's quartic optimum at ``v`` polished on the
     paper's grid, then the ladder up to ``max_knots`` (stopping at convergence):
     the rungs ``steps`` that are at most ``max_knots`` (by default ``1, 3, 7, …``).
+
     ``save`` is called with the unfinished case after each rung of the climb (its
-    ``climb_so_far``: K, criterion, success, solve time), so that a run stopped on
-    the way keeps what it measured."""
+    ``climb_so_far``: K, criterion, success, solve time; and ``climb_kept``, each rung
+    the climb kept, :func:`armswing.gait.ladder.saved_rung`), so that a run stopped on
+    the way keeps what it measured. ``unfinished``, such a case, is gone on with from
+    its last kept rung."""
     from armswing.config import apply_overrides
-    from armswing.gait.ladder import CommonStop, climb_ladder, ladder_knots
+    from armswing.gait.ladder import (
+        CommonStop,
+        climb_ladder,
+        ladder_knots,
+        restored_rung,
+        saved_rung,
+    )
 
     clock = time.perf_counter()
     paper, paper_problem, case = paper_quartic(rungs, mode, v, sweep_dir)
     if not paper.success:
         case.update(finished=True, stopped="the quartic optimum is not a gait here")
         return case
+    kept = list((unfinished or {}).get("climb_kept", []))
+    resume = [restored_rung(d, rungs, v) for d in kept]
+    if resume:
+        case["climb_so_far"] = [r for r in unfinished.get("climb_so_far", [])
+                                if r["knots"] <= resume[-1].knots]  # fmt: skip
+        case["climb_kept"] = kept
+        print(f"{mode} {v:g}: going on from the stored climb at K = {resume[-1].knots} "
+              f"({resume[-1].result.criterion:.6g})", flush=True)  # fmt: skip
 
     def report(knots: int, result) -> None:
         print(f"{mode} {v:g} climb K={knots}: {result.criterion:.6g} {result.success} "
               f"({result.solve_time_total_s:.1f} s)", flush=True)  # fmt: skip
+        if resume and knots <= resume[-1].knots:
+            return  # (the quartic: the stored climb has it)
         case.setdefault("climb_so_far", []).append({
             "knots": knots, "criterion": result.criterion, "success": bool(result.success),
             "solve_time_s": result.solve_time_total_s,
@@ -186,12 +208,18 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
         if save is not None:
             save(case)
 
+    def keep(step) -> None:
+        case.setdefault("climb_kept", []).append(saved_rung(step))
+        if save is not None:
+            save(case)
+
     cfg = apply_overrides(base, {"speed": v})
     stop = CommonStop(CONVERGED_PCT)
     knots = ladder_knots(max_knots) if not steps else [k for k in steps if k <= max_knots]
     ladder = climb_ladder(cfg, knots, start=paper, log=_log, rung=report,
-                          stop=stop, rungs=rungs)  # fmt: skip
+                          stop=stop, rungs=rungs, climbed=keep, resume=resume)  # fmt: skip
     case.pop("climb_so_far", None)
+    case.pop("climb_kept", None)
     case["climb"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start, check=False)
                      for r in ladder.climb]  # fmt: skip
     case["rungs"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start)
@@ -275,8 +303,11 @@ def compute(args: argparse.Namespace) -> int:
             else:
                 steps = [int(k) for k in args.rungs.split(",")] if args.rungs else None
                 stamp = {"commit": meta["commit"], "build": meta["build"]}
+                unfinished = next((c for c in data["cases"] if (c["mode"], c["speed"]) == (mode, v)
+                                   and not c.get("finished")), None)  # fmt: skip
                 case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps,
-                                  save=_keep_unfinished(data, path, stamp))  # fmt: skip
+                                  save=_keep_unfinished(data, path, stamp),
+                                  unfinished=unfinished)  # fmt: skip
                 case.update(stamp)
                 rungs.forget_instants()
             data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]
@@ -919,10 +950,12 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--max-knots", type=int, default=15)
     c.add_argument("--build", default="sx", choices=BUILDS)
     c.add_argument("--data", default=str(DATA))
-    c.add_argument("--resume", action="store_true", help="keep the finished cases of --data")
+    c.add_argument("--resume", action="store_true",
+                   help="keep the finished cases of --data, and go on with an unfinished "
+                        "one from the last rung its climb kept")  # fmt: skip
     c.add_argument("--max-wall-time", type=float, default=300.0,
                    help="IPOPT's max_wall_time per solve (s)")  # fmt: skip
-    c.add_argument("--sweep", default="/work/main/results/sweep_paper",
+    c.add_argument("--sweep", default=str(ROOT / "results" / "sweep_paper"),
                    help="thorough paper sweep whose quartic optima start the ladders")  # fmt: skip
     c.add_argument("--knots-from", default=None,
                    help="a study's data: climb each mode to the K its cases ended at")  # fmt: skip

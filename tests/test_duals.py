@@ -124,3 +124,21 @@ def test_result_file_leaves_the_multipliers_out(screened):
     data = result.to_dict()
     assert "duals" not in data
     assert result.duals is not None  # the result itself keeps them
+
+
+def test_multipliers_survive_json_by_name(screened):
+    """Stored as JSON and read back, the multipliers name the same rows and move onto
+    another problem's rows exactly as before."""
+    import json
+
+    _, result = screened
+    back = Duals.from_dict(json.loads(json.dumps(result.duals.to_dict())))
+    assert back.rows == result.duals.rows
+    np.testing.assert_array_equal(back.lam_g, result.duals.lam_g)
+    np.testing.assert_array_equal(back.lam_x, result.duals.lam_x)
+    rows = tuple(reversed(result.duals.rows))
+    for a, b in zip(back.onto(rows, 3), result.duals.onto(rows, 3), strict=True):
+        np.testing.assert_array_equal(a, b)
+    broken = {**result.duals.to_dict(), "lam_g": [0.0]}
+    with pytest.raises(ValueError, match="1 multipliers for"):
+        Duals.from_dict(broken)

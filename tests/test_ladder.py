@@ -211,3 +211,62 @@ def test_a_climbed_rung_above_the_one_below_is_solved_again_in_a_trust_region(mo
     monkeypatch.setattr(rungs, "boxed", lambda *a, **k: pytest.fail("not needed"),
                         raising=False)  # fmt: skip
     assert rungs.climb(3, 0.8, below, object())[0] is lower
+
+
+def test_a_stored_rung_comes_back_as_it_was(small):
+    """A rung stored as JSON (:func:`saved_rung`) and made again on a fresh ladder's
+    problems (:func:`restored_rung`) has the same problem key, point, criterion,
+    trajectory and multipliers; on another speed's problem it is refused."""
+    import json
+
+    from armswing.gait.ladder import Rung, Rungs, restored_rung, saved_rung
+    from armswing.gait.solve import solve
+
+    problem = Rungs(small).problem(0, None, [0.37])
+    result = solve(problem, speed=0.8)
+    assert result.success
+    data = json.loads(json.dumps(saved_rung(Rung(0, result, problem, "climb", 1.5))))
+    back = restored_rung(data, Rungs(small), 0.8)
+    assert (back.knots, back.start, back.time_s) == (0, "climb", 1.5)
+    assert back.problem.samples == problem.samples
+    np.testing.assert_array_equal(back.problem.constraint_instants, [0.37])
+    assert back.result.params == result.params and back.result.criterion == result.criterion
+    np.testing.assert_allclose(back.result.trajectory, result.trajectory, rtol=1e-12, atol=1e-12)
+    assert back.result.duals.rows == result.duals.rows
+    np.testing.assert_array_equal(back.result.duals.lam_g, result.duals.lam_g)
+    with pytest.raises(ValueError, match="not its stored"):
+        restored_rung(data, Rungs(small), 0.7)
+
+
+def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
+    """Given the climb kept so far, the ladder solves only the rungs above its last
+    one, reports only those as kept, and a kept climb that had converged goes
+    straight to the common phase."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    def result(c):
+        return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
+
+    problem = object()
+    rungs = ladder.Rungs.__new__(ladder.Rungs)
+    solved: list[int] = []
+    monkeypatch.setattr(rungs, "problem", lambda *a, **k: problem, raising=False)
+    monkeypatch.setattr(rungs, "climb", lambda k, *a, **kw: solved.append(k)
+                        or (result(100.0 - k), problem), raising=False)  # fmt: skip
+    monkeypatch.setattr(ladder, "common_phase", lambda r, climb, *a, **k: list(climb))
+    config = SimpleNamespace(speed=0.8)
+    monkeypatch.setattr(ladder, "common_samples", lambda *a: 0)
+    kept = [ladder.Rung(k, result(c), problem) for k, c in ((0, 120.0), (1, 110.0), (3, 104.0))]
+    told: list[int] = []
+    out = ladder.climb_ladder(config, [1, 3, 7, 15], start=result(130.0), rungs=rungs,
+                              climbed=lambda r: told.append(r.knots), resume=kept)  # fmt: skip
+    assert solved == [7, 15] and told == [7, 15]
+    assert [r.knots for r in out.rungs] == [0, 1, 3, 7, 15] and out.rungs[2] is kept[2]
+    solved.clear()
+    stop = ladder.CommonStop(5.0)  # 110 → 104 is 5.5 %: not converged; 104 → 103.9 is
+    done = [*kept, ladder.Rung(7, result(103.9), problem)]
+    out = ladder.climb_ladder(config, [1, 3, 7, 15], start=result(130.0), rungs=rungs,
+                              stop=stop, resume=done)  # fmt: skip
+    assert solved == [] and [r.knots for r in out.rungs] == [0, 1, 3, 7]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -71,6 +72,26 @@ class Duals:
                 lam_g[j] = self.lam_g[i]
         lam_x = self.lam_x.copy() if self.lam_x.size == size else np.zeros(size)
         return lam_g, lam_x
+
+    def to_dict(self) -> dict[str, Any]:
+        """The multipliers and row names as JSON-able lists (:meth:`from_dict`)."""
+        return {"lam_g": self.lam_g.tolist(), "lam_x": self.lam_x.tolist(),
+                "rows": [list(key) for key in self.rows]}  # fmt: skip
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Duals:
+        """Inverse of :meth:`to_dict`.
+
+        Raises
+        ------
+        ValueError
+            When the multipliers and the row names differ in number.
+        """
+        rows = tuple(tuple(key) for key in data["rows"])
+        lam_g = np.asarray(data["lam_g"], dtype=float)
+        if lam_g.size != len(rows):
+            raise ValueError(f"{lam_g.size} multipliers for {len(rows)} rows")
+        return cls(lam_g, np.asarray(data["lam_x"], dtype=float), rows)
 
 
 @dataclass(frozen=True)

@@ -260,6 +260,60 @@ class Rung:
     time_s: float = 0.0
 
 
+#: how closely a restored rung's criterion, evaluated again, must equal the stored one
+RESTORE_RTOL = 1e-9
+
+
+def saved_rung(step: Rung) -> dict:
+    """``step`` as JSON-able data (:func:`restored_rung`): its problem's key (K, grid
+    instants, constraint-only instants), its result and the multipliers it ended with,
+    so that a climb stopped on the way can go on from it."""
+    duals = getattr(step.result, "duals", None)
+    return {
+        "knots": step.knots,
+        "samples": int(step.problem.samples),
+        "constraint_instants": np.asarray(step.problem.constraint_instants).tolist(),
+        "start": step.start,
+        "time_s": step.time_s,
+        "result": step.result.to_dict(),
+        "duals": None if duals is None else duals.to_dict(),
+    }
+
+
+def restored_rung(data: dict, rungs: Rungs, V: float) -> Rung:
+    """Inverse of :func:`saved_rung` on ``rungs``'s problems at speed ``V``: the rung's
+    problem made again, its result with its multipliers and its trajectory (evaluated
+    again on that problem).
+
+    Raises
+    ------
+    ValueError
+        When the stored point does not give the stored criterion on the problem made
+        again (another configuration, speed or version of the problem).
+    """
+    from armswing.gait.duals import Duals
+    from armswing.gait.result import GaitResult
+
+    knots = int(data["knots"])
+    problem = rungs.problem(knots, int(data["samples"]), data["constraint_instants"])
+    result = GaitResult.from_dict(data["result"], f"the stored rung K = {knots}")
+    x = np.asarray(result.params, dtype=float)
+    if problem.samples != int(data["samples"]) or x.size != problem.layout.size:
+        raise ValueError(f"the stored rung K = {knots} ({x.size} decision values on "
+                         f"{data['samples']} instants) is not a point of this ladder's "
+                         f"problem ({problem.layout.size} on {problem.samples})")  # fmt: skip
+    again = problem.evaluate(x, V)
+    if not np.isclose(again.criterion, result.criterion, rtol=RESTORE_RTOL, atol=0.0):
+        raise ValueError(f"the stored rung K = {knots} gives {again.criterion:.10g} on this "
+                         f"ladder's problem at {V:g} m/s, not its stored "
+                         f"{result.criterion:.10g}: another configuration")  # fmt: skip
+    result.trajectory, result.trajectory_t = again.rows, again.t
+    if data.get("duals") is not None:
+        result.duals = Duals.from_dict(data["duals"])
+    return Rung(knots, result, problem, str(data.get("start", "climb")),
+                float(data.get("time_s", 0.0)))  # fmt: skip
+
+
 @dataclass
 class Ladder:
     """A solved ladder.
@@ -406,6 +460,8 @@ def climb_ladder(
     rung: Callable[[int, object], None] | None = None,
     stop: Callable[[list[Rung]], bool] | None = None,
     rungs: Rungs | None = None,
+    climbed: Callable[[Rung], None] | None = None,
+    resume: list[Rung] | None = None,
 ) -> Ladder:
     """The quartic (the configured search, or ``start``) on the configuration's grid;
     the quartic again on the grid of the top rung (:func:`common_samples`); each of
@@ -415,6 +471,10 @@ def climb_ladder(
 
     The climb stops at the first rung without a feasible optimum (it is not part of
     the reported sequence), or when ``stop(climb)`` says so after a rung.
+    ``climbed`` is called with each rung the climb keeps (the quartic on the common
+    grid first; :func:`saved_rung` stores one). ``resume``, a climb kept so far
+    (:func:`restored_rung`), goes on from its last rung: the rungs of ``knots`` up to
+    that one are not solved again.
     """
     import time
 
@@ -431,13 +491,20 @@ def climb_ladder(
         return ladder
     tic = time.perf_counter()
     common = rungs.problem(0, common_samples(config, knots))
-    if common is not problem:
+    if resume:
+        ladder.climb = list(resume)
+        knots = [k for k in knots if k > resume[-1].knots]
+        if stop is not None and stop(ladder.climb):
+            knots = []
+    elif common is not problem:
         result = rungs.from_rung(common, V, paper, problem, progress, log)
         result, common = rungs.settle(common, V, result, progress, log)
         ladder.climb = [Rung(0, result, common, "climb", time.perf_counter() - tic)]
         if not result.success:
             ladder.failed = ladder.climb[0]
             return ladder
+    if climbed is not None and not resume:
+        climbed(ladder.climb[0])
     for k in knots:
         below = ladder.climb[-1]
         tic = time.perf_counter()
@@ -452,6 +519,8 @@ def climb_ladder(
             ladder.failed = step
             break
         ladder.climb.append(step)
+        if climbed is not None:
+            climbed(step)
         if stop is not None and stop(ladder.climb):
             break
     if len(ladder.climb) > 1:
