@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import importlib
 from itertools import pairwise
+from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from armswing.gait.duals import WarmStart
 from armswing.gait.guess import nominal_guess
@@ -20,18 +22,26 @@ def _solve(problem, x0):
     return solve(problem, speed=V, starts=0, initial_guesses=[x0])
 
 
-def test_a_box_holds_the_solve_and_the_trust_region_ends_at_the_problems_optimum(small):
+@pytest.fixture(scope="module")
+def k1(small):
+    """K = 1 on 41 instants and the quartic's optimum there laid in: ``p0``, ``p1``,
+    ``quartic``, ``x0`` and ``free`` (``p1`` solved from ``x0`` without a box)."""
+    rungs = Rungs(small)
+    p0, p1 = rungs.problem(0, 41), rungs.problem(1, 41)
+    quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
+    assert quartic.success
+    x0 = laid_in(quartic, p0, p1, V)
+    return SimpleNamespace(p0=p0, p1=p1, quartic=quartic, x0=x0, free=_solve(p1, x0))
+
+
+def test_a_box_holds_the_solve_and_the_trust_region_ends_at_the_problems_optimum(k1):
     """K = 1 on 41 instants from the quartic optimum laid in (a feasible point whose
     optimum is far: its corrections move by more than 1): a solve with ``radius`` r
     moves every variable by at most r, and here reaches the box; the trust region
     widens the box while its optimum lies on it, every kept solve lower than the one
     before, and ends inside the box at the optimum of the unboxed problem (the same
     criterion and point as an unboxed solve from the same start)."""
-    rungs = Rungs(small)
-    p0, p1 = rungs.problem(0, 41), rungs.problem(1, 41)
-    quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
-    assert quartic.success
-    x0 = laid_in(quartic, p0, p1, V)
+    p1, x0, quartic = k1.p1, k1.x0, k1.quartic
 
     r = 0.05
     boxed = _solve(p1, WarmStart(x0, radius=r))
@@ -47,7 +57,7 @@ def test_a_box_holds_the_solve_and_the_trust_region_ends_at_the_problems_optimum
     assert all(b < a for a, b in pairwise(kept))
     assert out.search["trust_region_inside"] and not steps[-1]["on_box"]
 
-    free = _solve(p1, x0)
+    free = k1.free
     assert free.success and out.success
     assert abs(out.criterion - free.criterion) <= 1e-6 * free.criterion
     np.testing.assert_allclose(out.params, free.params, atol=1e-3)
@@ -80,7 +90,7 @@ def test_constraint_generation_re_solves_through_the_given_trust_region(small):
     assert problem.constraint_instants.size >= asked[0]
 
 
-def test_a_box_solve_stops_at_its_iteration_cap_and_is_not_kept(small, monkeypatch):
+def test_a_box_solve_stops_at_its_iteration_cap_and_is_not_kept(k1, monkeypatch):
     """With :data:`BOX_MAX_ITER` at 2, every box solve of K = 1 from the quartic
     optimum laid in stops after at most 2 iterations, unconverged and not kept, so the
     box halves down to its narrowest; an unboxed solve of the same problem is not
@@ -89,16 +99,9 @@ def test_a_box_solve_stops_at_its_iteration_cap_and_is_not_kept(small, monkeypat
 
     solve_module = importlib.import_module("armswing.gait.solve")
     monkeypatch.setattr(solve_module, "BOX_MAX_ITER", 2)
-    rungs = Rungs(small)
-    p0, p1 = rungs.problem(0, 41), rungs.problem(1, 41)
-    quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
-    x0 = laid_in(quartic, p0, p1, V)
-
-    out = trust_region(p1, V, x0)
+    out = trust_region(k1.p1, V, k1.x0)
     steps = out.search["trust_region"]
     assert [s["radius"] for s in steps] == [RADIUS, RADIUS / 2, MIN_RADIUS]
     assert all(s["iterations"] <= 2 and not s["converged"] and not s["kept"] for s in steps)
     assert not out.search["trust_region_inside"]
-
-    free = _solve(p1, x0)
-    assert free.success and free.iterations > 2
+    assert k1.free.success and k1.free.iterations > 2

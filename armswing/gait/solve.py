@@ -105,7 +105,7 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
     it is ready (checked at most every :data:`RECHECK_S` s), e.g. a sweep's worker.
     """
     cache = problem.solvers
-    kind = f"ipopt_{stage}_boxed" if boxed else f"ipopt_{stage}"
+    kind = f"ipopt_{stage}_boxed{BOX_MAX_ITER}" if boxed else f"ipopt_{stage}"
     _switch_when_ready(problem, log)
     if kind not in cache:
         tic = time.perf_counter()
