@@ -110,8 +110,10 @@ def _rung_record(knots: int, result, problem, seconds: float, start: str = "",
     }
 
 
-def _log(line: str) -> None:
-    print(f"  {line}", flush=True)
+def _log(line: str, indent: str = "  ") -> None:
+    """``line`` on standard output, after the time of day (UTC), so that a long run's
+    log says where its time went."""
+    print(f"{time.strftime('%H:%M:%S', time.gmtime())} {indent}{line}", flush=True)
 
 
 def _save(data: dict, path: Path) -> None:
@@ -156,7 +158,7 @@ def paper_quartic(rungs, mode: str, v: float, sweep_dir: Path) -> tuple[Any, Any
                               "criterion": origin.criterion}  # fmt: skip
     case["paper"] = _rung_record(0, paper, paper_problem, time.perf_counter() - clock)
     case["quartic"] = _gait_record(paper, paper_problem)
-    print(f"{mode} {v:g} quartic (paper grid): {paper.criterion:.6g} {paper.success}", flush=True)
+    _log(f"{mode} {v:g} quartic (paper grid): {paper.criterion:.6g} {paper.success}", "")
     return paper, paper_problem, case
 
 
@@ -193,12 +195,12 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
         case["climb_so_far"] = [r for r in unfinished.get("climb_so_far", [])
                                 if r["knots"] <= resume[-1].knots]  # fmt: skip
         case["climb_kept"] = kept
-        print(f"{mode} {v:g}: going on from the stored climb at K = {resume[-1].knots} "
-              f"({resume[-1].result.criterion:.6g})", flush=True)  # fmt: skip
+        _log(f"{mode} {v:g}: going on from the stored climb at K = {resume[-1].knots} "
+             f"({resume[-1].result.criterion:.6g})", "")  # fmt: skip
 
     def report(knots: int, result) -> None:
-        print(f"{mode} {v:g} climb K={knots}: {result.criterion:.6g} {result.success} "
-              f"({result.solve_time_total_s:.1f} s)", flush=True)  # fmt: skip
+        _log(f"{mode} {v:g} climb K={knots}: {result.criterion:.6g} {result.success} "
+             f"({result.solve_time_total_s:.1f} s)", "")  # fmt: skip
         if resume and knots <= resume[-1].knots:
             return  # (the quartic: the stored climb has it)
         case.setdefault("climb_so_far", []).append({
@@ -312,7 +314,7 @@ def compute(args: argparse.Namespace) -> int:
                 rungs.forget_instants()
             data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]
             data["cases"].append(case)
-            print(f"{mode} {v:g}: {case['stopped']} ({case.get('wall_s', 0):.0f} s)", flush=True)
+            _log(f"{mode} {v:g}: {case['stopped']} ({case.get('wall_s', 0):.0f} s)", "")
             _save(data, path)
     data["meta"]["finished"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     _save(data, path)

@@ -178,9 +178,10 @@ class Rungs:
         # above the rung below (whose point this family contains: IPOPT left its basin),
         # or lost: once more in a trust region around the rung below's point
         if log is not None:
+            cost = f"{result.iterations} it, {result.solve_time_total_s:.0f} s"
             what = (f"came out above the rung below ({result.criterion:.6g} > "
-                    f"{prev_result.criterion:.6g})" if result.success
-                    else "found no feasible optimum from the rung below")  # fmt: skip
+                    f"{prev_result.criterion:.6g}; {cost})" if result.success
+                    else f"found no feasible optimum from the rung below ({cost})")  # fmt: skip
             log(f"ladder: K = {knots} {what}; once more in a trust region around its point")
         boxed, settled = self.boxed(problem, V, prev_result, prev_problem, progress, log)
         if boxed.success and (not result.success or boxed.criterion < result.criterion):

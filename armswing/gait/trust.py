@@ -60,8 +60,8 @@ def trust_region(
     GaitResult
         The last kept solve, else the first; its ``search["trust_region"]`` lists each
         solve's ``radius``, ``criterion``, ``success``, ``converged``, ``kept``,
-        ``iterations`` (at most :data:`armswing.gait.solve.BOX_MAX_ITER`) and
-        ``on_box`` (the optimum on the box: an optimum of the box only, its criterion
+        ``iterations`` (at most :data:`armswing.gait.solve.BOX_MAX_ITER`), ``time_s``
+        (its starts' solve time) and ``on_box`` (the optimum on the box: an optimum of the box only, its criterion
         an upper bound of the basin's), and ``search["trust_region_inside"]`` whether
         the kept one lies inside its box.
     """
@@ -82,10 +82,12 @@ def trust_region(
             "radius": radius, "criterion": float(result.criterion),
             "success": bool(result.success), "converged": converged, "kept": keep,
             "on_box": bool(on_box), "iterations": int(result.iterations),
+            "time_s": float(result.solve_time_total_s),
         })  # fmt: skip
         if log is not None:
             log(f"trust region r = {radius:g}: {result.criterion:.6g}, "
-                f"{'converged' if converged else result.status} ({result.iterations} it)"
+                f"{'converged' if converged else result.status} ({result.iterations} it, "
+                f"{result.solve_time_total_s:.0f} s)"
                 f"{', on the box' if on_box else ''}{', kept' if keep else ''}")  # fmt: skip
         if keep:
             kept, x = result, np.asarray(result.params, dtype=float)
