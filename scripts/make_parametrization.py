@@ -50,6 +50,7 @@ import numpy as np  # noqa: E402
 CONVERGED_PCT = 0.5
 DATA = ROOT / "docs" / "data" / "parametrization.json"
 SWEEP_DATA = ROOT / "docs" / "data" / "parametrization_sweep.json"
+SWEEP_EVEN = ROOT / "docs" / "data" / "parametrization_sweep_even.json"
 PREVIOUS_DATA = ROOT / "docs" / "data" / "parametrization_even.json"
 MD = ROOT / "docs" / "parametrization.md"
 FIGURES = ROOT / "docs" / "figures"
@@ -479,7 +480,7 @@ def _figure(case: dict, folder: Path) -> str | None:
     return name
 
 
-def _sweep_figure(cases: list[dict], folder: Path) -> str | None:
+def _sweep_figure(cases: list[dict], folder: Path, name: str) -> str | None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -505,7 +506,6 @@ def _sweep_figure(cases: list[dict], folder: Path) -> str | None:
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    name = "parametrization_sweep.png"
     folder.mkdir(parents=True, exist_ok=True)
     fig.savefig(folder / name, dpi=90)
     plt.close(fig)
@@ -767,7 +767,7 @@ def report(args: argparse.Namespace) -> int:
         if name:
             out += [f"![{c['mode']} {c['speed']:g} m/s](figures/{name})", ""]
     out += _previous_section(args, meta, cases)
-    out += _sweep_section(args, figs, meta)
+    out += _sweep_sections(args.sweep_data, figs, meta)
     out += [
         "## Solve time per K",
         "",
@@ -866,13 +866,25 @@ def _previous_section(args: argparse.Namespace, meta: dict, cases: list[dict]) -
     return [*out, ""]
 
 
-def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[str]:
-    """The sweep over the paper's speeds with the converged family (when computed)."""
-    path = Path(args.sweep_data)
-    if not path.is_file():
+def _sweep_sections(paths: list[str], figs: Path, study: dict) -> list[str]:
+    """A section per sweep data file of ``paths`` that exists, this page's edition
+    first (:func:`_sweep_section`)."""
+    found = [json.loads(Path(p).read_text(encoding="utf-8")) for p in paths if Path(p).is_file()]
+    if not found:
         return ["## The sweep over the paper's speeds", "",
                 "Not computed: there was no time for it in this session.", ""]  # fmt: skip
-    data = json.loads(path.read_text(encoding="utf-8"))
+    found.sort(key=lambda d: edition(d["meta"]) != edition(study))
+    current = edition(found[0]["meta"]) == edition(study)
+    out: list[str] = []
+    for i, data in enumerate(found):
+        name = "parametrization_sweep.png" if i == 0 else f"parametrization_sweep_{i}.png"
+        out += _sweep_section(data, figs, study, current, name)
+    return out
+
+
+def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: str) -> list[str]:
+    """The sweep over the paper's speeds with the converged family of ``data``;
+    ``current``: a sweep of the study's own edition is on the page too."""
     cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))
     meta = data["meta"]
     top_k: dict[str, int] = {}
@@ -881,14 +893,19 @@ def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[st
             top_k[c["mode"]] = max(top_k.get(c["mode"], 0), r["knots"])
     tops = ", ".join(f"{m}: K = {k}" for m, k in sorted(top_k.items()))
     ended = "the K at which its study cases ended"
-    caveat = []
+    caveat, title = [], "## The sweep over the paper's speeds"
     if edition(meta) != edition(study):
         ended = "the K at which the previous edition's study cases ended"
+        title += ", previous edition"
+        rest = (
+            "the sweep with this page's family is the one above, so far as it was computed"
+            if current
+            else "the sweep with this page's family was not computed in the time we had"
+        )
         caveat = ["", f"This sweep is of the previous edition: the {edition_text(meta)}, "
-                  f"not this page's {edition_text(study)}; the sweep with this page's "
-                  "family was not computed in the time we had."]  # fmt: skip
+                  f"not this page's {edition_text(study)}; {rest}."]  # fmt: skip
     out = [
-        "## The sweep over the paper's speeds",
+        title,
         "",
         f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
         f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as above"
@@ -925,7 +942,7 @@ def _sweep_section(args: argparse.Namespace, figs: Path, study: dict) -> list[st
                 "value in the table is the top rung's, above the quartic's: not a "
                 "converged value."]  # fmt: skip
     out += _quadrature(cases)
-    name = _sweep_figure(cases, figs)
+    name = _sweep_figure(cases, figs, figure)
     if name:
         out += ["", f"![criterion against speed, quartic and converged](figures/{name})"]
     speeds = sorted({c["speed"] for c in cases})
@@ -972,7 +989,8 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--data", default=str(DATA))
     r.add_argument("--md", default=str(MD))
     r.add_argument("--figures", default=str(FIGURES))
-    r.add_argument("--sweep-data", default=str(SWEEP_DATA))
+    r.add_argument("--sweep-data", nargs="+", default=[str(SWEEP_DATA), str(SWEEP_EVEN)],
+                   help="the sweeps' data files (this edition's first)")  # fmt: skip
     r.add_argument("--previous-data", default=str(PREVIOUS_DATA),
                    help="an earlier edition's study data, shown beside this one's")  # fmt: skip
     args = ap.parse_args(argv)

@@ -69,3 +69,30 @@ def test_cases_computed_again_are_named_with_their_commit_and_other_build():
         " (held 1.2 computed again at commit `bbb`)"
         " (held 0.8 computed again at commit `bbb` with `solver.build: jit`)"
     )
+
+
+def test_this_editions_sweep_comes_first_and_the_previous_one_says_so(tmp_path):
+    """With a sweep of this page's family (however partial) and one of an earlier
+    edition, the page shows this edition's first; the earlier one is titled and
+    introduced as such, and names the one above as this family's."""
+    import json
+
+    mp = _load("make_parametrization")
+    graded = {"paths.family": "graded", "grid.spacing": "graded"}
+
+    def sweep(name, settings, speeds):
+        meta = {"commit": "abc", "started": "s", "build": "jit", "modes": ["swing"],
+                "speeds": speeds, "settings": settings}  # fmt: skip
+        path = tmp_path / name
+        path.write_text(json.dumps({"meta": meta, "cases": []}), encoding="utf-8")
+        return str(path)
+
+    paths = [sweep("even.json", {}, [0.2, 0.3]), sweep("graded.json", graded, [0.2])]
+    study = {"settings": graded}
+    text = "\n".join(mp._sweep_sections(paths, tmp_path / "figs", study))
+    first, second = text.split("## The sweep over the paper's speeds")[1:]
+    assert not first.startswith(",") and "Not computed in the time we had: swing 0.2." in first
+    assert second.startswith(", previous edition")
+    assert "this page's family is the one above" in second
+    alone = "\n".join(mp._sweep_sections(paths[:1], tmp_path / "figs", study))
+    assert "this page's family was not computed in the time we had" in alone
