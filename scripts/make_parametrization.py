@@ -261,7 +261,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
 def compute(args: argparse.Namespace) -> int:
     from armswing.cli_common import set_overrides
     from armswing.config import apply_overrides, load_config
-    from armswing.gait.ladder import Rungs
+    from armswing.gait.ladder import ResumeError, Rungs
 
     modes = args.modes.split(",")
     speeds = [float(v) for v in args.speeds.split(",")]
@@ -308,9 +308,14 @@ def compute(args: argparse.Namespace) -> int:
                 stamp = {"commit": meta["commit"], "build": meta["build"]}
                 unfinished = next((c for c in data["cases"] if (c["mode"], c["speed"]) == (mode, v)
                                    and not c.get("finished")), None)  # fmt: skip
-                case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps,
-                                  save=_keep_unfinished(data, path, stamp),
-                                  unfinished=unfinished)  # fmt: skip
+                try:
+                    case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps,
+                                      save=_keep_unfinished(data, path, stamp),
+                                      unfinished=unfinished)  # fmt: skip
+                except ResumeError as exc:
+                    print(f"make_parametrization: error: {path}: the unfinished case {mode} "
+                          f"{v:g} cannot be gone on with: {exc}", file=sys.stderr)  # fmt: skip
+                    return 2
                 case.update(stamp)
                 rungs.forget_instants()
             data["cases"] = [c for c in data["cases"] if (c["mode"], c["speed"]) != (mode, v)]

@@ -219,7 +219,8 @@ def test_a_stored_rung_comes_back_as_it_was(small):
     trajectory and multipliers; on another speed's problem it is refused."""
     import json
 
-    from armswing.gait.ladder import Rung, Rungs, restored_rung, saved_rung
+    from armswing.config import apply_overrides
+    from armswing.gait.ladder import ResumeError, Rung, Rungs, restored_rung, saved_rung
     from armswing.gait.solve import solve
 
     problem = Rungs(small).problem(0, None, [0.37])
@@ -234,8 +235,16 @@ def test_a_stored_rung_comes_back_as_it_was(small):
     np.testing.assert_allclose(back.result.trajectory, result.trajectory, rtol=1e-12, atol=1e-12)
     assert back.result.duals.rows == result.duals.rows
     np.testing.assert_array_equal(back.result.duals.lam_g, result.duals.lam_g)
-    with pytest.raises(ValueError, match="not its stored"):
+    with pytest.raises(ResumeError, match="not this ladder's: speed$"):
         restored_rung(data, Rungs(small), 0.7)
+    other = apply_overrides(small, {"limits.friction": 0.5, "solver.build": "map"})
+    with pytest.raises(ResumeError, match="not this ladder's: limits$"):
+        restored_rung(data, Rungs(other), 0.8)
+    wrong = {**data, "result": {**data["result"], "criterion": 1.001 * result.criterion}}
+    with pytest.raises(ResumeError, match="not its stored"):
+        restored_rung(wrong, Rungs(small), 0.8)
+    build = apply_overrides(small, {"solver.build": "map"})  # not the problem: restored
+    assert restored_rung(data, Rungs(build), 0.8).result.criterion == result.criterion
 
 
 def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
@@ -249,7 +258,7 @@ def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
 
-    problem = object()
+    problem = SimpleNamespace(samples=33)
     rungs = ladder.Rungs.__new__(ladder.Rungs)
     solved: list[int] = []
     monkeypatch.setattr(rungs, "problem", lambda *a, **k: problem, raising=False)
@@ -257,7 +266,7 @@ def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
                         or (result(100.0 - k), problem), raising=False)  # fmt: skip
     monkeypatch.setattr(ladder, "common_phase", lambda r, climb, *a, **k: list(climb))
     config = SimpleNamespace(speed=0.8)
-    monkeypatch.setattr(ladder, "common_samples", lambda *a: 0)
+    monkeypatch.setattr(ladder, "common_samples", lambda *a: 33)
     kept = [ladder.Rung(k, result(c), problem) for k, c in ((0, 120.0), (1, 110.0), (3, 104.0))]
     told: list[int] = []
     out = ladder.climb_ladder(config, [1, 3, 7, 15], start=result(130.0), rungs=rungs,
@@ -270,3 +279,7 @@ def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
     out = ladder.climb_ladder(config, [1, 3, 7, 15], start=result(130.0), rungs=rungs,
                               stop=stop, resume=done)  # fmt: skip
     assert solved == [] and [r.knots for r in out.rungs] == [0, 1, 3, 7]
+    monkeypatch.setattr(ladder, "common_samples", lambda *a: 65)  # a finer grid now
+    with pytest.raises(ladder.ResumeError, match="on 33 instants; this ladder's rungs need 65"):
+        ladder.climb_ladder(config, [1, 3, 7, 15, 31], start=result(130.0), rungs=rungs,
+                            resume=kept)  # fmt: skip

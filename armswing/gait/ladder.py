@@ -265,6 +265,22 @@ class Rung:
 RESTORE_RTOL = 1e-9
 
 
+#: sections of a result's configuration that do not change the problem it solved
+NOT_THE_PROBLEM = ("name", "output", "solver")
+
+
+class ResumeError(ValueError):
+    """A stored climb that is not one of this ladder (:func:`restored_rung`)."""
+
+
+def _problem_settings(config: dict) -> dict:
+    """The entries of a configuration (as a result stores it) that define the problem,
+    as JSON has them."""
+    import json
+
+    return json.loads(json.dumps({k: v for k, v in config.items() if k not in NOT_THE_PROBLEM}))
+
+
 def saved_rung(step: Rung) -> dict:
     """``step`` as JSON-able data (:func:`restored_rung`): its problem's key (K, grid
     instants, constraint-only instants), its result and the multipliers it ended with,
@@ -288,9 +304,10 @@ def restored_rung(data: dict, rungs: Rungs, V: float) -> Rung:
 
     Raises
     ------
-    ValueError
-        When the stored point does not give the stored criterion on the problem made
-        again (another configuration, speed or version of the problem).
+    ResumeError
+        When the stored rung's configuration differs from the problem's (other than
+        in :data:`NOT_THE_PROBLEM`), or its point does not give its criterion there
+        again (another version of the problem).
     """
     from armswing.gait.duals import Duals
     from armswing.gait.result import GaitResult
@@ -300,12 +317,18 @@ def restored_rung(data: dict, rungs: Rungs, V: float) -> Rung:
     result = GaitResult.from_dict(data["result"], f"the stored rung K = {knots}")
     x = np.asarray(result.params, dtype=float)
     if problem.samples != int(data["samples"]) or x.size != problem.layout.size:
-        raise ValueError(f"the stored rung K = {knots} ({x.size} decision values on "
+        raise ResumeError(f"the stored rung K = {knots} ({x.size} decision values on "
                          f"{data['samples']} instants) is not a point of this ladder's "
                          f"problem ({problem.layout.size} on {problem.samples})")  # fmt: skip
+    now = _problem_settings({**problem.config.to_dict(), "speed": float(V)})
+    changed = sorted(k for k in {*now, *result.config} - set(NOT_THE_PROBLEM)
+                     if now.get(k) != _problem_settings(result.config).get(k))  # fmt: skip
+    if changed:
+        raise ResumeError(f"the stored rung K = {knots} solved another problem: these "
+                          f"entries are not this ladder's: {', '.join(changed)}")  # fmt: skip
     again = problem.evaluate(x, V)
     if not np.isclose(again.criterion, result.criterion, rtol=RESTORE_RTOL, atol=0.0):
-        raise ValueError(f"the stored rung K = {knots} gives {again.criterion:.10g} on this "
+        raise ResumeError(f"the stored rung K = {knots} gives {again.criterion:.10g} on this "
                          f"ladder's problem at {V:g} m/s, not its stored "
                          f"{result.criterion:.10g}: another configuration")  # fmt: skip
     result.trajectory, result.trajectory_t = again.rows, again.t
@@ -476,6 +499,11 @@ def climb_ladder(
     grid first; :func:`saved_rung` stores one). ``resume``, a climb kept so far
     (:func:`restored_rung`), goes on from its last rung: the rungs of ``knots`` up to
     that one are not solved again.
+
+    Raises
+    ------
+    ResumeError
+        When ``resume`` is on fewer instants than the rungs of ``knots`` need.
     """
     import time
 
@@ -490,22 +518,27 @@ def climb_ladder(
         rung(0, paper)
     if not paper.success or not knots:
         return ladder
-    tic = time.perf_counter()
-    common = rungs.problem(0, common_samples(config, knots))
+    samples = common_samples(config, knots)
     if resume:
+        if resume[0].problem.samples < samples:
+            raise ResumeError(f"the stored climb is on {resume[0].problem.samples} instants; "
+                             f"this ladder's rungs need {samples}")  # fmt: skip
         ladder.climb = list(resume)
         knots = [k for k in knots if k > resume[-1].knots]
         if stop is not None and stop(ladder.climb):
             knots = []
-    elif common is not problem:
-        result = rungs.from_rung(common, V, paper, problem, progress, log)
-        result, common = rungs.settle(common, V, result, progress, log)
-        ladder.climb = [Rung(0, result, common, "climb", time.perf_counter() - tic)]
-        if not result.success:
-            ladder.failed = ladder.climb[0]
-            return ladder
-    if climbed is not None and not resume:
-        climbed(ladder.climb[0])
+    else:
+        tic = time.perf_counter()
+        common = rungs.problem(0, samples)
+        if common is not problem:
+            result = rungs.from_rung(common, V, paper, problem, progress, log)
+            result, common = rungs.settle(common, V, result, progress, log)
+            ladder.climb = [Rung(0, result, common, "climb", time.perf_counter() - tic)]
+            if not result.success:
+                ladder.failed = ladder.climb[0]
+                return ladder
+        if climbed is not None:
+            climbed(ladder.climb[0])
     for k in knots:
         below = ladder.climb[-1]
         tic = time.perf_counter()

@@ -61,9 +61,9 @@ def trust_region(
         The last kept solve, else the first; its ``search["trust_region"]`` lists each
         solve's ``radius``, ``criterion``, ``success``, ``converged``, ``kept``,
         ``iterations`` (at most :data:`armswing.gait.solve.BOX_MAX_ITER`), ``time_s``
-        (its starts' solve time) and ``on_box`` (the optimum on the box: an optimum of the box only, its criterion
-        an upper bound of the basin's), and ``search["trust_region_inside"]`` whether
-        the kept one lies inside its box.
+        (its starts' solve time) and ``on_box`` (the optimum on the box: an optimum of
+        the box only, its criterion an upper bound of the basin's), and
+        ``search["trust_region_inside"]`` whether the kept one lies inside its box.
     """
     from armswing.gait.between import repairable
     from armswing.gait.solve import solve
