@@ -940,12 +940,17 @@ def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: s
         seq = ", ".join(f"K = {r['knots']}: {_num(r['criterion'])}" for r in c["rungs"])
         climb = ", ".join(f"K = {r['knots']}: {_num(r['criterion'])} "
                           f"({r['constraint_instants']} instants)" for r in c["climb"])  # fmt: skip
+        good = [(r["knots"], r["criterion"]) for r in c["rungs"] if r["success"]]
+        low = _below_last(good)
+        value = ("The top rung is the lowest of them, so the value in the table stands."
+                 if low is None else
+                 f"The value in the table is the top rung's, above K = {low[0]}'s "
+                 f"{_num(low[1])}: an upper bound, not a converged value.")  # fmt: skip
         out += ["", f"{c['mode']} at {c['speed']:g} m/s rose at K = "
                 f"{', '.join(map(str, c['rises']))}: on the common problem "
                 f"({c['rungs'][-1]['constraint_instants']} constraint-only instants) {seq}; "
-                f"the climb, before the instants that later rungs needed: {climb}. The "
-                "value in the table is the top rung's, above the quartic's: not a "
-                "converged value."]  # fmt: skip
+                f"the climb, before the instants that later rungs needed: {climb}. "
+                + value]  # fmt: skip
     out += _quadrature(cases)
     name = _sweep_figure(cases, figs, figure)
     if name:
