@@ -836,6 +836,16 @@ def _rungs_note(meta: dict, cases: list[dict]) -> str:
     return text
 
 
+def _copied_note(meta: dict, cases: list[dict]) -> str:
+    """Which of a sweep's cases are the study's, copied (``--reuse``), when the
+    rungs were not chosen (:func:`_rungs_note` says it then)."""
+    copied = [f"{c['mode']} {c['speed']:g}" for c in cases if c.get("reused")]
+    if not copied or meta.get("rungs"):
+        return ""
+    names = ", ".join(copied)
+    return f"; {len(copied)} of its {len(cases)} cases are the study's, copied ({names})"
+
+
 def _previous_section(args: argparse.Namespace, meta: dict, cases: list[dict]) -> list[str]:
     """This edition's ladders beside an earlier edition's (another family or spacing)
     on the same cases, when ``--previous-data`` names one."""
@@ -915,6 +925,7 @@ def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: s
         f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
         f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as above"
         + _rungs_note(meta, cases)
+        + _copied_note(meta, cases)
         + f" (computed at commit `{meta['commit']}`, {meta['started']} to "
         f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`).",
         *caveat,
