@@ -235,10 +235,10 @@ def test_a_stored_rung_comes_back_as_it_was(small):
     np.testing.assert_allclose(back.result.trajectory, result.trajectory, rtol=1e-12, atol=1e-12)
     assert back.result.duals.rows == result.duals.rows
     np.testing.assert_array_equal(back.result.duals.lam_g, result.duals.lam_g)
-    with pytest.raises(ResumeError, match="not this ladder's: speed$"):
+    with pytest.raises(ResumeError, match=r"not this ladder's: speed$"):
         restored_rung(data, Rungs(small), 0.7)
     other = apply_overrides(small, {"limits.friction": 0.5, "solver.build": "map"})
-    with pytest.raises(ResumeError, match="not this ladder's: limits$"):
+    with pytest.raises(ResumeError, match=r"not this ladder's: limits$"):
         restored_rung(data, Rungs(other), 0.8)
     wrong = {**data, "result": {**data["result"], "criterion": 1.001 * result.criterion}}
     with pytest.raises(ResumeError, match="not its stored"):
