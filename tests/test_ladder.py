@@ -216,7 +216,9 @@ def test_a_climbed_rung_above_the_one_below_is_solved_again_in_a_trust_region(mo
 def test_a_stored_rung_comes_back_as_it_was(small):
     """A rung stored as JSON (:func:`saved_rung`) and made again on a fresh ladder's
     problems (:func:`restored_rung`) has the same problem key, point, criterion,
-    trajectory and multipliers; on another speed's problem it is refused."""
+    trajectory and multipliers; on another speed's or friction's problem, or with a
+    criterion its point does not give, it is refused; another build is not another
+    problem."""
     import json
 
     from armswing.config import apply_overrides
@@ -274,7 +276,7 @@ def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
     assert solved == [7, 15] and told == [7, 15]
     assert [r.knots for r in out.rungs] == [0, 1, 3, 7, 15] and out.rungs[2] is kept[2]
     solved.clear()
-    stop = ladder.CommonStop(5.0)  # 110 → 104 is 5.5 %: not converged; 104 → 103.9 is
+    stop = ladder.CommonStop(5.0)  # 110 → 104 is 5.5 %, 104 → 103.9 is 0.1 %: converged
     done = [*kept, ladder.Rung(7, result(103.9), problem)]
     out = ladder.climb_ladder(config, [1, 3, 7, 15], start=result(130.0), rungs=rungs,
                               stop=stop, resume=done)  # fmt: skip

@@ -24,14 +24,14 @@ def _solve(problem, x0):
 
 @pytest.fixture(scope="module")
 def k1(small):
-    """K = 1 on 41 instants and the quartic's optimum there laid in: ``p0``, ``p1``,
+    """K = 1 on 41 instants and the quartic's optimum there laid in: ``p1``,
     ``quartic``, ``x0`` and ``free`` (``p1`` solved from ``x0`` without a box)."""
     rungs = Rungs(small)
     p0, p1 = rungs.problem(0, 41), rungs.problem(1, 41)
     quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
     assert quartic.success
     x0 = laid_in(quartic, p0, p1, V)
-    return SimpleNamespace(p0=p0, p1=p1, quartic=quartic, x0=x0, free=_solve(p1, x0))
+    return SimpleNamespace(p1=p1, quartic=quartic, x0=x0, free=_solve(p1, x0))
 
 
 def test_a_box_holds_the_solve_and_the_trust_region_ends_at_the_problems_optimum(k1):

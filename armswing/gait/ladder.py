@@ -321,8 +321,8 @@ def restored_rung(data: dict, rungs: Rungs, V: float) -> Rung:
                          f"{data['samples']} instants) is not a point of this ladder's "
                          f"problem ({problem.layout.size} on {problem.samples})")  # fmt: skip
     now = _problem_settings({**problem.config.to_dict(), "speed": float(V)})
-    changed = sorted(k for k in {*now, *result.config} - set(NOT_THE_PROBLEM)
-                     if now.get(k) != _problem_settings(result.config).get(k))  # fmt: skip
+    stored = _problem_settings(result.config)
+    changed = sorted(k for k in {*now, *stored} if now.get(k) != stored.get(k))
     if changed:
         raise ResumeError(f"the stored rung K = {knots} solved another problem: these "
                           f"entries are not this ladder's: {', '.join(changed)}")  # fmt: skip
@@ -330,7 +330,7 @@ def restored_rung(data: dict, rungs: Rungs, V: float) -> Rung:
     if not np.isclose(again.criterion, result.criterion, rtol=RESTORE_RTOL, atol=0.0):
         raise ResumeError(f"the stored rung K = {knots} gives {again.criterion:.10g} on this "
                          f"ladder's problem at {V:g} m/s, not its stored "
-                         f"{result.criterion:.10g}: another configuration")  # fmt: skip
+                         f"{result.criterion:.10g}: another version of the problem")  # fmt: skip
     result.trajectory, result.trajectory_t = again.rows, again.t
     if data.get("duals") is not None:
         result.duals = Duals.from_dict(data["duals"])
