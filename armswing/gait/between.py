@@ -28,6 +28,11 @@ ROUNDS = 4
 #: a dense instant is added where a rule's violation is above this fraction of its
 #: tolerance (below the tolerance, so one round usually suffices)
 ADD_FRACTION = 0.5
+#: instants added are at least this fraction of their interval of the problem's grid
+#: apart (from each other, from the grid's instants and from those added before): at
+#: most 7 inside an interval, enough to bring a violation between two instants down
+#: by about 64 (it grows with the square of their distance)
+GAP = 1 / 8
 
 
 @dataclass(frozen=True)
@@ -59,17 +64,39 @@ class DenseCheck:
         r, i = np.unravel_index(int(np.argmax(self.excess)), self.excess.shape)
         return self.names[r], float(self.s[i])
 
-    def instants(self, fraction: float = ADD_FRACTION) -> np.ndarray:
+    def instants(self, fraction: float = ADD_FRACTION, grid=None, taken=()) -> np.ndarray:
         """Dense instants strictly inside the step where a row's violation is above
         ``fraction`` of its tolerance.
 
-        All of them, not only the peaks: a violation confined to one interval of the
-        grid (next to ``t = T``, friction where the path bends hard before the
-        impact) otherwise moves to the next dense instant at each round (measured,
-        bound 1.2 m/s K = 15: four rounds of one or two instants each)."""
-        keep = np.any(self.excess > fraction, axis=0)
+        Not only the peaks: a violation confined to one interval of the grid (next to
+        ``t = T``, friction where the path bends hard before the impact) otherwise
+        moves to the next dense instant at each round (measured, bound 1.2 m/s
+        K = 15: four rounds of one or two instants each). But not all of them either,
+        when ``grid`` (the problem's instants) is given: the worst first, each at
+        least :data:`GAP` of its interval of ``grid`` away from those already chosen,
+        from ``grid`` and from the constraint-only instants ``taken`` (the worst alone
+        when every one is nearer than that to one of them). Neighbouring
+        dense instants give nearly dependent rows: held 1.2 m/s K = 31 added 76
+        within four intervals of its 257 graded instants, and the next solve spent
+        over 20 minutes in one factorization of the KKT matrix."""
+        score = self.excess.max(axis=0, initial=0.0) if self.excess.size else np.zeros(self.s.size)
+        keep = score > fraction
         keep[0] = keep[-1] = False
-        return self.s[keep]
+        if grid is None:
+            return self.s[keep]
+        grid = np.asarray(grid, dtype=float)
+        occupied = np.concatenate([grid, np.asarray(taken, dtype=float)])
+        chosen: list[float] = []
+        for i in sorted(np.flatnonzero(keep), key=lambda i: -score[i]):
+            s = float(self.s[i])
+            j = int(np.clip(np.searchsorted(grid, s, side="right") - 1, 0, grid.size - 2))
+            gap = GAP * (grid[j + 1] - grid[j])
+            if np.min(np.abs(occupied - s)) >= gap * (1 - 1e-9):
+                chosen.append(s)
+                occupied = np.append(occupied, s)
+        if not chosen and np.any(keep):
+            chosen = [float(self.s[np.argmax(np.where(keep, score, -np.inf))])]
+        return np.sort(np.array(chosen))
 
 
 def dense_check(problem, x, V: float, count: int | None = None) -> DenseCheck:
@@ -134,7 +161,7 @@ def enforce_between(
         check = dense_check(problem, x, V)
         if check.worst <= 1.0 and result.success:
             break
-        new = check.instants()
+        new = check.instants(grid=problem.instants(), taken=problem.constraint_instants)
         if new.size == 0:
             break
         if log is not None:
