@@ -137,37 +137,95 @@ def _drop(a: float, b: float) -> float:
     return 100.0 * (a - b) / a
 
 
-def paper_quartic(rungs, mode: str, v: float, sweep_dir: Path) -> tuple[Any, Any, dict]:
-    """The thorough sweep's quartic optimum at ``v`` polished on the paper's grid
-    (even instants, as the rest of the toolkit has it): ``(result, problem, case)``,
-    ``case`` a new case record with its ``paper`` and ``quartic`` entries."""
+class QuarticMissingError(Exception):
+    """A case's quartic optimum is in neither the sweep nor the stored study."""
+
+
+class QuarticOrigins:
+    """Where each case's quartic optimum comes from: the thorough paper sweep's case
+    folders (``--sweep``), or, with ``--quartic-from``, the quartic a study's data
+    stored for the case (polished on the paper's grid already, so polishing it again
+    moves it by IPOPT's tolerance only)."""
+
+    def __init__(self, sweep_dir: Path, stored: Path | None = None) -> None:
+        self.sweep_dir = sweep_dir
+        self.stored = stored
+        self._cases: dict[tuple[str, float], dict] = {}
+        if stored is None:
+            return
+        try:
+            cases = json.loads(stored.read_text(encoding="utf-8"))["cases"]
+            for c in cases:
+                if "quartic" in c and "paper" in c:
+                    self._cases[(c["mode"], float(c["speed"]))] = c
+        except OSError as exc:
+            raise QuarticMissingError(f"--quartic-from {stored}: {exc.strerror}") from exc
+        except (ValueError, KeyError, TypeError) as exc:
+            raise QuarticMissingError(f"--quartic-from {stored}: not a study's data "
+                                      f"({type(exc).__name__}: {exc})") from exc  # fmt: skip
+
+    def check(self, mode: str, v: float) -> None:
+        """Raise :class:`QuarticMissingError` when the case has no quartic optimum here."""
+        if self.stored is not None and (mode, v) not in self._cases:
+            raise QuarticMissingError(f"{self.stored}: no stored quartic of {mode} at {v:g} m/s")
+        folder = self.sweep_dir / "cases" / f"{mode}_v{v:.2f}"
+        if self.stored is None and not (folder / "result.json").is_file():
+            raise QuarticMissingError(f"{folder}: no result.json (run the thorough paper sweep, "
+                                 "armswing-sweep configs/sweep_paper.yaml, or pass "
+                                 "--quartic-from a study's data)")  # fmt: skip
+
+    def get(self, mode: str, v: float) -> tuple[np.ndarray, dict]:
+        """The quartic's decision vector and the case's ``quartic_source`` record."""
+        from armswing.gait.result_file import read_result_folder
+
+        self.check(mode, v)
+        if self.stored is not None:
+            c = self._cases[(mode, v)]
+            where = {"data": _relative(self.stored), "criterion": c["paper"]["criterion"],
+                     "from": c.get("quartic_source")}  # fmt: skip
+            return np.asarray(c["quartic"]["params"], dtype=float), where
+        folder = self.sweep_dir / "cases" / f"{mode}_v{v:.2f}"
+        origin = read_result_folder(folder)
+        where = {"folder": f"results/sweep_paper/cases/{folder.name}",
+                 "criterion": origin.criterion}  # fmt: skip
+        return np.asarray(origin.params, dtype=float), where
+
+
+def _relative(path: Path) -> str:
+    """``path`` relative to the checkout when it is inside it."""
+    try:
+        return str(path.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(path)
+
+
+def paper_quartic(rungs, mode: str, v: float, origins: QuarticOrigins) -> tuple[Any, Any, dict]:
+    """The case's quartic optimum (:class:`QuarticOrigins`) polished on the paper's
+    grid (even instants, as the rest of the toolkit has it): ``(result, problem,
+    case)``, ``case`` a new case record with its ``paper`` and ``quartic`` entries."""
     from armswing.config import apply_overrides
-    from armswing.gait.result_file import read_result_folder
     from armswing.gait.solve import solve
 
     case: dict[str, Any] = {"mode": mode, "speed": v, "finished": False}
     clock = time.perf_counter()
-    source = sweep_dir / "cases" / f"{mode}_v{v:.2f}"
     paper_problem = rungs.problem(0)
     if paper_problem.spacing != "even":
         from armswing.gait.problem import GaitProblem
 
         paper_problem = GaitProblem(apply_overrides(paper_problem.config, {"grid.spacing": "even"}))
-    origin = read_result_folder(source)
-    paper = solve(paper_problem, speed=v, starts=0, initial_guesses=[origin.params])
-    case["quartic_source"] = {"folder": f"results/sweep_paper/cases/{source.name}",
-                              "criterion": origin.criterion}  # fmt: skip
+    params, case["quartic_source"] = origins.get(mode, v)
+    paper = solve(paper_problem, speed=v, starts=0, initial_guesses=[params])
     case["paper"] = _rung_record(0, paper, paper_problem, time.perf_counter() - clock)
     case["quartic"] = _gait_record(paper, paper_problem)
     _log(f"{mode} {v:g} quartic (paper grid): {paper.criterion:.6g} {paper.success}", "")
     return paper, paper_problem, case
 
 
-def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path,
+def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: QuarticOrigins,
                steps: list[int] | None = None,
                save: Callable[[dict], None] | None = None,
                unfinished: dict | None = None) -> dict:  # fmt: skip
-    """One case: the thorough sweep's quartic optimum at ``v`` polished on the
+    """One case: its quartic optimum at ``v`` (``origins``) polished on the
     paper's grid, then the ladder up to ``max_knots`` (stopping at convergence):
     the rungs ``steps`` that are at most ``max_knots`` (by default ``1, 3, 7, …``).
 
@@ -186,7 +244,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, sweep_dir: Path
     )
 
     clock = time.perf_counter()
-    paper, paper_problem, case = paper_quartic(rungs, mode, v, sweep_dir)
+    paper, paper_problem, case = paper_quartic(rungs, mode, v, origins)
     if not paper.success:
         case.update(finished=True, stopped="the quartic optimum is not a gait here")
         return case
@@ -283,14 +341,30 @@ def compute(args: argparse.Namespace) -> int:
     if path.is_file() and args.resume:
         data = json.loads(path.read_text(encoding="utf-8"))
     knots_of = _knots_per_mode(args, modes)
-    sweep_dir = Path(args.sweep)
     reuse = json.loads(Path(args.reuse).read_text(encoding="utf-8"))["cases"] if args.reuse else []
+
+    def settled(mode: str, v: float) -> bool:  # finished, and not to be extended
+        return any(c["mode"] == mode and c["speed"] == v and c.get("finished")
+                   and not (args.extend and _unconverged(c, knots_of[mode]))
+                   for c in data["cases"])  # fmt: skip
+
+    def copied(mode: str, v: float) -> list[dict]:
+        return [c for c in reuse if c["mode"] == mode and c["speed"] == v and c.get("finished")]
+
+    try:  # every quartic the run needs is there before the first solve
+        stored = Path(args.quartic_from) if args.quartic_from else None
+        origins = QuarticOrigins(Path(args.sweep), stored)
+        for v in speeds:
+            for mode in modes:
+                if not settled(mode, v) and not copied(mode, v):
+                    origins.check(mode, v)
+    except QuarticMissingError as exc:
+        print(f"make_parametrization: error: {exc}", file=sys.stderr)
+        return 2
     ladders: dict[str, tuple[Any, Any]] = {}
     for v in speeds:  # speed by speed, so that an interrupted run has whole speeds
         for mode in modes:
-            if any(c["mode"] == mode and c["speed"] == v and c.get("finished")
-                   and not (args.extend and _unconverged(c, knots_of[mode]))
-                   for c in data["cases"]):  # fmt: skip
+            if settled(mode, v):
                 continue
             if mode not in ladders:
                 base = load_config(ROOT / "configs" / f"{mode}_0.8.yaml")
@@ -299,8 +373,7 @@ def compute(args: argparse.Namespace) -> int:
                 base = apply_overrides(base, settings)
                 ladders[mode] = (base, Rungs(base))
             base, rungs = ladders[mode]
-            done = [c for c in reuse if c["mode"] == mode and c["speed"] == v
-                    and c.get("finished")]  # fmt: skip
+            done = copied(mode, v)
             if done:
                 case = {**done[0], "reused": args.reuse}
             else:
@@ -309,7 +382,7 @@ def compute(args: argparse.Namespace) -> int:
                 unfinished = next((c for c in data["cases"] if (c["mode"], c["speed"]) == (mode, v)
                                    and not c.get("finished")), None)  # fmt: skip
                 try:
-                    case = solve_case(rungs, base, mode, v, knots_of[mode], sweep_dir, steps,
+                    case = solve_case(rungs, base, mode, v, knots_of[mode], origins, steps,
                                       save=_keep_unfinished(data, path, stamp),
                                       unfinished=unfinished)  # fmt: skip
                 except ResumeError as exc:
@@ -997,6 +1070,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="IPOPT's max_wall_time per solve (s)")  # fmt: skip
     c.add_argument("--sweep", default=str(ROOT / "results" / "sweep_paper"),
                    help="thorough paper sweep whose quartic optima start the ladders")  # fmt: skip
+    c.add_argument("--quartic-from", default=None,
+                   help="start from the quartic optima a study's data stored instead")  # fmt: skip
     c.add_argument("--knots-from", default=None,
                    help="a study's data: climb each mode to the K its cases ended at")  # fmt: skip
     c.add_argument("--reuse", default=None, help="copy the finished cases of this data file")
