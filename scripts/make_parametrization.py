@@ -2,12 +2,14 @@
 
     python scripts/make_parametrization.py compute [--modes swing,bound,held]
         [--speeds 0.4,0.8,1.2] [--max-knots 15] [--build sx] [--data FILE]
-        [--sweep DIR] [--knots-from FILE] [--reuse FILE] [--resume] [--set KEY=VALUE]
+        [--sweep DIR | --quartic-from FILE] [--knots-from FILE] [--reuse FILE]
+        [--resume] [--set KEY=VALUE]
     python scripts/make_parametrization.py report [--data FILE] [--sweep-data FILE]
         [--md FILE] [--figures DIR]
 
 ``compute`` takes, for each mode and speed, the quartic optimum of the thorough
-paper sweep (``--sweep``, read only), polishes it on the paper's grid, and climbs
+paper sweep (``--sweep``, read only; or, with ``--quartic-from``, the quartic a
+study's data stored, from that sweep), polishes it on the paper's grid, and climbs
 the ladder of B-spline families K = 1, 3, 7, 15 on one problem
 (:func:`armswing.gait.ladder.climb_ladder`: every rung on the top rung's grid with
 the same constraint-only instants), each rung warm started from the previous
@@ -708,7 +710,10 @@ INTRO = [
     "Rules broken between the instants: after each solve the path constraints are "
     "re-checked on the verification grid (20 times denser); where one is broken, "
     "the dense instants where the violation is above half the tolerance "
-    "become constraint-only instants (every path rule, no quadrature "
+    "become constraint-only instants, the worst first and each at least an eighth "
+    "of its interval of the grid from the others and from the grid's instants "
+    "(before commit `67fac91`, every such instant: neighbouring ones give nearly "
+    "dependent rows; every path rule, no quadrature "
     "weight: `GaitProblem(constraint_instants=…)`, armswing/gait/between.py) and "
     "the rung is solved again from its optimum, until the re-check passes. A "
     "rung that needed instants the rungs below lacked makes those rungs be "

@@ -1,4 +1,4 @@
-"""scripts/make_parametrization.py: the upper-bound flag of the study's report."""
+"""scripts/make_parametrization.py: the study's report, and where its cases start."""
 
 from __future__ import annotations
 
@@ -96,3 +96,43 @@ def test_this_editions_sweep_comes_first_and_the_previous_one_says_so(tmp_path):
     assert "this page's family is the one above" in second
     alone = "\n".join(mp._sweep_sections(paths[:1], tmp_path / "figs", study))
     assert "this page's family was not computed in the time we had" in alone
+
+
+def test_a_stored_quartic_polished_again_is_the_stored_optimum(tmp_path):
+    """``--quartic-from``: the quartic the study stored for held 0.8 m/s, polished again
+    on the paper's grid, is the optimum it was (IPOPT accepts it at once and the
+    criterion agrees to 1e-6); a case the data lacks, unreadable data and a sweep
+    folder without its result are refused with one message naming the file."""
+    import json
+
+    import numpy as np
+    import pytest
+
+    from armswing import load_config
+    from armswing.config import apply_overrides
+    from armswing.gait.ladder import Rungs
+
+    mp = _load("make_parametrization")
+    stored = Path(mp.DATA)
+    origins = mp.QuarticOrigins(tmp_path / "sweep", stored)
+    params, where = origins.get("held", 0.8)
+    data = json.loads(stored.read_text(encoding="utf-8"))
+    case = next(c for c in data["cases"] if (c["mode"], c["speed"]) == ("held", 0.8))
+    assert where["data"] == "docs/data/parametrization.json"
+    assert where["criterion"] == case["paper"]["criterion"]
+    base = apply_overrides(load_config(Path(mp.ROOT) / "configs" / "held_0.8.yaml"),
+                           {**data["meta"]["settings"], "solver.build": "sx"})  # fmt: skip
+    paper, problem, record = mp.paper_quartic(Rungs(base), "held", 0.8, origins)
+    assert paper.success and problem.samples == 51
+    assert paper.criterion == pytest.approx(case["paper"]["criterion"], rel=1e-6)
+    assert np.max(np.abs(np.asarray(paper.params) - params)) < 1e-3
+    assert record["quartic_source"] == where
+
+    with pytest.raises(mp.QuarticMissingError, match=r"no stored quartic of held at 0\.7"):
+        origins.check("held", 0.7)
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}", encoding="utf-8")
+    with pytest.raises(mp.QuarticMissingError, match=r"bad\.json: not a study's data"):
+        mp.QuarticOrigins(tmp_path / "sweep", bad)
+    with pytest.raises(mp.QuarticMissingError, match=r"held_v0\.80: no result\.json"):
+        mp.QuarticOrigins(tmp_path / "sweep").check("held", 0.8)
