@@ -132,7 +132,8 @@ def test_ladder_problems_perturb_the_constraint_block_but_the_quartic_does_not(s
 def test_a_rung_that_rose_gets_more_starts(monkeypatch):
     """A rung whose optimum comes out above the rung below's (which its family
     contains) is solved again from more starts, and the lowest feasible is kept;
-    a rung below its predecessor is left as the climb found it."""
+    a rung below its predecessor is left as the climb found it, and the log says
+    what each rung solved again gave."""
     from types import SimpleNamespace
 
     from armswing.gait import ladder
@@ -154,10 +155,17 @@ def test_a_rung_that_rose_gets_more_starts(monkeypatch):
 
     monkeypatch.setattr(ladder, "rescue_tries", fake_rescue)
     rungs.from_rung = lambda *a, **k: result(12.0)  # the climb's start again: the same rise
-    out = ladder.common_phase(rungs, climb, 0.8)
+    lines: list[str] = []
+    out = ladder.common_phase(rungs, climb, 0.8, log=lines.append)
     assert asked == [1]
     assert [r.result.criterion for r in out] == [10.0, 9.0, 8.0]
     assert out[1].start == "next rung fitted down" and not rises(out)
+    # each rung solved again says what it gave and from how many starts
+    assert [line.split(" (")[0] for line in lines] == [
+        "ladder: common phase K = 1: 9 feasible",
+        "ladder: common phase K = 3: 8 feasible",
+    ]
+    assert "from next rung fitted down, 3 start(s)" in lines[0]  # its climb solve + 2
 
 
 def _climbing(monkeypatch, warm):

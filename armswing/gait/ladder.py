@@ -424,9 +424,14 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
             name, res = min(good, key=lambda t: t[1].criterion)
             if out and res.criterion > out[-1].result.criterion:  # left the basin: more starts
                 more = rescue_tries(rungs, problem, V, out[-1], climb, own, progress, log)
+                tries += more
                 good += [t for t in more if t[1].success]
                 name, res = min(good, key=lambda t: t[1].criterion)
             out.append(Rung(own.knots, res, problem, name, time.perf_counter() - tic))
+            if log is not None:
+                log(f"ladder: common phase K = {own.knots}: {res.criterion:.6g} "
+                    f"{'feasible' if res.success else 'not feasible'} (from {name}, "
+                    f"{len(tries)} start(s), {out[-1].time_s:.0f} s)")  # fmt: skip
             if not res.success:
                 break
         if restart is None:
