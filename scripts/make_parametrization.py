@@ -891,11 +891,12 @@ def _recomputed(meta: dict, cases: list[dict]) -> str:
         commit, build = c.get("commit", meta["commit"]), c.get("build", meta["build"])
         if commit != meta["commit"]:
             later.setdefault((commit, build), []).append(f"{c['mode']} {c['speed']:g}")
-    return "".join(
-        f" ({', '.join(names)} computed again at commit `{commit}`"
-        + (f" with `solver.build: {build}`" if build != meta["build"] else "") + ")"
+    parts = [
+        f"{', '.join(names)} computed again at commit `{commit}`"
+        + (f" with `solver.build: {build}`" if build != meta["build"] else "")
         for (commit, build), names in later.items()
-    )  # fmt: skip
+    ]  # fmt: skip
+    return f" ({'; '.join(parts)})" if parts else ""
 
 
 def _rungs_note(meta: dict, cases: list[dict]) -> str:

@@ -66,8 +66,8 @@ def test_cases_computed_again_are_named_with_their_commit_and_other_build():
         {"mode": "held", "speed": 0.8, "commit": "bbb", "build": "jit"},
     ]
     assert mp._recomputed(meta, cases) == (
-        " (held 1.2 computed again at commit `bbb`)"
-        " (held 0.8 computed again at commit `bbb` with `solver.build: jit`)"
+        " (held 1.2 computed again at commit `bbb`;"
+        " held 0.8 computed again at commit `bbb` with `solver.build: jit`)"
     )
 
 
