@@ -172,9 +172,9 @@ class QuarticOrigins:
             raise QuarticMissingError(f"{self.stored}: no stored quartic of {mode} at {v:g} m/s")
         folder = self.sweep_dir / "cases" / f"{mode}_v{v:.2f}"
         if self.stored is None and not (folder / "result.json").is_file():
-            raise QuarticMissingError(f"{folder}: no result.json (run the thorough paper sweep, "
-                                 "armswing-sweep configs/sweep_paper.yaml, or pass "
-                                 "--quartic-from a study's data)")  # fmt: skip
+            raise QuarticMissingError(f"{folder}: no result.json (run the thorough paper "
+                                      "sweep, armswing-sweep configs/sweep_paper.yaml, or "
+                                      "pass --quartic-from a study's data)")  # fmt: skip
 
     def get(self, mode: str, v: float) -> tuple[np.ndarray, dict]:
         """The quartic's decision vector and the case's ``quartic_source`` record."""
@@ -710,11 +710,11 @@ INTRO = [
     "Rules broken between the instants: after each solve the path constraints are "
     "re-checked on the verification grid (20 times denser); where one is broken, "
     "the dense instants where the violation is above half the tolerance "
-    "become constraint-only instants, the worst first and each at least an eighth "
-    "of its interval of the grid from the others and from the grid's instants "
-    "(before commit `67fac91`, every such instant: neighbouring ones give nearly "
-    "dependent rows; every path rule, no quadrature "
-    "weight: `GaitProblem(constraint_instants=…)`, armswing/gait/between.py) and "
+    "become constraint-only instants (every path rule, no quadrature "
+    "weight: `GaitProblem(constraint_instants=…)`, armswing/gait/between.py), the "
+    "worst first and each at least an eighth of its interval of the grid from the "
+    "others and from the grid's instants, since neighbouring ones give nearly "
+    "dependent rows (before commit `67fac91`, every such instant), and "
     "the rung is solved again from its optimum, until the re-check passes. A "
     "rung that needed instants the rungs below lacked makes those rungs be "
     "solved again with them (from the rung below and from their own optimum, the "

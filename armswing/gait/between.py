@@ -79,7 +79,7 @@ class DenseCheck:
         dense instants give nearly dependent rows: held 1.2 m/s K = 31 added 76
         within four intervals of its 257 graded instants, and the next solve spent
         over 20 minutes in one factorization of the KKT matrix."""
-        score = self.excess.max(axis=0, initial=0.0) if self.excess.size else np.zeros(self.s.size)
+        score = self.excess.max(axis=0, initial=0.0)  # (M,): zeros when no rows
         keep = score > fraction
         keep[0] = keep[-1] = False
         if grid is None:
