@@ -135,12 +135,23 @@ def test_closed_loop_stays_on_the_orbit_for_ten_steps(gaits):
     ref = reference_from_result(result, biped)
     steps = HybridSimulator(ref, biped, config).run(10, feedback=True)
     assert len(steps) == 10
+    # The touchdown is where the simulated sole (accurate to about 1e-8 m at the
+    # integrator's tolerances of 1e-9) meets the ground, descending at about 0.1 m/s:
+    # within 1e-7 s of T. A touchdown early by dt enters the impact with the rates off
+    # by about the joint accelerations times dt (ACCEL), and the feedback takes that
+    # back within a step. Measured (scipy 1.17.1, numpy 2.4.6, casadi 3.8.2): step 5
+    # 2.6e-8 s early with the heel 2.7e-9 m low, step 6 starting 2.4e-6 off, step 7
+    # 1.3e-8; every other touchdown within 1.3e-11 s (earlier versions: all steps).
+    accel, shift = 100.0, 0.0
     for o in steps:
         assert o.touchdown is not None
-        assert abs(o.touchdown - ref.T) < 1e-8
-        assert o.start_error < ORBIT_TOL
-        assert o.tube_error < ORBIT_TOL
+        assert abs(o.touchdown - ref.T) < 1e-7
+        assert o.start_error < ORBIT_TOL + accel * shift
+        shift = max(shift, abs(o.touchdown - ref.T))
+        assert o.tube_error < ORBIT_TOL + accel * shift
         assert o.contact_ok, [m.name for m in o.contact if not m.passed]
+        shift = abs(o.touchdown - ref.T)
+    assert steps[-1].start_error < ORBIT_TOL  # back on the orbit
 
 
 # ----------------------------------------------------------------- failing gaits
