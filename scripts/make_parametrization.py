@@ -166,11 +166,17 @@ class QuarticOrigins:
             raise QuarticMissingError(f"--quartic-from {stored}: not a study's data "
                                       f"({type(exc).__name__}: {exc})") from exc  # fmt: skip
 
+    def folder(self, mode: str, v: float) -> Path:
+        """The sweep's folder of the case (named as the sweep names it)."""
+        from armswing.sweep.plan import case_id
+
+        return self.sweep_dir / "cases" / case_id(mode, v, {}, {})
+
     def check(self, mode: str, v: float) -> None:
         """Raise :class:`QuarticMissingError` when the case has no quartic optimum here."""
         if self.stored is not None and (mode, v) not in self._cases:
             raise QuarticMissingError(f"{self.stored}: no stored quartic of {mode} at {v:g} m/s")
-        folder = self.sweep_dir / "cases" / f"{mode}_v{v:.2f}"
+        folder = self.folder(mode, v)
         if self.stored is None and not (folder / "result.json").is_file():
             raise QuarticMissingError(f"{folder}: no result.json (run the thorough paper "
                                       "sweep, armswing-sweep configs/sweep_paper.yaml, or "
@@ -186,7 +192,7 @@ class QuarticOrigins:
             where = {"data": _relative(self.stored), "criterion": c["paper"]["criterion"],
                      "from": c.get("quartic_source")}  # fmt: skip
             return np.asarray(c["quartic"]["params"], dtype=float), where
-        folder = self.sweep_dir / "cases" / f"{mode}_v{v:.2f}"
+        folder = self.folder(mode, v)
         origin = read_result_folder(folder)
         where = {"folder": f"results/sweep_paper/cases/{folder.name}",
                  "criterion": origin.criterion}  # fmt: skip
