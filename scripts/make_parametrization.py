@@ -240,8 +240,9 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
     ``save`` is called with the unfinished case after each rung of the climb (its
     ``climb_so_far``: K, criterion, success, solve time; and ``climb_kept``, each rung
     the climb kept, :func:`armswing.gait.ladder.saved_rung`), so that a run stopped on
-    the way keeps what it measured. ``unfinished``, such a case, is gone on with from
-    its last kept rung."""
+    the way keeps what it measured; and after each rung of the common phase (its
+    ``common_kept``, the phase's rungs so far). ``unfinished``, such a case, is gone
+    on with from its last kept rung, and its common phase from the rungs it kept."""
     from armswing.config import apply_overrides
     from armswing.gait.ladder import (
         CommonStop,
@@ -264,6 +265,12 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         case["climb_kept"] = kept
         _log(f"{mode} {v:g}: going on from the stored climb at K = {resume[-1].knots} "
              f"({resume[-1].result.criterion:.6g})", "")  # fmt: skip
+    common_kept = list((unfinished or {}).get("common_kept", [])) if resume else []
+    common_done = [restored_rung(d, rungs, v) for d in common_kept]
+    if common_done:
+        case["common_kept"] = common_kept
+        _log(f"{mode} {v:g}: the stored common phase has K = "
+             f"{', '.join(str(r.knots) for r in common_done)}", "")  # fmt: skip
 
     def report(knots: int, result) -> None:
         _log(f"{mode} {v:g} climb K={knots}: {result.criterion:.6g} {result.success} "
@@ -282,13 +289,19 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         if save is not None:
             save(case)
 
+    def keep_common(out) -> None:
+        case["common_kept"] = [saved_rung(r) for r in out]
+        if save is not None:
+            save(case)
+
     cfg = apply_overrides(base, {"speed": v})
     stop = CommonStop(CONVERGED_PCT)
     knots = ladder_knots(max_knots) if not steps else [k for k in steps if k <= max_knots]
     ladder = climb_ladder(cfg, knots, start=paper, log=_log, rung=report,
-                          stop=stop, rungs=rungs, climbed=keep, resume=resume)  # fmt: skip
-    case.pop("climb_so_far", None)
-    case.pop("climb_kept", None)
+                          stop=stop, rungs=rungs, climbed=keep, resume=resume,
+                          common_done=common_done, common_solved=keep_common)  # fmt: skip
+    for key in ("climb_so_far", "climb_kept", "common_kept"):
+        case.pop(key, None)
     case["climb"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start, check=False)
                      for r in ladder.climb]  # fmt: skip
     case["rungs"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start)

@@ -293,3 +293,51 @@ def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
     with pytest.raises(ladder.ResumeError, match="on 33 instants; this ladder's rungs need 65"):
         ladder.climb_ladder(config, [1, 3, 7, 15, 31], start=result(130.0), rungs=rungs,
                             resume=kept)  # fmt: skip
+
+
+def test_a_stopped_common_phase_goes_on_from_the_rungs_it_kept():
+    """The common phase hands out its rungs as it solves them; given those of a phase
+    stopped on the way, it solves only the rungs after them and ends where the whole
+    phase ends. Stored rungs of another problem are solved again."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    def result(c):
+        return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
+
+    top, old = object(), object()
+    asked: list[float] = []
+
+    def from_rung(problem, V, prev, prev_problem, *a, **k):
+        asked.append(prev.criterion)
+        return result(prev.criterion - 0.5)
+
+    rungs = SimpleNamespace(like=lambda k, other: top, from_rung=from_rung)
+    climb = [ladder.Rung(k, result(c), old) for k, c in ((0, 10.0), (1, 9.0), (3, 8.0))]
+    climb.append(ladder.Rung(7, result(7.9), top))
+    told: list[list] = []
+    whole = ladder.common_phase(rungs, climb, 0.8, solved=lambda out: told.append(list(out)))
+    assert [len(t) for t in told] == [1, 2, 3, 4] and told[-1] == whole
+    solves = len(asked)
+
+    class StoppedError(Exception):
+        pass
+
+    def stop_after_two(out):
+        if len(out) == 2:
+            raise StoppedError(list(out))
+
+    asked.clear()
+    with pytest.raises(StoppedError) as stopped:
+        ladder.common_phase(rungs, climb, 0.8, solved=stop_after_two)
+    kept = stopped.value.args[0]
+    asked.clear()
+    again = ladder.common_phase(rungs, climb, 0.8, done=kept)
+    assert again[:2] == kept and len(asked) < solves
+    assert [r.result.criterion for r in again] == [r.result.criterion for r in whole]
+    assert [r.start for r in again] == [r.start for r in whole]
+    elsewhere = [ladder.Rung(r.knots, r.result, object(), r.start) for r in kept]
+    asked.clear()
+    ladder.common_phase(rungs, climb, 0.8, done=elsewhere)
+    assert len(asked) == solves

@@ -378,7 +378,9 @@ class Ladder:
         return [r.result for r in (self.rungs or self.climb)]
 
 
-def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=None) -> list[Rung]:
+def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=None,
+                 done: list[Rung] | None = None,
+                 solved: Callable[[list[Rung]], None] | None = None) -> list[Rung]:  # fmt: skip
     """Every rung of ``climb`` on its last rung's problem (grid and constraint-only
     instants). A rung climbed on that very problem from the rung below as reported is
     kept; any other is solved there from the reported rung below (laid in) and from
@@ -387,19 +389,33 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
 
     A solve that needs constraint-only instants the others lack (:meth:`Rungs.settle`)
     starts the phase again with them (:data:`COMMON_PASSES` passes at most).
+
+    ``solved`` is called with the phase's rungs so far after each one (:func:`saved_rung`
+    stores them); ``done``, such rungs of a phase stopped on the way, are taken as they
+    are where they lie on this phase's problem (the phase starts on theirs).
     """
     import time
 
-    top = climb[-1].problem
+    done = list(done or [])
+    top = rungs.like(climb[-1].knots, done[0].problem) if done else climb[-1].problem
     out: list[Rung] = []
     for _ in range(COMMON_PASSES):
         out, restart, same = [], None, True
-        for own in climb:
+        for i, own in enumerate(climb):
             problem = rungs.like(own.knots, top)
+            stored = done[i] if i < len(done) else None
+            if stored is not None and stored.knots == own.knots and stored.problem is problem:
+                out.append(stored)  # solved here before the phase was stopped
+                same = same and stored.start == "climb"
+                if not stored.result.success:
+                    break
+                continue
             rose = bool(out) and own.result.criterion > out[-1].result.criterion
             climbed_here = same and own.problem is problem  # from the reported rung below
             if climbed_here and not rose:
                 out.append(own)
+                if solved is not None:
+                    solved(out)
                 continue
             same = False
             tic = time.perf_counter()
@@ -428,6 +444,8 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
                 good += [t for t in more if t[1].success]
                 name, res = min(good, key=lambda t: t[1].criterion)
             out.append(Rung(own.knots, res, problem, name, time.perf_counter() - tic))
+            if solved is not None:
+                solved(out)
             if log is not None:
                 log(f"ladder: common phase K = {own.knots}: {res.criterion:.6g} "
                     f"{'feasible' if res.success else 'not feasible'} (from {name}, "
@@ -491,6 +509,8 @@ def climb_ladder(
     rungs: Rungs | None = None,
     climbed: Callable[[Rung], None] | None = None,
     resume: list[Rung] | None = None,
+    common_done: list[Rung] | None = None,
+    common_solved: Callable[[list[Rung]], None] | None = None,
 ) -> Ladder:
     """The quartic (the configured search, or ``start``) on the configuration's grid;
     the quartic again on the grid of the top rung (:func:`common_samples`); each of
@@ -503,7 +523,9 @@ def climb_ladder(
     ``climbed`` is called with each rung the climb keeps (the quartic on the common
     grid first; :func:`saved_rung` stores one). ``resume``, a climb kept so far
     (:func:`restored_rung`), goes on from its last rung: the rungs of ``knots`` up to
-    that one are not solved again.
+    that one are not solved again. ``common_solved`` and ``common_done`` are
+    :func:`common_phase`'s ``solved`` and ``done``: its rungs as it solves them, and
+    those of a phase stopped on the way.
 
     Raises
     ------
@@ -563,7 +585,8 @@ def climb_ladder(
         if stop is not None and stop(ladder.climb):
             break
     if len(ladder.climb) > 1:
-        ladder.rungs = common_phase(rungs, ladder.climb, V, progress, log)
+        ladder.rungs = common_phase(rungs, ladder.climb, V, progress, log, common_done,
+                                    common_solved)  # fmt: skip
         ladder.rises = rises(ladder.rungs)
     return ladder
 
