@@ -17,9 +17,10 @@ optimum, until the criterion falls by less than :data:`CONVERGED_PCT` % in one
 refinement. Every reported gait is re-checked by ``armswing-verify`` without
 simulation (dense re-check, cyclicity, record, criterion) and judged by the
 validity rules (``success``). Cases go speed by speed, and the data file is
-written after each, and after each rung of a case's climb with that rung's problem,
-point and multipliers: ``--resume`` goes on with an interrupted case from the last
-rung its climb kept (the rungs below are not solved again). With
+written after each, and after each rung of a case's climb and of its common phase
+with that rung's problem, point and multipliers: ``--resume`` goes on with an
+interrupted case from the last rung its climb kept and the rungs its common phase
+kept (none of them is solved again). With
 ``--knots-from`` (a study's data) each mode climbs to the K its study cases
 ended at: the sweep over the paper's speeds (``--reuse`` copies the study's cases).
 
