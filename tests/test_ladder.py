@@ -149,8 +149,8 @@ def test_a_rung_that_rose_gets_more_starts(monkeypatch):
     def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None):
         asked.append(own.knots)
         return [
-            ("next rung fitted down", result(9.0)),
-            ("previous rung, point alone", result(11.0)),
+            ("next rung fitted down", result(9.0), problem_),
+            ("previous rung, point alone", result(11.0), problem_),
         ]
 
     monkeypatch.setattr(ladder, "rescue_tries", fake_rescue)
@@ -341,3 +341,49 @@ def test_a_stopped_common_phase_goes_on_from_the_rungs_it_kept():
     asked.clear()
     ladder.common_phase(rungs, climb, 0.8, done=elsewhere)
     assert len(asked) == solves
+
+
+def test_a_rescue_mended_with_more_instants_starts_the_phase_again_there(monkeypatch):
+    """When a rung's rescue finds its lowest feasible optimum only with constraint-only
+    instants the phase's problem lacks (the trust region's, mended between the
+    instants), the phase starts again on that problem, where the optimum found is a
+    start of its rung (no second rescue); an infeasible try is never kept over a
+    feasible one, however low."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    def result(c, ok=True):
+        return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)
+
+    problems = {(k, name): SimpleNamespace(name=name, k=k, samples=9,
+                                      constraint_instants=np.zeros(k))
+                for k in (0, 1, 3) for name in ("first", "second")}  # fmt: skip
+    rungs = SimpleNamespace(like=lambda k, other: problems[(k, other.name)])
+    climb = [ladder.Rung(0, result(10.0), problems[(0, "first")]),
+             ladder.Rung(1, result(8.0), SimpleNamespace(name="own", k=1)),
+             ladder.Rung(3, result(7.0), problems[(3, "first")])]  # fmt: skip
+    mended = result(6.5)
+    rescued: list[str] = []
+
+    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None):
+        rescued.append(f"{own.knots} on {problem_.name}")
+        return [
+            ("previous rung, point alone", result(5.0, ok=False), problem_),
+            ("previous rung, trust region", mended, problems[(own.knots, "second")]),
+        ]
+
+    def from_rung(problem, V, prev, prev_problem, *a, **k):  # K = 1 rises above K = 0
+        return result(11.0 if problem.k == 1 else prev.criterion - 0.5)
+
+    monkeypatch.setattr(ladder, "rescue_tries", fake_rescue)
+    rungs.from_rung = from_rung
+    lines: list[str] = []
+    out = ladder.common_phase(rungs, climb, 0.8, log=lines.append)
+    assert rescued == ["1 on first"]
+    assert [r.problem.name for r in out] == ["second"] * 3
+    assert out[1].result is mended and out[1].start == "previous rung, trust region"
+    assert [r.result.criterion for r in out] == [9.5, 6.5, 6.0]
+    assert any("common phase again" in line for line in lines)
+    tries = [("low", result(5.0, ok=False)), ("feasible", result(6.0))]
+    assert min(tries, key=ladder._feasible_first)[0] == "feasible"

@@ -387,8 +387,11 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
     its own climb optimum, the lower feasible one kept; one still above the rung below
     gets the two starts of :func:`rescue_tries`.
 
-    A solve that needs constraint-only instants the others lack (:meth:`Rungs.settle`)
-    starts the phase again with them (:data:`COMMON_PASSES` passes at most).
+    A solve that needs constraint-only instants the others lack (:meth:`Rungs.settle`),
+    or a rescue whose lowest feasible optimum does (the trust region's, mended between
+    the instants), starts the phase again with them (:data:`COMMON_PASSES` passes at
+    most); that optimum, which lies on the new problem, is one more start of its rung
+    there. Feasible optima are preferred to infeasible ones, the lower of each kept.
 
     ``solved`` is called with the phase's rungs so far after each one (:func:`saved_rung`
     stores them); ``done``, such rungs of a phase stopped on the way, are taken as they
@@ -399,6 +402,7 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
     done = list(done or [])
     top = rungs.like(climb[-1].knots, done[0].problem) if done else climb[-1].problem
     out: list[Rung] = []
+    carried: dict[int, tuple[str, object, object]] = {}  # what a restart was found with
     for _ in range(COMMON_PASSES):
         out, restart, same = [], None, True
         for i, own in enumerate(climb):
@@ -429,20 +433,29 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
             else:
                 tries.append(("own optimum", rungs.from_rung(
                     problem, V, own.result, own.problem, progress, log)))  # fmt: skip
+            if own.knots in carried and carried[own.knots][2] is problem:
+                tries.append(carried[own.knots][:2])  # found here by the pass before
             good = [t for t in tries if t[1].success]
             if not good:  # between-instant violations: constraint generation from the best
                 name, res = min(tries, key=lambda t: t[1].max_violation)
                 res, settled = rungs.settle(problem, V, res, progress, log)
                 if settled is not problem and res.success:
-                    restart = settled
+                    restart, carried[own.knots] = settled, (name, res, settled)
                     break
                 good = [(name, res)]
-            name, res = min(good, key=lambda t: t[1].criterion)
+            name, res = min(good, key=_feasible_first)
             if out and res.criterion > out[-1].result.criterion:  # left the basin: more starts
                 more = rescue_tries(rungs, problem, V, out[-1], climb, own, progress, log)
-                tries += more
-                good += [t for t in more if t[1].success]
-                name, res = min(good, key=lambda t: t[1].criterion)
+                tries += [(n, r) for n, r, _ in more]
+                good += [(n, r) for n, r, p in more if r.success and p is problem]
+                name, res = min(good, key=_feasible_first)
+                # a feasible optimum lower still, with constraint-only instants this
+                # problem lacks (the trust region's mended between the instants)
+                moved = [t for t in more if t[1].success and t[2] is not problem]
+                low = min(moved, key=_feasible_first, default=None)
+                if low is not None and _feasible_first(low) < _feasible_first((name, res)):
+                    restart, carried[own.knots] = low[2], low
+                    break
             out.append(Rung(own.knots, res, problem, name, time.perf_counter() - tic))
             if solved is not None:
                 solved(out)
@@ -462,24 +475,30 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
 
 
 def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung], own: Rung,
-                 progress=None, log=None) -> list[tuple[str, object]]:  # fmt: skip
+                 progress=None, log=None) -> list[tuple[str, object, object]]:  # fmt: skip
     """More starts for a rung whose optimum came out above the rung below's (whose
     point its family contains, so IPOPT left that basin): the rung below's point
     without its multipliers (IPOPT's own barrier path from there), the same point in a
-    trust region (:meth:`Rungs.trusted`, which keeps IPOPT in that basin), and the
-    climb's next richer rung fitted down to this family (least squares), when there
-    is one."""
+    trust region made feasible between the instants (:meth:`Rungs.boxed`, which keeps
+    IPOPT in that basin; its constraint generation may add constraint-only
+    instants), and the climb's next richer rung fitted down to this family (least
+    squares), when there is one. Returns ``(name, result, problem it solves)``."""
     if log is not None:
         log(f"ladder: K = {own.knots} came out above K = {below.knots}; more starts")
     tries = [("previous rung, point alone", rungs.from_point(
-        problem, V, below.result, below.problem, progress, log))]  # fmt: skip
-    tries.append(("previous rung, trust region", rungs.trusted(
-        problem, V, below.result, below.problem, progress, log)))  # fmt: skip
+        problem, V, below.result, below.problem, progress, log), problem)]  # fmt: skip
+    boxed, settled = rungs.boxed(problem, V, below.result, below.problem, progress, log)
+    tries.append(("previous rung, trust region", boxed, settled))
     above = [r for r in climb if r.knots > own.knots]
     if above:
         tries.append(("next rung fitted down", rungs.from_point(
-            problem, V, above[0].result, above[0].problem, progress, log)))  # fmt: skip
+            problem, V, above[0].result, above[0].problem, progress, log), problem))  # fmt: skip
     return tries
+
+
+def _feasible_first(t: tuple) -> tuple[bool, float]:
+    """Sort key of ``(name, result, …)``: feasible before infeasible, then lower."""
+    return (not t[1].success, t[1].criterion)
 
 
 def rises(sequence: list[Rung]) -> list[int]:
