@@ -1036,7 +1036,7 @@ def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: s
         r0, rf = c.get("paper"), _final(c)
         if rf is None or r0 is None or not r0["success"]:
             out.append(f"| {c['mode']} | {c['speed']:g} | {_cell(r0)} | - | - | "
-                       f"{c.get('stopped', 'not finished')} |")  # fmt: skip
+                       f"{c.get('stopped') or _so_far(c)} |")  # fmt: skip
             continue
         cost = 100.0 * (r0["criterion"] / rf["criterion"] - 1.0)
         flag = _standing(c)
