@@ -385,7 +385,7 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
     instants). A rung climbed on that very problem from the rung below as reported is
     kept; any other is solved there from the reported rung below (laid in) and from
     its own climb optimum, the lower feasible one kept; one still above the rung below
-    gets the two starts of :func:`rescue_tries`.
+    gets the starts of :func:`rescue_tries`.
 
     A solve that needs constraint-only instants the others lack (:meth:`Rungs.settle`),
     or a rescue whose lowest feasible optimum does (the trust region's, mended between
