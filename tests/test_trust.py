@@ -105,3 +105,44 @@ def test_a_box_solve_stops_at_its_iteration_cap_and_is_not_kept(k1, monkeypatch)
     assert all(s["iterations"] <= 2 and not s["converged"] and not s["kept"] for s in steps)
     assert not out.search["trust_region_inside"]
     assert k1.free.success and k1.free.iterations > 2
+
+
+def test_an_optimum_with_its_multipliers_needs_few_box_iterations(k1):
+    """From K = 1's optimum with the multipliers it ended with (a KKT point), the
+    trust region's first solve stays there in fewer iterations than from the point
+    alone; both keep the optimum's criterion."""
+    free = k1.free
+    with_duals = trust_region(k1.p1, V, free.params, duals=free.duals)
+    alone = trust_region(k1.p1, V, free.params)
+    for out in (with_duals, alone):
+        first = out.search["trust_region"][0]
+        assert first["kept"] and not first["on_box"]
+        assert abs(out.criterion - free.criterion) <= 1e-7 * free.criterion
+    assert with_duals.iterations < alone.iterations
+
+
+def test_the_ladders_re_solves_start_from_the_optimum_they_mend_with_its_multipliers(
+    small, monkeypatch
+):
+    """:meth:`Rungs.boxed` on K = 1 over the paper's 21 instants: the trust region
+    from the rung below's point has no multipliers (another problem's optimum); each
+    re-solve of constraint generation that follows starts from the optimum it mends
+    and that optimum's multipliers, and the mended gait keeps every rule."""
+    from armswing.gait import trust
+    from armswing.gait.between import dense_check
+
+    rungs = Rungs(small)
+    p0, p1 = rungs.problem(0), rungs.problem(1, 21)
+    quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
+    given = []
+
+    def spy(problem, V, x0, progress=None, log=None, radius=trust.RADIUS, duals=None):
+        given.append(duals)
+        return real(problem, V, x0, progress, log, radius, duals)
+
+    real = trust.trust_region
+    monkeypatch.setattr(trust, "trust_region", spy)
+    mended, problem = rungs.boxed(p1, V, quartic, p0)
+    assert len(given) >= 2 and given[0] is None
+    assert all(d is not None for d in given[1:])
+    assert mended.success and dense_check(problem, np.asarray(mended.params), V).worst <= 1.0

@@ -218,12 +218,20 @@ class Rungs:
 
     def boxed(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
         """:meth:`trusted`, then :meth:`settle` with every re-solve a trust region around
-        the optimum it mends (an unboxed re-solve can leave the basin the box found).
-        Returns ``(result, problem)``."""
+        the optimum it mends (an unboxed re-solve can leave the basin the box found),
+        its first box started from that optimum's multipliers too. Returns
+        ``(result, problem)``.
+
+        Without them, held 0.7 m/s at K = 31 (257 graded instants, 6 constraint-only
+        instants just added) ran 13 iterations in 382 s and left the optimum (451.8
+        against 376.275): at its 13th IPOPT raised the Hessian's regularization to 1e8,
+        a MUMPS factorization at each try. With them: 39 iterations, 33 s, back at
+        376.275.
+        """
         from armswing.gait.trust import trust_region
 
         def resolve(p, r):
-            return trust_region(p, V, r.params, progress, log)
+            return trust_region(p, V, r.params, progress, log, duals=getattr(r, "duals", None))
 
         result = self.trusted(problem, V, prev_result, prev_problem, progress, log)
         return self.settle(problem, V, result, progress, log, resolve=resolve)

@@ -48,8 +48,14 @@ def trust_region(
     progress: Callable | None = None,
     log: Callable[[str], None] | None = None,
     radius: float = RADIUS,
+    duals=None,
 ):
     """Solve ``problem`` at speed ``V`` from ``x0`` in boxes around the current point.
+
+    ``duals`` (optional, :class:`armswing.gait.duals.Duals`): the multipliers ``x0``
+    ended with, for the solves from ``x0`` itself (a point moved by a kept solve
+    has the box's own multipliers, so the boxes around it start from the point
+    alone).
 
     A solve is kept when IPOPT converged (on the problem's instants) to a lower
     criterion than the last kept; whether it keeps the rules between the instants is
@@ -71,8 +77,9 @@ def trust_region(
     x = np.asarray(x0, dtype=float)
     kept, first, steps = None, None, []
     for _ in range(STEPS):
-        result = solve(problem, speed=V, starts=0, initial_guesses=[WarmStart(x, radius=radius)],
-                       progress=progress, log=log)  # fmt: skip
+        start = WarmStart(x, duals if kept is None else None, radius)
+        result = solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
+                       log=log)  # fmt: skip
         first = first or result
         moved = float(np.max(np.abs(np.asarray(result.params) - x))) if result.params else np.inf
         on_box = moved >= (1.0 - ON_BOX) * radius
