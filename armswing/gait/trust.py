@@ -27,7 +27,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from armswing.gait.duals import WarmStart
+from armswing.gait.duals import Duals, WarmStart
 
 #: half-width of the first box, in the decision vector's own units (rad, rad/s, m, s).
 #: Held 0.8 m/s, K = 3 on 257 graded instants from K = 1: a first box of 0.1 ended at
@@ -48,7 +48,7 @@ def trust_region(
     progress: Callable | None = None,
     log: Callable[[str], None] | None = None,
     radius: float = RADIUS,
-    duals=None,
+    duals: Duals | None = None,
 ):
     """Solve ``problem`` at speed ``V`` from ``x0`` in boxes around the current point.
 
