@@ -219,7 +219,7 @@ class Rungs:
     def boxed(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
         """:meth:`trusted`, then :meth:`settle` with every re-solve a trust region around
         the optimum it mends (an unboxed re-solve can leave the basin the box found),
-        its first box started from that optimum's multipliers too. Returns
+        each box around that optimum started from its multipliers too. Returns
         ``(result, problem)``.
 
         Without them, held 0.7 m/s at K = 31 (257 graded instants, 6 constraint-only
