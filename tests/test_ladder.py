@@ -168,6 +168,61 @@ def test_a_rung_that_rose_gets_more_starts(monkeypatch):
     assert "from next rung fitted down, 3 start(s)" in lines[0]  # its climb solve + 2
 
 
+def test_a_first_rung_that_left_its_own_optimum_gets_more_starts(monkeypatch):
+    """The common phase's first rung has no rung below: when it comes out infeasible or
+    more than FIRST_RUNG_RISE above its own climb optimum (the same family with fewer
+    constraint-only instants), it gets the rescue's starts around that optimum, and the
+    lowest feasible is kept; a rise within FIRST_RUNG_RISE (the added instants' own
+    cost) is left as it is."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    def result(c, ok=True):
+        return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)
+
+    problem, climbed_on = SimpleNamespace(name="common"), SimpleNamespace(name="fewer")
+    rungs = SimpleNamespace(
+        like=lambda k, other: problem, settle=lambda p, V, r, *a, **k: (r, p)
+    )  # (nothing to mend)
+    climb = [ladder.Rung(0, result(642.846), climbed_on), ladder.Rung(1, result(589.0), problem)]
+    asked = []
+
+    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None):
+        asked.append((own.knots, below is own))
+        return [("own optimum, trust region", result(643.1), problem_)]
+
+    monkeypatch.setattr(ladder, "rescue_tries", fake_rescue)
+    rise = 1.0 + ladder.FIRST_RUNG_RISE
+    for again, rescued in ((result(1054.21), True), (result(700.0, ok=False), True),
+                           (result(642.846 * rise * 0.9999), False)):  # fmt: skip
+        asked.clear()
+        rungs.from_rung = lambda *a, r=again, **k: r
+        lines: list[str] = []
+        out = ladder.common_phase(rungs, climb, 0.8, log=lines.append)
+        assert asked == ([(0, True)] if rescued else [])
+        first = out[0].result
+        assert first.criterion == (643.1 if rescued else again.criterion)
+        assert (out[0].start == "own optimum, trust region") is rescued
+        assert [r.knots for r in out] == [0, 1] and out[1].result.criterion == 589.0
+    # stored by a phase stopped on the way: a first rung these rules rescue is solved
+    # again (the rungs after it, on the same problem, are kept); a rescued one is kept
+    rungs.from_rung = lambda *a, **k: result(1054.21)
+    for start, rescued in (("own optimum", True), ("own optimum, trust region", False)):
+        asked.clear()
+        done = [ladder.Rung(0, result(1054.21), problem, start),
+                ladder.Rung(1, result(589.0), problem, "own optimum")]  # fmt: skip
+        out = ladder.common_phase(rungs, climb, 0.8, done=done)
+        assert asked == ([(0, True)] if rescued else [])
+        assert out[0].result.criterion == (643.1 if rescued else 1054.21) and out[1] is done[1]
+    lost = SimpleNamespace(criterion=1e4, success=False)  # no feasible optimum to judge by
+    climb[0] = ladder.Rung(0, lost, climbed_on)
+    asked.clear()
+    rungs.from_rung = lambda *a, **k: result(1054.21)
+    ladder.common_phase(rungs, climb, 0.8)
+    assert asked == []
+
+
 def _climbing(monkeypatch, warm):
     """A :class:`Rungs` whose warm start from the rung below gives ``warm`` and whose
     settling keeps every result as it is: ``(rungs, problem)``."""

@@ -79,6 +79,13 @@ REFINEMENTS = 2
 #: passes of the common phase at most (a pass that needs constraint-only instants
 #: the others lack starts the phase again with them)
 COMMON_PASSES = 3
+#: how far (relative) the common phase's first rung, which has no rung below to be
+#: judged by, may come out above its own climb optimum (the same family on a problem
+#: with fewer constraint-only instants) before it is taken to have left that optimum's
+#: basin and gets :func:`rescue_tries`. Measured on held 0.8 m/s: with 22 such
+#: instants the quartic came back at 642.846 from its climb optimum (4e-8 above it);
+#: with 2 more, from the same start, at 1054.21.
+FIRST_RUNG_RISE = 1e-3
 #: raw IPOPT options of every problem of the ladder but the configured quartic (the
 #: user's own ``solver.ipopt`` entries win): on the ladder's fine grids a rule active
 #: where the gait touches its limit (the sole skimming the ground, a knee at its
@@ -259,7 +266,8 @@ class Rung:
     own solve), ``"previous rung"`` (the common phase, from the rung below laid in)
     or ``"own optimum"`` (the common phase, from the climb's optimum); for a rung that
     came out above the one below, also ``"previous rung, point alone"`` or ``"next
-    rung fitted down"`` or ``"previous rung, trust region"`` (:func:`rescue_tries`).
+    rung fitted down"`` or ``"previous rung, trust region"`` (:func:`rescue_tries`;
+    the first rung: ``"own optimum, point alone"`` or ``"own optimum, trust region"``).
     """
 
     knots: int
@@ -393,7 +401,9 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
     instants). A rung climbed on that very problem from the rung below as reported is
     kept; any other is solved there from the reported rung below (laid in) and from
     its own climb optimum, the lower feasible one kept; one still above the rung below
-    gets the starts of :func:`rescue_tries`.
+    gets the starts of :func:`rescue_tries`, and so does the first rung, which has no
+    rung below, when it comes out infeasible or more than :data:`FIRST_RUNG_RISE` above
+    its own climb optimum.
 
     A solve that needs constraint-only instants the others lack (:meth:`Rungs.settle`),
     or a rescue whose lowest feasible optimum does (the trust region's, mended between
@@ -403,7 +413,8 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
 
     ``solved`` is called with the phase's rungs so far after each one (:func:`saved_rung`
     stores them); ``done``, such rungs of a phase stopped on the way, are taken as they
-    are where they lie on this phase's problem (the phase starts on theirs).
+    are where they lie on this phase's problem (the phase starts on theirs), but for a
+    first rung these rules would have rescued, which is solved again (:func:`_kept`).
     """
     import time
 
@@ -416,7 +427,7 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
         for i, own in enumerate(climb):
             problem = rungs.like(own.knots, top)
             stored = done[i] if i < len(done) else None
-            if stored is not None and stored.knots == own.knots and stored.problem is problem:
+            if _kept(stored, own, problem, first=not out):
                 out.append(stored)  # solved here before the phase was stopped
                 same = same and stored.start == "climb"
                 if not stored.result.success:
@@ -452,8 +463,9 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
                     break
                 good = [(name, res)]
             name, res = min(good, key=_feasible_first)
-            if out and res.criterion > out[-1].result.criterion:  # left the basin: more starts
-                more = rescue_tries(rungs, problem, V, out[-1], climb, own, progress, log)
+            if _left_basin(res, out[-1] if out else None, own):  # more starts
+                more = rescue_tries(rungs, problem, V, out[-1] if out else own, climb, own,
+                                    progress, log)  # fmt: skip
                 tries += [(n, r) for n, r, _ in more]
                 good += [(n, r) for n, r, p in more if r.success and p is problem]
                 name, res = min(good, key=_feasible_first)
@@ -490,18 +502,43 @@ def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung]
     trust region made feasible between the instants (:meth:`Rungs.boxed`, which keeps
     IPOPT in that basin; its constraint generation may add constraint-only
     instants), and the climb's next richer rung fitted down to this family (least
-    squares), when there is one. Returns ``(name, result, problem it solves)``."""
+    squares), when there is one. For the common phase's first rung ``below`` is ``own``
+    (its own climb optimum stands in for the rung below). Returns ``(name, result,
+    problem it solves)``."""
+    anchor = "own optimum" if below is own else "previous rung"
     if log is not None:
-        log(f"ladder: K = {own.knots} came out above K = {below.knots}; more starts")
-    tries = [("previous rung, point alone", rungs.from_point(
+        what = "its own optimum" if below is own else f"K = {below.knots}"
+        log(f"ladder: K = {own.knots} came out above {what}; more starts")
+    tries = [(f"{anchor}, point alone", rungs.from_point(
         problem, V, below.result, below.problem, progress, log), problem)]  # fmt: skip
     boxed, settled = rungs.boxed(problem, V, below.result, below.problem, progress, log)
-    tries.append(("previous rung, trust region", boxed, settled))
+    tries.append((f"{anchor}, trust region", boxed, settled))
     above = [r for r in climb if r.knots > own.knots]
     if above:
         tries.append(("next rung fitted down", rungs.from_point(
             problem, V, above[0].result, above[0].problem, progress, log), problem))  # fmt: skip
     return tries
+
+
+def _left_basin(res, below: Rung | None, own: Rung) -> bool:
+    """Whether the common phase's optimum ``res`` of rung ``own`` left its start's basin:
+    above the rung below's (whose point its family contains), or, for the first rung,
+    infeasible or more than :data:`FIRST_RUNG_RISE` above its own feasible climb optimum."""
+    if below is not None:
+        return res.criterion > below.result.criterion
+    if not own.result.success:
+        return False
+    return not res.success or res.criterion > own.result.criterion * (1.0 + FIRST_RUNG_RISE)
+
+
+def _kept(stored: Rung | None, own: Rung, problem, first: bool) -> bool:
+    """Whether a rung ``stored`` by a common phase stopped on the way stands for rung
+    ``own`` on ``problem``: the same rung on the same problem, and, when it is the first
+    rung and was not rescued, one this phase would not rescue (:func:`_left_basin`)."""
+    if stored is None or stored.knots != own.knots or stored.problem is not problem:
+        return False
+    rescued = ", " in stored.start  # (the names of rescue_tries's starts)
+    return not (first and not rescued and _left_basin(stored.result, None, own))
 
 
 def _feasible_first(t: tuple) -> tuple[bool, float]:
