@@ -661,13 +661,14 @@ def edition_text(meta: dict) -> str:
 
 
 def _intro(meta: dict, cases: list[dict]) -> list[str]:
-    from armswing.gait.ladder import ladder_knots
+    from armswing.gait.ladder import FIRST_RUNG_RISE, ladder_knots
 
     family, spacing = edition(meta)
     top = int(meta["max_knots"])
     samples = max((c["rungs"][-1]["samples"] for c in cases if c.get("rungs")), default=0)
     values = {
         "{pct:g}": f"{meta['converged_pct']:g}",
+        "{first_rise:g}": f"{100.0 * FIRST_RUNG_RISE:g}",
         "{family}": family,
         "{knot_text}": KNOT_TEXT[family],
         "{instant_text}": INSTANT_TEXT[spacing],
@@ -738,7 +739,9 @@ INTRO = [
     "the rung is solved again from its optimum, until the re-check passes. A "
     "rung that needed instants the rungs below lacked makes those rungs be "
     "solved again with them (from the rung below and from their own optimum, the "
-    "lower feasible kept), so the reported sequence is on one problem. A case has "
+    "lower feasible kept; the quartic, which has no rung below, from more starts "
+    "around its own optimum when it comes out more than {first_rise:g} % above it), so the "
+    "reported sequence is on one problem. A case has "
     "converged when one refinement lowers the criterion by less than "
     "{pct:g} %.",
     "",
