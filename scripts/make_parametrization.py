@@ -435,6 +435,18 @@ def _keep_unfinished(data: dict, path: Path, stamp: dict) -> Callable[[dict], No
     return save
 
 
+def _sweep_end(meta: dict, cases: list[dict]) -> str:
+    """When the sweep's runs ended: "(unfinished)" while a case is unfinished, since
+    ``meta["finished"]`` is the end of the last run, which may have solved a few
+    cases only."""
+    last = meta.get("finished")
+    if last is None:
+        return "(unfinished)"
+    if any(not c.get("finished") for c in cases):
+        return f"(unfinished; the last run ended {last})"
+    return last
+
+
 def _so_far(case: dict) -> str:
     """What an unfinished case's climb had reached when its run stopped."""
     climb = [r for r in case.get("climb_so_far", []) if r["success"]]
@@ -1029,7 +1041,7 @@ def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: s
         + _rungs_note(meta, cases)
         + _copied_note(meta, cases)
         + f" (computed at commit `{meta['commit']}`, {meta['started']} to "
-        f"{meta.get('finished', '(unfinished)')}, `solver.build: {meta['build']}`).",
+        f"{_sweep_end(meta, cases)}, `solver.build: {meta['build']}`).",
         *caveat,
         "",
         "| mode | V (m/s) | quartic | converged (K) | quartic above converged | stopped because |",
