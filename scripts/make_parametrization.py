@@ -734,7 +734,10 @@ INTRO = [
     "and the same constraint-only instants (below). The quartic optimum of the "
     "thorough paper sweep (docs/reproduction.md) is polished on the paper's own "
     'grid (51 instants; the column "quartic" below, what the rest of the toolkit '
-    "reports), then solved again on the ladder's grid (K = 0); each next rung "
+    "reports), then solved again on the ladder's grid (K = 0; when it comes out "
+    "there infeasible or more than {first_rise:g} % above the quartic optimum, also "
+    "from its point alone and in a trust region around it, the lowest feasible "
+    "kept); each next rung "
     "(K = {rung_list}) starts from the one below, laid in exactly (the knot sets "
     "nest, K → 2K + 1, so the previous optimum is a point of the richer family). "
     "So the criterion cannot rise from one rung to the next unless IPOPT leaves "

@@ -442,3 +442,57 @@ def test_a_rescue_mended_with_more_instants_starts_the_phase_again_there(monkeyp
     assert any("common phase again" in line for line in lines)
     tries = [("low", result(5.0, ok=False)), ("feasible", result(6.0))]
     assert min(tries, key=ladder._feasible_first)[0] == "feasible"
+
+
+def test_a_quartic_that_left_its_basin_on_the_ladder_grid_gets_more_starts(monkeypatch):
+    """The climb's first rung, the quartic optimum solved again on the ladder's grid,
+    that comes out infeasible or more than FIRST_RUNG_RISE above the quartic optimum
+    gets two more starts (its point alone, a trust region around it) and the lowest
+    feasible is kept; a resumed climb whose first rung these rules would have solved
+    again starts afresh, one they gave is gone on with."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    def result(c, ok=True):
+        return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)
+
+    paper_grid, common = SimpleNamespace(samples=51), SimpleNamespace(samples=257)
+    rungs = ladder.Rungs.__new__(ladder.Rungs)
+    asked: list[str] = []
+    monkeypatch.setattr(rungs, "problem", lambda k, samples=None, *a: common if samples
+                        else paper_grid, raising=False)  # fmt: skip
+    monkeypatch.setattr(rungs, "settle", lambda p, V, r, *a, **k: (r, p), raising=False)
+    monkeypatch.setattr(rungs, "from_point", lambda *a, **k: asked.append("alone")
+                        or result(851.0), raising=False)  # fmt: skip
+    monkeypatch.setattr(rungs, "boxed", lambda *a, **k: asked.append("boxed")
+                        or (result(850.8), common), raising=False)  # fmt: skip
+    monkeypatch.setattr(rungs, "climb", lambda k, V, r, p, *a, **kw: (result(840.0), p),
+                        raising=False)  # fmt: skip
+    monkeypatch.setattr(ladder, "common_phase", lambda r, climb, *a, **k: list(climb))
+    monkeypatch.setattr(ladder, "common_samples", lambda *a: 257)
+    config, paper = SimpleNamespace(speed=0.9), result(850.724)
+    rise = 1.0 + ladder.FIRST_RUNG_RISE
+    for first, rescued in ((result(1373.99), True), (result(700.0, ok=False), True),
+                           (result(850.724 * rise * 0.9999), False)):  # fmt: skip
+        asked.clear()
+        monkeypatch.setattr(rungs, "from_rung", lambda *a, r=first, **k: r, raising=False)
+        lines: list[str] = []
+        out = ladder.climb_ladder(config, [1], start=paper, rungs=rungs, log=lines.append)
+        assert asked == (["alone", "boxed"] if rescued else [])
+        k0 = out.climb[0]
+        assert k0.problem is common
+        assert k0.result.criterion == (850.8 if rescued else first.criterion)
+        assert k0.start == ("quartic, trust region" if rescued else "climb")
+        assert any("more starts" in line for line in lines) is rescued
+        assert [r.knots for r in out.rungs] == [0, 1]
+    # resumed: a stored first rung from the wrong basin is climbed again from the quartic
+    monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: result(1373.99), raising=False)
+    for start, afresh in (("climb", True), ("quartic, trust region", False)):
+        asked.clear()
+        kept = [ladder.Rung(0, result(1373.99), common, start),
+                ladder.Rung(1, result(1176.32), common)]  # fmt: skip
+        out = ladder.climb_ladder(config, [1, 3], start=paper, rungs=rungs, resume=kept)
+        assert asked == (["alone", "boxed"] if afresh else [])
+        assert (out.climb[1] is kept[1]) is not afresh
+        assert [r.knots for r in out.climb] == [0, 1, 3]

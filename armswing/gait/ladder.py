@@ -84,7 +84,9 @@ COMMON_PASSES = 3
 #: with fewer constraint-only instants) before it is taken to have left that optimum's
 #: basin and gets :func:`rescue_tries`. Measured on held 0.8 m/s: with 22 such
 #: instants the quartic came back at 642.846 from its climb optimum (4e-8 above it);
-#: with 2 more, from the same start, at 1054.21.
+#: with 2 more, from the same start, at 1054.21. The climb's first rung, the quartic
+#: moved onto the ladder's grid, is judged by the same bound against the quartic
+#: optimum (:func:`quartic_on`).
 FIRST_RUNG_RISE = 1e-3
 #: raw IPOPT options of every problem of the ladder but the configured quartic (the
 #: user's own ``solver.ipopt`` entries win): on the ladder's fine grids a rule active
@@ -267,7 +269,9 @@ class Rung:
     or ``"own optimum"`` (the common phase, from the climb's optimum); for a rung that
     came out above the one below, also ``"previous rung, point alone"`` or ``"next
     rung fitted down"`` or ``"previous rung, trust region"`` (:func:`rescue_tries`;
-    the first rung: ``"own optimum, point alone"`` or ``"own optimum, trust region"``).
+    the first rung: ``"own optimum, point alone"`` or ``"own optimum, trust region"``);
+    the climb's quartic on the ladder's grid may also be ``"quartic, point alone"`` or
+    ``"quartic, trust region"`` (:func:`quartic_on`).
     """
 
     knots: int
@@ -429,7 +433,7 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
             stored = done[i] if i < len(done) else None
             if _kept(stored, own, problem, first=not out):
                 out.append(stored)  # solved here before the phase was stopped
-                same = same and stored.start == "climb"
+                same = same and stored.start == own.start
                 if not stored.result.success:
                     break
                 continue
@@ -520,6 +524,46 @@ def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung]
     return tries
 
 
+def quartic_on(rungs: Rungs, common, V: float, paper, problem, progress=None,
+               log=None) -> tuple[str, object, object]:  # fmt: skip
+    """The quartic optimum ``paper`` (of ``problem``, the configuration's grid) solved on
+    the ladder's grid ``common``, the climb's first rung: from its point and
+    multipliers (:meth:`Rungs.from_rung`), made feasible between the instants. One that
+    comes out infeasible or more than :data:`FIRST_RUNG_RISE` above ``paper`` has left
+    the quartic's basin and gets two more starts: the point alone, and a trust region
+    around it (:meth:`Rungs.boxed`); the lowest feasible is kept. Returns ``(start,
+    result, problem it solves)``, ``start`` ``"climb"`` or the rescue's name.
+
+    Measured on the sweep's 30 other cases that had climbed: the quartic on 257 graded instants
+    comes out within -0.006 % to +0.073 % of the 51 even instants' optimum; held
+    0.9 m/s came out at 1373.99 against 850.724 (+61.5 %, 591 iterations), and the
+    climb then stayed in that basin (K = 1 1176.32, K = 3 905.745, K = 7 867.859).
+    """
+    result = rungs.from_rung(common, V, paper, problem, progress, log)
+    result, settled = rungs.settle(common, V, result, progress, log)
+    tries = [("climb", result, settled)]
+    if _transfer_left(Rung(0, result, settled), paper):
+        if log is not None:
+            log(f"ladder: the quartic on {common.samples} instants came out at "
+                f"{result.criterion:.6g} ({'feasible' if result.success else 'not feasible'}; "
+                f"{paper.criterion:.6g} on the configuration's grid); more starts")  # fmt: skip
+        alone = rungs.from_point(common, V, paper, problem, progress, log)
+        tries.append(("quartic, point alone", *rungs.settle(common, V, alone, progress, log)))
+        tries.append(("quartic, trust region",
+                      *rungs.boxed(common, V, paper, problem, progress, log)))  # fmt: skip
+    return min(tries, key=lambda t: (not t[1].success, t[1].criterion))
+
+
+def _transfer_left(first: Rung, paper) -> bool:
+    """Whether the climb's first rung, the quartic on the ladder's grid, left the basin
+    of the quartic optimum ``paper``: infeasible, or more than :data:`FIRST_RUNG_RISE`
+    above it, and not already one of :func:`quartic_on`'s rescue starts."""
+    if not paper.success or ", " in first.start:
+        return False
+    res = first.result
+    return not res.success or res.criterion > paper.criterion * (1.0 + FIRST_RUNG_RISE)
+
+
 def _left_basin(res, below: Rung | None, own: Rung) -> bool:
     """Whether the common phase's optimum ``res`` of rung ``own`` left its start's basin:
     above the rung below's (whose point its family contains), or, for the first rung,
@@ -577,19 +621,21 @@ def climb_ladder(
     common_solved: Callable[[list[Rung]], None] | None = None,
 ) -> Ladder:
     """The quartic (the configured search, or ``start``) on the configuration's grid;
-    the quartic again on the grid of the top rung (:func:`common_samples`); each of
-    ``knots`` from the one below on that grid (:meth:`Rungs.climb`); then
-    :func:`common_phase`, which solves again only the rungs whose problem the climb
-    changed since (constraint-only instants added above them, or a grid refined).
+    the quartic again on the grid of the top rung (:func:`common_samples`,
+    :func:`quartic_on`); each of ``knots`` from the one below on that grid
+    (:meth:`Rungs.climb`); then :func:`common_phase`, which solves again only the rungs
+    whose problem the climb changed since (constraint-only instants added above them,
+    or a grid refined).
 
     The climb stops at the first rung without a feasible optimum (it is not part of
     the reported sequence), or when ``stop(climb)`` says so after a rung.
     ``climbed`` is called with each rung the climb keeps (the quartic on the common
     grid first; :func:`saved_rung` stores one). ``resume``, a climb kept so far
     (:func:`restored_rung`), goes on from its last rung: the rungs of ``knots`` up to
-    that one are not solved again. ``common_solved`` and ``common_done`` are
-    :func:`common_phase`'s ``solved`` and ``done``: its rungs as it solves them, and
-    those of a phase stopped on the way.
+    that one are not solved again, unless its first rung is one :func:`quartic_on`
+    would have solved again (then the climb starts afresh). ``common_solved`` and
+    ``common_done`` are :func:`common_phase`'s ``solved`` and ``done``: its rungs as it
+    solves them, and those of a phase stopped on the way.
 
     Raises
     ------
@@ -610,10 +656,16 @@ def climb_ladder(
     if not paper.success or not knots:
         return ladder
     samples = common_samples(config, knots)
+    if resume and resume[0].problem.samples < samples:
+        raise ResumeError(f"the stored climb is on {resume[0].problem.samples} instants; "
+                          f"this ladder's rungs need {samples}")  # fmt: skip
+    if resume and _transfer_left(resume[0], paper):
+        if log is not None:
+            log(f"ladder: the stored climb starts from a quartic at "
+                f"{resume[0].result.criterion:.6g}, outside the basin of the quartic's "
+                f"{paper.criterion:.6g}; climbing again")  # fmt: skip
+        resume = None
     if resume:
-        if resume[0].problem.samples < samples:
-            raise ResumeError(f"the stored climb is on {resume[0].problem.samples} instants; "
-                             f"this ladder's rungs need {samples}")  # fmt: skip
         ladder.climb = list(resume)
         knots = [k for k in knots if k > resume[-1].knots]
         if stop is not None and stop(ladder.climb):
@@ -622,9 +674,8 @@ def climb_ladder(
         tic = time.perf_counter()
         common = rungs.problem(0, samples)
         if common is not problem:
-            result = rungs.from_rung(common, V, paper, problem, progress, log)
-            result, common = rungs.settle(common, V, result, progress, log)
-            ladder.climb = [Rung(0, result, common, "climb", time.perf_counter() - tic)]
+            name, result, common = quartic_on(rungs, common, V, paper, problem, progress, log)
+            ladder.climb = [Rung(0, result, common, name, time.perf_counter() - tic)]
             if not result.success:
                 ladder.failed = ladder.climb[0]
                 return ladder
