@@ -251,6 +251,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         ladder_knots,
         restored_rung,
         saved_rung,
+        stale_climb,
     )
 
     clock = time.perf_counter()
@@ -260,6 +261,11 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         return case
     kept = list((unfinished or {}).get("climb_kept", []))
     resume = [restored_rung(d, rungs, v) for d in kept]
+    if stale_climb(resume, paper):  # (with its common phase)
+        _log(f"{mode} {v:g}: the stored climb starts from a quartic at "
+             f"{resume[0].result.criterion:.6g}, outside the basin of the quartic's "
+             f"{paper.criterion:.6g}; climbing again", "")  # fmt: skip
+        resume = []
     if resume:
         case["climb_so_far"] = [r for r in unfinished.get("climb_so_far", [])
                                 if r["knots"] <= resume[-1].knots]  # fmt: skip

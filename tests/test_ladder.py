@@ -486,13 +486,21 @@ def test_a_quartic_that_left_its_basin_on_the_ladder_grid_gets_more_starts(monke
         assert k0.start == ("quartic, trust region" if rescued else "climb")
         assert any("more starts" in line for line in lines) is rescued
         assert [r.knots for r in out.rungs] == [0, 1]
-    # resumed: a stored first rung from the wrong basin is climbed again from the quartic
+    # resumed: a stored first rung from the wrong basin is climbed again from the quartic,
+    # and the common phase stored above it is not gone on with
     monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: result(1373.99), raising=False)
+    phase_done: list = []
+    monkeypatch.setattr(ladder, "common_phase", lambda r, climb, V, p, lg, done, *a:
+                        phase_done.append(done) or list(climb))  # fmt: skip
     for start, afresh in (("climb", True), ("quartic, trust region", False)):
         asked.clear()
+        phase_done.clear()
         kept = [ladder.Rung(0, result(1373.99), common, start),
                 ladder.Rung(1, result(1176.32), common)]  # fmt: skip
-        out = ladder.climb_ladder(config, [1, 3], start=paper, rungs=rungs, resume=kept)
+        assert ladder.stale_climb(kept, paper) is afresh
+        out = ladder.climb_ladder(config, [1, 3], start=paper, rungs=rungs, resume=kept,
+                                  common_done=kept[:1])  # fmt: skip
         assert asked == (["alone", "boxed"] if afresh else [])
         assert (out.climb[1] is kept[1]) is not afresh
         assert [r.knots for r in out.climb] == [0, 1, 3]
+        assert phase_done == [None if afresh else kept[:1]]

@@ -554,6 +554,13 @@ def quartic_on(rungs: Rungs, common, V: float, paper, problem, progress=None,
     return min(tries, key=lambda t: (not t[1].success, t[1].criterion))
 
 
+def stale_climb(climb: list[Rung], paper) -> bool:
+    """Whether a stored ``climb`` starts from a quartic that :func:`quartic_on` would
+    have solved again (outside the basin of the quartic optimum ``paper``): such a
+    climb, and any common phase above it, is to be climbed again."""
+    return bool(climb) and _transfer_left(climb[0], paper)
+
+
 def _transfer_left(first: Rung, paper) -> bool:
     """Whether the climb's first rung, the quartic on the ladder's grid, left the basin
     of the quartic optimum ``paper``: infeasible, or more than :data:`FIRST_RUNG_RISE`
@@ -659,12 +666,12 @@ def climb_ladder(
     if resume and resume[0].problem.samples < samples:
         raise ResumeError(f"the stored climb is on {resume[0].problem.samples} instants; "
                           f"this ladder's rungs need {samples}")  # fmt: skip
-    if resume and _transfer_left(resume[0], paper):
+    if resume and stale_climb(resume, paper):
         if log is not None:
             log(f"ladder: the stored climb starts from a quartic at "
                 f"{resume[0].result.criterion:.6g}, outside the basin of the quartic's "
                 f"{paper.criterion:.6g}; climbing again")  # fmt: skip
-        resume = None
+        resume, common_done = None, None
     if resume:
         ladder.climb = list(resume)
         knots = [k for k in knots if k > resume[-1].knots]
