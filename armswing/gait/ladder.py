@@ -534,15 +534,16 @@ def quartic_on(rungs: Rungs, common, V: float, paper, problem, progress=None,
     around it (:meth:`Rungs.boxed`); the lowest feasible is kept. Returns ``(start,
     result, problem it solves)``, ``start`` ``"climb"`` or the rescue's name.
 
-    Measured on the sweep's 30 other cases that had climbed: the quartic on 257 graded instants
-    comes out within -0.006 % to +0.073 % of the 51 even instants' optimum; held
-    0.9 m/s came out at 1373.99 against 850.724 (+61.5 %, 591 iterations), and the
-    climb then stayed in that basin (K = 1 1176.32, K = 3 905.745, K = 7 867.859).
+    Measured on the sweep's 30 other cases that had climbed: the quartic on 257
+    graded instants comes out within -0.006 % to +0.073 % of the 51 even instants'
+    optimum; held 0.9 m/s came out at 1373.99 against 850.724 (+61.5 %, 591
+    iterations), and the climb then stayed in that basin (K = 1 1176.32, K = 3
+    905.745, K = 7 867.859).
     """
     result = rungs.from_rung(common, V, paper, problem, progress, log)
     result, settled = rungs.settle(common, V, result, progress, log)
     tries = [("climb", result, settled)]
-    if _transfer_left(Rung(0, result, settled), paper):
+    if _risen(result, paper):
         if log is not None:
             log(f"ladder: the quartic on {common.samples} instants came out at "
                 f"{result.criterion:.6g} ({'feasible' if result.success else 'not feasible'}; "
@@ -551,7 +552,7 @@ def quartic_on(rungs: Rungs, common, V: float, paper, problem, progress=None,
         tries.append(("quartic, point alone", *rungs.settle(common, V, alone, progress, log)))
         tries.append(("quartic, trust region",
                       *rungs.boxed(common, V, paper, problem, progress, log)))  # fmt: skip
-    return min(tries, key=lambda t: (not t[1].success, t[1].criterion))
+    return min(tries, key=_feasible_first)
 
 
 def stale_climb(climb: list[Rung], paper) -> bool:
@@ -565,10 +566,15 @@ def _transfer_left(first: Rung, paper) -> bool:
     """Whether the climb's first rung, the quartic on the ladder's grid, left the basin
     of the quartic optimum ``paper``: infeasible, or more than :data:`FIRST_RUNG_RISE`
     above it, and not already one of :func:`quartic_on`'s rescue starts."""
-    if not paper.success or ", " in first.start:
+    return ", " not in first.start and _risen(first.result, paper)
+
+
+def _risen(res, reference) -> bool:
+    """Whether ``res`` is infeasible or more than :data:`FIRST_RUNG_RISE` above the
+    feasible ``reference`` (never, when ``reference`` is infeasible)."""
+    if not reference.success:
         return False
-    res = first.result
-    return not res.success or res.criterion > paper.criterion * (1.0 + FIRST_RUNG_RISE)
+    return not res.success or res.criterion > reference.criterion * (1.0 + FIRST_RUNG_RISE)
 
 
 def _left_basin(res, below: Rung | None, own: Rung) -> bool:
@@ -577,9 +583,7 @@ def _left_basin(res, below: Rung | None, own: Rung) -> bool:
     infeasible or more than :data:`FIRST_RUNG_RISE` above its own feasible climb optimum."""
     if below is not None:
         return res.criterion > below.result.criterion
-    if not own.result.success:
-        return False
-    return not res.success or res.criterion > own.result.criterion * (1.0 + FIRST_RUNG_RISE)
+    return _risen(res, own.result)
 
 
 def _kept(stored: Rung | None, own: Rung, problem, first: bool) -> bool:
