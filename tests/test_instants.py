@@ -3,6 +3,9 @@ optimized on it, judged by an independent integrator."""
 
 from __future__ import annotations
 
+import types
+import warnings
+
 import numpy as np
 import pytest
 
@@ -97,3 +100,32 @@ def test_dense_check_is_denser_everywhere(graded_optimum):
     factor = problem.config.verify.dense_factor
     inside = np.histogram(check.s, bins=problem.instants())[0]
     assert np.all(inside >= factor)  # factor - 1 inside, plus one end of the bin
+
+
+def test_arms_quadrature_is_asked_for_a_share_of_the_whole():
+    """The shoulders' integral is resolved to 1e-10 of the whole criterion, not of
+    itself: shoulders that carry 0.1 % of it, with torques computed to 1e-8 of their
+    size (the converged held gaits of the sweep: a round-off warning from
+    ``quad`` before), are integrated without a warning and to that accuracy."""
+    T, d = 0.8, 0.6
+
+    def at(t):
+        return (np.array([[t]]),) * 3
+
+    def inverse_dynamics(q, dq, ddq):
+        t = float(q[0])
+        noise = np.random.default_rng(int(t * 1e12)).uniform(-1e-8, 1e-8)  # as round-off
+        arms = 0.03 * (1.0 + t + noise)
+        return np.array([1.0 + t] * 6 + [arms, arms])
+
+    ref = types.SimpleNamespace(T=T, d=d, n=8, at=at)
+    biped = types.SimpleNamespace(inverse_dynamics=inverse_dynamics)
+    result = types.SimpleNamespace(criterion=None, criterion_arms=None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check = criterion_check(ref, result, biped)
+    exact_arms = 2 * 0.03**2 * ((1 + T) ** 3 - 1) / 3 / d
+    exact = 6 * ((1 + T) ** 3 - 1) / 3 / d + exact_arms
+    assert check.value == pytest.approx(exact, rel=1e-9)
+    assert check.arms < 1e-3 * check.value
+    assert abs(check.arms - exact_arms) < 1e-9 * check.value

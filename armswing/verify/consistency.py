@@ -118,7 +118,11 @@ def _incomplete_record(result: GaitResult, T: float) -> str:
 
 
 def criterion_check(ref: Reference, result: GaitResult, biped: Biped) -> CriterionCheck:
-    """``(1/d) ∫₀ᵀ ΓᵀΓ dt`` by ``scipy.integrate.quad`` (limit 200), arms share too."""
+    """``(1/d) ∫₀ᵀ ΓᵀΓ dt`` by ``scipy.integrate.quad`` (limit 200), arms share too.
+
+    Both integrals are asked for 1e-10 of the whole criterion: the arms' own relative
+    1e-10 can lie below the round-off of their smaller integrand.
+    """
     calls = [0]
 
     def torques(t: float) -> np.ndarray:
@@ -130,7 +134,8 @@ def criterion_check(ref: Reference, result: GaitResult, biped: Biped) -> Criteri
     total, err = quad(lambda t: float(np.sum(torques(t) ** 2)), 0.0, ref.T, **opts)
     arms = 0.0
     if ref.n == 8:
-        arms, _ = quad(lambda t: float(np.sum(torques(t)[6:] ** 2)), 0.0, ref.T, **opts)
+        arms_opts = {**opts, "epsabs": opts["epsrel"] * abs(total)}
+        arms, _ = quad(lambda t: float(np.sum(torques(t)[6:] ** 2)), 0.0, ref.T, **arms_opts)
     stored_arms = result.criterion_arms if result.criterion_arms is not None else math.nan
     stored = result.criterion if result.criterion is not None else math.nan
     return CriterionCheck(
