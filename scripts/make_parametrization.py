@@ -18,9 +18,10 @@ refinement. Every reported gait is re-checked by ``armswing-verify`` without
 simulation (dense re-check, cyclicity, record, criterion) and judged by the
 validity rules (``success``). Cases go speed by speed, and the data file is
 written after each, and after each rung of a case's climb and of its common phase
-with that rung's problem, point and multipliers: ``--resume`` goes on with an
-interrupted case from the last rung its climb kept and the rungs its common phase
-kept (none of them is solved again). With
+with that rung's problem, point and multipliers, and after each solve of a climb's
+rung in its trust region: ``--resume`` goes on with an interrupted case from the
+last rung its climb kept (and the trust region of the rung after it, from its last
+kept solve) and the rungs its common phase kept (none of them is solved again). With
 ``--knots-from`` (a study's data) each mode climbs to the K its study cases
 ended at: the sweep over the paper's speeds (``--reuse`` copies the study's cases).
 
@@ -242,8 +243,11 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
     ``climb_so_far``: K, criterion, success, solve time; and ``climb_kept``, each rung
     the climb kept, :func:`armswing.gait.ladder.saved_rung`), so that a run stopped on
     the way keeps what it measured; and after each rung of the common phase (its
-    ``common_kept``, the phase's rungs so far). ``unfinished``, such a case, is gone
-    on with from its last kept rung, and its common phase from the rungs it kept."""
+    ``common_kept``, the phase's rungs so far); and, while a rung of the climb is in
+    its trust region, after each solve there (its ``climb_unfinished``,
+    :func:`armswing.gait.unfinished.saved_unfinished`). ``unfinished``, such a case,
+    is gone on with from its last kept rung (and that rung's trust region), and its
+    common phase from the rungs it kept."""
     from armswing.config import apply_overrides
     from armswing.gait.ladder import (
         CommonStop,
@@ -253,6 +257,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         saved_rung,
         stale_climb,
     )
+    from armswing.gait.unfinished import restored_unfinished, saved_unfinished
 
     clock = time.perf_counter()
     paper, paper_problem, case = paper_quartic(rungs, mode, v, origins)
@@ -272,6 +277,10 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         case["climb_kept"] = kept
         _log(f"{mode} {v:g}: going on from the stored climb at K = {resume[-1].knots} "
              f"({resume[-1].result.criterion:.6g})", "")  # fmt: skip
+    stopped_rung = (unfinished or {}).get("climb_unfinished") if resume else None
+    in_progress = None if stopped_rung is None else restored_unfinished(stopped_rung, rungs, v)
+    if in_progress is not None:
+        case["climb_unfinished"] = stopped_rung
     common_kept = list((unfinished or {}).get("common_kept", [])) if resume else []
     common_done = [restored_rung(d, rungs, v) for d in common_kept]
     if common_done:
@@ -293,6 +302,12 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
 
     def keep(step) -> None:
         case.setdefault("climb_kept", []).append(saved_rung(step))
+        case.pop("climb_unfinished", None)
+        if save is not None:
+            save(case)
+
+    def keep_unfinished(rung) -> None:
+        case["climb_unfinished"] = saved_unfinished(rung)
         if save is not None:
             save(case)
 
@@ -306,8 +321,9 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
     knots = ladder_knots(max_knots) if not steps else [k for k in steps if k <= max_knots]
     ladder = climb_ladder(cfg, knots, start=paper, log=_log, rung=report,
                           stop=stop, rungs=rungs, climbed=keep, resume=resume,
-                          common_done=common_done, common_solved=keep_common)  # fmt: skip
-    for key in ("climb_so_far", "climb_kept", "common_kept"):
+                          common_done=common_done, common_solved=keep_common,
+                          unfinished=keep_unfinished, resume_rung=in_progress)  # fmt: skip
+    for key in ("climb_so_far", "climb_kept", "climb_unfinished", "common_kept"):
         case.pop(key, None)
     case["climb"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start, check=False)
                      for r in ladder.climb]  # fmt: skip
@@ -1115,7 +1131,8 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--data", default=str(DATA))
     c.add_argument("--resume", action="store_true",
                    help="keep the finished cases of --data, and go on with an unfinished "
-                        "one from the last rung its climb kept")  # fmt: skip
+                        "one from the last rung its climb kept (and the trust region of "
+                        "the rung after it) and the rungs its common phase kept")  # fmt: skip
     c.add_argument("--max-wall-time", type=float, default=300.0,
                    help="IPOPT's max_wall_time per solve (s)")  # fmt: skip
     c.add_argument("--sweep", default=str(ROOT / "results" / "sweep_paper"),

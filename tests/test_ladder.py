@@ -276,6 +276,82 @@ def test_a_climbed_rung_above_the_one_below_is_solved_again_in_a_trust_region(mo
     assert rungs.climb(3, 0.8, below, object())[0] is lower
 
 
+def test_a_rung_stopped_in_its_trust_region_goes_on_from_there(monkeypatch):
+    """A climbed rung that needs its trust region is handed out after the warm start
+    (no kept box solve yet) and after each kept box solve (that solve, its problem,
+    the next half-width, the solves made); given such a rung, the climb does not solve
+    the warm start again, hands it to the trust region to go on with, and keeps the
+    lower of the warm start's and the trust region's optima as before."""
+    from types import SimpleNamespace
+
+    from armswing.gait.ladder import Rung
+
+    below = SimpleNamespace(success=True, criterion=10.0)
+    rose = SimpleNamespace(success=True, criterion=12.0)
+    box = SimpleNamespace(success=True, criterion=9.8)
+    found = SimpleNamespace(success=True, criterion=9.5)
+    rungs, problem = _climbing(monkeypatch, rose)
+    mended = object()
+    given = []
+
+    def boxed(p, V, prev, prev_problem, progress=None, log=None, made=None, resumed=None):
+        given.append(resumed)
+        if made is not None:
+            made(box, mended, 0.2, 3)
+        return found, p
+
+    monkeypatch.setattr(rungs, "boxed", boxed, raising=False)
+    told = []
+    assert rungs.climb(3, 0.8, below, object(), stopped=told.append) == (found, problem)
+    assert given == [None] and len(told) == 2
+    first, second = told
+    assert first.centre is None and first.warm.result is rose and first.below == 10.0
+    assert (second.knots, second.radius, second.solved) == (3, 0.2, 3)
+    assert second.centre.result is box and second.centre.problem is mended
+    assert second.warm is first.warm
+    monkeypatch.setattr(rungs, "from_rung", lambda *a, **k: pytest.fail("solved again"),
+                        raising=False)  # fmt: skip
+    given.clear()
+    assert rungs.climb(3, 0.8, below, object(), resumed=second) == (found, problem)
+    assert given == [second]
+    second.warm = Rung(3, SimpleNamespace(success=True, criterion=9.0), problem)
+    assert rungs.climb(3, 0.8, below, object(), resumed=second)[0] is second.warm.result
+
+
+def test_a_resumed_ladder_goes_on_with_its_stored_unfinished_rung(monkeypatch):
+    """The ladder hands the stored unfinished rung to the climb of that rung when it
+    is the next one from the same rung below (its time so far added to the rung's),
+    and climbs the rung afresh otherwise; the rungs after it are climbed afresh."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+    from armswing.gait.unfinished import UnfinishedRung
+
+    def result(c):
+        return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
+
+    problem = SimpleNamespace(samples=33)
+    rungs = ladder.Rungs.__new__(ladder.Rungs)
+    given: list = []
+    monkeypatch.setattr(rungs, "problem", lambda *a, **k: problem, raising=False)
+    monkeypatch.setattr(rungs, "climb", lambda k, V, r, p, pr, lg, stopped, resumed:
+                        given.append((k, resumed)) or (result(100.0 - k), problem),
+                        raising=False)  # fmt: skip
+    monkeypatch.setattr(ladder, "common_phase", lambda r, climb, *a, **k: list(climb))
+    monkeypatch.setattr(ladder, "common_samples", lambda *a: 33)
+    kept = [ladder.Rung(k, result(c), problem) for k, c in ((0, 120.0), (1, 110.0))]
+    warm = ladder.Rung(3, result(115.0), problem)
+    config = SimpleNamespace(speed=0.8)
+    for below, want in ((110.0, True), (111.0, False)):
+        stored = UnfinishedRung(3, below, warm, None, None, 0, time_s=600.0)
+        given.clear()
+        out = ladder.climb_ladder(config, [1, 3, 7], start=result(130.0), rungs=rungs,
+                                  resume=kept, unfinished=lambda u: None,
+                                  resume_rung=stored)  # fmt: skip
+        assert given == [(3, stored if want else None), (7, None)]
+        assert (out.climb[2].time_s >= 600.0) is want
+
+
 def test_a_stored_rung_comes_back_as_it_was(small):
     """A rung stored as JSON (:func:`saved_rung`) and made again on a fresh ladder's
     problems (:func:`restored_rung`) has the same problem key, point, criterion,
@@ -310,6 +386,20 @@ def test_a_stored_rung_comes_back_as_it_was(small):
         restored_rung(wrong, Rungs(small), 0.8)
     build = apply_overrides(small, {"solver.build": "map"})  # not the problem: restored
     assert restored_rung(data, Rungs(build), 0.8).result.criterion == result.criterion
+    from armswing.gait.unfinished import UnfinishedRung, restored_unfinished, saved_unfinished
+
+    stopped = UnfinishedRung(0, 123.5, Rung(0, result, problem), Rung(0, result, problem),
+                             0.2, 3, 61.0)  # fmt: skip
+    data = json.loads(json.dumps(saved_unfinished(stopped)))
+    back = restored_unfinished(data, Rungs(small), 0.8)
+    assert (back.knots, back.below, back.radius, back.solved) == (0, 123.5, 0.2, 3)
+    assert back.time_s == 61.0
+    for r in (back.warm, back.centre):
+        assert r.result.params == result.params and r.problem.samples == problem.samples
+    bare = json.loads(json.dumps(saved_unfinished(UnfinishedRung(0, 1.0, stopped.warm))))
+    assert restored_unfinished(bare, Rungs(small), 0.8).centre is None
+    with pytest.raises(ResumeError, match="holds a solve of K = 0"):
+        restored_unfinished({**data, "knots": 1}, Rungs(small), 0.8)
 
 
 def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):

@@ -90,6 +90,28 @@ def test_constraint_generation_re_solves_through_the_given_trust_region(small):
     assert problem.constraint_instants.size >= asked[0]
 
 
+def test_a_trust_region_stopped_on_the_way_goes_on_with_the_boxes_it_would_have_solved(k1):
+    """The trust region of K = 1 from the quartic optimum laid in hands out, after
+    each solve, its last kept solve, the next half-width and the solves made; given
+    them back after its first solve (as a run stopped there would), it solves the
+    same boxes as the run not stopped and ends at the very same point."""
+    states = []
+    whole = trust_region(k1.p1, V, k1.x0, solve_made=lambda *s: states.append(s))
+    steps = whole.search["trust_region"]
+    assert len(steps) >= 3 and [s[2] for s in states] == list(range(1, len(steps) + 1))
+    assert states[-1][1] is None and all(s[1] is not None for s in states[:-1])
+    assert states[-1][0] is whole
+    kept, radius, solved = states[0]
+    assert kept is not None and radius == 2 * steps[0]["radius"]
+    again = trust_region(k1.p1, V, kept.params, radius=radius, best=kept, solved=solved)
+
+    def boxes(out):
+        return [{k: v for k, v in s.items() if k != "time_s"} for s in out]
+
+    assert boxes(again.search["trust_region"]) == boxes(steps[1:])
+    assert again.params == whole.params and again.criterion == whole.criterion
+
+
 def test_a_box_solve_stops_at_its_iteration_cap_and_is_not_kept(k1, monkeypatch):
     """With :data:`BOX_MAX_ITER` at 2, every box solve of K = 1 from the quartic
     optimum laid in stops after at most 2 iterations, unconverged and not kept, so the
@@ -136,9 +158,9 @@ def test_the_ladders_re_solves_start_from_the_optimum_they_mend_with_its_multipl
     quartic = _solve(p0, _solve(p0, nominal_guess(p0, V)).params)
     given = []
 
-    def spy(problem, V, x0, progress=None, log=None, radius=trust.RADIUS, duals=None):
+    def spy(problem, V, x0, progress=None, log=None, radius=trust.RADIUS, duals=None, **kw):
         given.append(duals)
-        return real(problem, V, x0, progress, log, radius, duals)
+        return real(problem, V, x0, progress, log, radius, duals, **kw)
 
     real = trust.trust_region
     monkeypatch.setattr(trust, "trust_region", spy)

@@ -171,28 +171,48 @@ class Rungs:
                            progress=progress, log=log)  # fmt: skip
         return result, problem
 
-    def climb(self, knots: int, V: float, prev_result, prev_problem, progress=None, log=None):
+    def climb(self, knots: int, V: float, prev_result, prev_problem, progress=None, log=None,
+              stopped: Callable | None = None, resumed=None):  # fmt: skip
         """Solve rung ``knots`` at speed ``V`` from ``prev_result`` (of ``prev_problem``),
         on at least the previous grid and with its constraint-only instants.
 
         Returns ``(result, problem)`` after :meth:`settle`. An optimum above the
         previous one, or none feasible, gets one more solve in a trust region around the
         previous point (:meth:`boxed`); the lower feasible one is kept.
+
+        ``stopped``, when given, is called with an
+        :class:`armswing.gait.unfinished.UnfinishedRung` after the warm start that needs
+        the trust region and after each of its box solves; ``resumed``, such a rung,
+        goes on from there (the warm start is not solved again).
         """
-        problem = self.like(knots, prev_problem)
-        result = self.from_rung(problem, V, prev_result, prev_problem, progress, log)
-        result, problem = self.settle(problem, V, result, progress, log)
-        if result.success and result.criterion <= prev_result.criterion:
-            return result, problem
-        # above the rung below (whose point this family contains: IPOPT left its basin),
-        # or lost: once more in a trust region around the rung below's point
-        if log is not None:
-            cost = f"{result.iterations} it, {result.solve_time_total_s:.0f} s"
-            what = (f"came out above the rung below ({result.criterion:.6g} > "
-                    f"{prev_result.criterion:.6g}; {cost})" if result.success
-                    else f"found no feasible optimum from the rung below ({cost})")  # fmt: skip
-            log(f"ladder: K = {knots} {what}; once more in a trust region around its point")
-        boxed, settled = self.boxed(problem, V, prev_result, prev_problem, progress, log)
+        if resumed is None:
+            problem = self.like(knots, prev_problem)
+            result = self.from_rung(problem, V, prev_result, prev_problem, progress, log)
+            result, problem = self.settle(problem, V, result, progress, log)
+            if result.success and result.criterion <= prev_result.criterion:
+                return result, problem
+            # above the rung below (whose point this family contains: IPOPT left its
+            # basin), or lost: once more in a trust region around the rung below's point
+            if log is not None:
+                cost = f"{result.iterations} it, {result.solve_time_total_s:.0f} s"
+                what = (f"came out above the rung below ({result.criterion:.6g} > "
+                        f"{prev_result.criterion:.6g}; {cost})" if result.success
+                        else f"found no feasible optimum from the rung below ({cost})")  # fmt: skip
+                log(f"ladder: K = {knots} {what}; once more in a trust region around its point")
+        else:
+            result, problem = resumed.warm.result, resumed.warm.problem
+            if log is not None:
+                where = ("from its start" if resumed.centre is None else
+                         f"from {resumed.centre.result.criterion:.6g} after "
+                         f"{resumed.solved} solve(s)")  # fmt: skip
+                log(f"ladder: K = {knots} goes on in its trust region {where} (its warm "
+                    f"start: {result.criterion:.6g})")  # fmt: skip
+        warm = Rung(knots, result, problem)
+        made = None if stopped is None else _handing(stopped, knots, prev_result.criterion, warm)
+        if made is not None and resumed is None:
+            made(None, problem, None, 0)  # the warm start is done
+        boxed, settled = self.boxed(problem, V, prev_result, prev_problem, progress, log,
+                                    made=made, resumed=resumed)  # fmt: skip
         if boxed.success and (not result.success or boxed.criterion < result.criterion):
             return boxed, settled
         return result, problem
@@ -216,16 +236,18 @@ class Rungs:
         return solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
                      log=log)  # fmt: skip
 
-    def trusted(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
+    def trusted(self, problem, V: float, prev_result, prev_problem, progress=None, log=None,
+                made: Callable | None = None):  # fmt: skip
         """``problem`` solved from ``prev_result``'s point laid in (as :meth:`from_point`)
         in boxes around it, moved and widened while the optimum lies on them
-        (:func:`armswing.gait.trust.trust_region`)."""
+        (:func:`armswing.gait.trust.trust_region`). ``made``: see :meth:`boxed`."""
         from armswing.gait.trust import trust_region
 
         x0 = laid_in(prev_result, prev_problem, problem, V)
-        return trust_region(problem, V, x0, progress, log)
+        return trust_region(problem, V, x0, progress, log, solve_made=_on(made, problem))
 
-    def boxed(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
+    def boxed(self, problem, V: float, prev_result, prev_problem, progress=None, log=None,
+              made: Callable | None = None, resumed=None):  # fmt: skip
         """:meth:`trusted`, then :meth:`settle` with every re-solve a trust region around
         the optimum it mends (an unboxed re-solve can leave the basin the box found),
         each box around that optimum started from its multipliers too. Returns
@@ -236,14 +258,54 @@ class Rungs:
         against 376.275): at its 13th IPOPT raised the Hessian's regularization to 1e8,
         a MUMPS factorization at each try. With them: 39 iterations, 33 s, back at
         376.275.
+
+        ``made``, when given, is called after each box solve that has a kept solve with
+        ``(kept solve, its problem, next half-width or None, solves made)``;
+        ``resumed`` (:class:`armswing.gait.unfinished.UnfinishedRung`) goes on from the
+        last such call of a run stopped on the way: its trust region from its kept
+        solve, then the constraint generation.
         """
         from armswing.gait.trust import trust_region
 
         def resolve(p, r):
-            return trust_region(p, V, r.params, progress, log, duals=getattr(r, "duals", None))
+            return trust_region(p, V, r.params, progress, log, duals=getattr(r, "duals", None),
+                                solve_made=_on(made, p))  # fmt: skip
 
-        result = self.trusted(problem, V, prev_result, prev_problem, progress, log)
+        if resumed is None or resumed.centre is None:
+            result = self.trusted(problem, V, prev_result, prev_problem, progress, log, made)
+        else:
+            problem, result = resumed.centre.problem, resumed.centre.result
+            if resumed.radius is not None:
+                result = trust_region(problem, V, result.params, progress, log,
+                                      radius=resumed.radius, best=result, solved=resumed.solved,
+                                      solve_made=_on(made, problem))  # fmt: skip
         return self.settle(problem, V, result, progress, log, resolve=resolve)
+
+
+def _handing(stopped: Callable, knots: int, below: float, warm: Rung) -> Callable:
+    """:meth:`Rungs.boxed`'s ``made`` for rung ``knots`` of a climb (from a rung below of
+    criterion ``below``, its warm start's optimum ``warm``): each call handed to
+    ``stopped`` as an :class:`armswing.gait.unfinished.UnfinishedRung`."""
+    from armswing.gait.unfinished import UnfinishedRung
+
+    def made(box, problem, radius, solved) -> None:
+        centre = None if box is None else Rung(knots, box, problem)
+        stopped(UnfinishedRung(knots, below, warm, centre, radius, solved))
+
+    return made
+
+
+def _on(made: Callable | None, problem) -> Callable | None:
+    """A trust region's ``solve_made`` that hands its kept solves (with ``problem``) to
+    ``made`` (:meth:`Rungs.boxed`)."""
+    if made is None:
+        return None
+
+    def solve_made(kept, radius, solved) -> None:
+        if kept is not None:
+            made(kept, problem, radius, solved)
+
+    return solve_made
 
 
 @dataclass(frozen=True)
@@ -630,6 +692,8 @@ def climb_ladder(
     resume: list[Rung] | None = None,
     common_done: list[Rung] | None = None,
     common_solved: Callable[[list[Rung]], None] | None = None,
+    unfinished: Callable | None = None,
+    resume_rung=None,
 ) -> Ladder:
     """The quartic (the configured search, or ``start``) on the configuration's grid;
     the quartic again on the grid of the top rung (:func:`common_samples`,
@@ -646,7 +710,11 @@ def climb_ladder(
     that one are not solved again, unless its first rung is one :func:`quartic_on`
     would have solved again (then the climb starts afresh). ``common_solved`` and
     ``common_done`` are :func:`common_phase`'s ``solved`` and ``done``: its rungs as it
-    solves them, and those of a phase stopped on the way.
+    solves them, and those of a phase stopped on the way. ``unfinished`` is called with
+    the climb's rung in its trust region after each solve there
+    (:meth:`Rungs.climb`'s ``stopped``, its ``time_s`` the rung's time so far), and
+    ``resume_rung``, such a rung, is gone on with when it is the next rung from the
+    same rung below (else that rung is climbed afresh).
 
     Raises
     ------
@@ -692,11 +760,25 @@ def climb_ladder(
                 return ladder
         if climbed is not None:
             climbed(ladder.climb[0])
+    if resume_rung is not None and not _goes_on(resume_rung, knots, ladder.climb[-1]):
+        if log is not None:
+            log(f"ladder: the stored unfinished rung K = {resume_rung.knots} is not the "
+                f"next rung from K = {ladder.climb[-1].knots}; climbing it afresh")  # fmt: skip
+        resume_rung = None
     for k in knots:
         below = ladder.climb[-1]
         tic = time.perf_counter()
-        result, problem = rungs.climb(k, V, below.result, below.problem, progress, log)
-        step = Rung(k, result, problem, "climb", time.perf_counter() - tic)
+        spent = resume_rung.time_s if resume_rung is not None else 0.0
+
+        def stopped(u, tic=tic, spent=spent) -> None:
+            u.time_s = spent + time.perf_counter() - tic
+            unfinished(u)
+
+        result, problem = rungs.climb(k, V, below.result, below.problem, progress, log,
+                                      stopped if unfinished is not None else None,
+                                      resume_rung)  # fmt: skip
+        resume_rung = None
+        step = Rung(k, result, problem, "climb", spent + time.perf_counter() - tic)
         if rung is not None:
             rung(k, result)
         if not result.success:
@@ -715,6 +797,13 @@ def climb_ladder(
                                     common_solved)  # fmt: skip
         ladder.rises = rises(ladder.rungs)
     return ladder
+
+
+def _goes_on(unfinished, knots: list[int], below: Rung) -> bool:
+    """Whether the stored ``unfinished`` rung is the first of ``knots`` climbed from
+    ``below`` (its criterion)."""
+    first = knots[0] if knots else None
+    return unfinished.knots == first and unfinished.below == below.result.criterion
 
 
 def solve_ladder(

@@ -49,6 +49,9 @@ def trust_region(
     log: Callable[[str], None] | None = None,
     radius: float = RADIUS,
     duals: Duals | None = None,
+    best=None,
+    solved: int = 0,
+    solve_made: Callable[[object, float | None, int], None] | None = None,
 ):
     """Solve ``problem`` at speed ``V`` from ``x0`` in boxes around the current point.
 
@@ -56,6 +59,15 @@ def trust_region(
     ended with, for the solves from ``x0`` itself (a point moved by a kept solve
     has the box's own multipliers, so the boxes around it start from the point
     alone).
+
+    ``solve_made``, when given, is called after each solve with the last kept solve
+    (None while there is none), the half-width of the box that comes next (None when
+    the trust region ends there) and the number of solves made, so that a run stopped
+    on the way can keep them. Given them back (``best``, its point as ``x0``, else
+    the first ``x0`` and ``duals`` again; ``radius``; ``solved``) the trust region goes
+    on with the boxes the run not stopped would have solved next: a solve must be lower
+    than ``best`` to be kept, and it makes at most :data:`STEPS` solves in all (when
+    none is kept, the first solve after the stop stands for the first).
 
     A solve is kept when IPOPT converged (on the problem's instants) to a lower
     criterion than the last kept; whether it keeps the rules between the instants is
@@ -75,8 +87,8 @@ def trust_region(
     from armswing.gait.solve import solve
 
     x = np.asarray(x0, dtype=float)
-    kept, first, steps = None, None, []
-    for _ in range(STEPS):
+    kept, first, steps = best, None, []
+    for n in range(solved + 1, STEPS + 1):
         start = WarmStart(x, duals if kept is None else None, radius)
         result = solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
                        log=log)  # fmt: skip
@@ -98,13 +110,14 @@ def trust_region(
                 f"{', on the box' if on_box else ''}{', kept' if keep else ''}")  # fmt: skip
         if keep:
             kept, x = result, np.asarray(result.params, dtype=float)
-            if not on_box:
-                break
-            radius *= 2.0
+            radius = 2.0 * radius if on_box else 0.0
         else:
             radius /= 2.0
-            if radius < MIN_RADIUS:
-                break
+        ends = radius < MIN_RADIUS or n == STEPS
+        if solve_made is not None:
+            solve_made(kept, None if ends else radius, n)
+        if ends:
+            break
     out = kept or first
     last = next((s for s in reversed(steps) if s["kept"]), None)
     inside = last is not None and not last["on_box"]
