@@ -182,8 +182,9 @@ class Rungs:
 
         ``stopped``, when given, is called with an
         :class:`armswing.gait.unfinished.UnfinishedRung` after the warm start that needs
-        the trust region and after each of its box solves; ``resumed``, such a rung,
-        goes on from there (the warm start is not solved again).
+        the trust region and after each of its box solves once one is kept;
+        ``resumed``, such a rung, goes on from there (the warm start is not solved
+        again).
         """
         if resumed is None:
             problem = self.like(knots, prev_problem)
