@@ -110,10 +110,12 @@ def trust_region(
                 f"{', on the box' if on_box else ''}{', kept' if keep else ''}")  # fmt: skip
         if keep:
             kept, x = result, np.asarray(result.params, dtype=float)
-            radius = 2.0 * radius if on_box else 0.0
+            ends = not on_box  # inside its box: an optimum of the problem itself
+            radius *= 2.0
         else:
             radius /= 2.0
-        ends = radius < MIN_RADIUS or n == STEPS
+            ends = radius < MIN_RADIUS
+        ends = ends or n == STEPS
         if solve_made is not None:
             solve_made(kept, None if ends else radius, n)
         if ends:
