@@ -245,9 +245,12 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
     the way keeps what it measured; and after each rung of the common phase (its
     ``common_kept``, the phase's rungs so far); and, while a rung of the climb is in
     its trust region, after each solve there (its ``climb_unfinished``,
-    :func:`armswing.gait.unfinished.saved_unfinished`). ``unfinished``, such a case,
-    is gone on with from its last kept rung (and that rung's trust region), and its
-    common phase from the rungs it kept."""
+    :func:`armswing.gait.unfinished.saved_unfinished`); and, while a rung of the common
+    phase is being solved, after each of its starts and each solve of its rescue's
+    trust region (its ``common_unfinished``, :func:`armswing.gait.unfinished.saved_common`).
+    ``unfinished``, such a case, is gone on with from its last kept rung (and that
+    rung's trust region), and its common phase from the rungs it kept (and the starts
+    of the rung it was stopped in)."""
     from armswing.config import apply_overrides
     from armswing.gait.ladder import (
         CommonStop,
@@ -257,7 +260,12 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         saved_rung,
         stale_climb,
     )
-    from armswing.gait.unfinished import restored_unfinished, saved_unfinished
+    from armswing.gait.unfinished import (
+        restored_common,
+        restored_unfinished,
+        saved_common,
+        saved_unfinished,
+    )
 
     clock = time.perf_counter()
     paper, paper_problem, case = paper_quartic(rungs, mode, v, origins)
@@ -287,6 +295,14 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         case["common_kept"] = common_kept
         _log(f"{mode} {v:g}: the stored common phase has K = "
              f"{', '.join(str(r.knots) for r in common_done)}", "")  # fmt: skip
+    common_stopped = (unfinished or {}).get("common_unfinished") if resume else None
+    common_rung = None if common_stopped is None else restored_common(common_stopped, rungs, v)
+    if common_rung is not None:
+        case["common_unfinished"] = common_stopped
+        _log(f"{mode} {v:g}: the stored common phase was stopped in K = {common_rung.knots} "
+             f"after {len(common_rung.starts)} start(s)"
+             + (f" and {common_rung.solved} solve(s) of its trust region"
+                if common_rung.centre is not None else ""), "")  # fmt: skip
 
     def report(knots: int, result) -> None:
         _log(f"{mode} {v:g} climb K={knots}: {result.criterion:.6g} {result.success} "
@@ -313,6 +329,12 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
 
     def keep_common(out) -> None:
         case["common_kept"] = [saved_rung(r) for r in out]
+        case.pop("common_unfinished", None)
+        if save is not None:
+            save(case)
+
+    def keep_common_unfinished(rung) -> None:
+        case["common_unfinished"] = saved_common(rung)
         if save is not None:
             save(case)
 
@@ -322,8 +344,11 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
     ladder = climb_ladder(cfg, knots, start=paper, log=_log, rung=report,
                           stop=stop, rungs=rungs, climbed=keep, resume=resume,
                           common_done=common_done, common_solved=keep_common,
-                          unfinished=keep_unfinished, resume_rung=in_progress)  # fmt: skip
-    for key in ("climb_so_far", "climb_kept", "climb_unfinished", "common_kept"):
+                          unfinished=keep_unfinished, resume_rung=in_progress,
+                          common_unfinished=keep_common_unfinished,
+                          resume_common=common_rung)  # fmt: skip
+    for key in ("climb_so_far", "climb_kept", "climb_unfinished", "common_kept",
+                "common_unfinished"):  # fmt: skip
         case.pop(key, None)
     case["climb"] = [_rung_record(r.knots, r.result, r.problem, r.time_s, r.start, check=False)
                      for r in ladder.climb]  # fmt: skip

@@ -146,7 +146,7 @@ def test_a_rung_that_rose_gets_more_starts(monkeypatch):
     climb = [ladder.Rung(k, result(c), problem) for k, c in ((0, 10.0), (1, 12.0), (3, 8.0))]
     asked = []
 
-    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None):
+    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None, **k):
         asked.append(own.knots)
         return [
             ("next rung fitted down", result(9.0), problem_),
@@ -188,7 +188,7 @@ def test_a_first_rung_that_left_its_own_optimum_gets_more_starts(monkeypatch):
     climb = [ladder.Rung(0, result(642.846), climbed_on), ladder.Rung(1, result(589.0), problem)]
     asked = []
 
-    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None):
+    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None, **k):
         asked.append((own.knots, below is own))
         return [("own optimum, trust region", result(643.1), problem_)]
 
@@ -400,6 +400,22 @@ def test_a_stored_rung_comes_back_as_it_was(small):
     assert restored_unfinished(bare, Rungs(small), 0.8).centre is None
     with pytest.raises(ResumeError, match="holds a solve of K = 0"):
         restored_unfinished({**data, "knots": 1}, Rungs(small), 0.8)
+    from armswing.gait.unfinished import UnfinishedCommonRung, restored_common, saved_common
+
+    common = UnfinishedCommonRung(0, 123.5, problem.samples, (0.37,),
+                                  [("own optimum", Rung(0, result, problem))],
+                                  Rung(0, result, problem), 0.4, 2, 75.0)  # fmt: skip
+    data = json.loads(json.dumps(saved_common(common)))
+    back = restored_common(data, Rungs(small), 0.8)
+    assert (back.knots, back.below, back.radius, back.solved, back.time_s) == (
+        0, 123.5, 0.4, 2, 75.0)  # fmt: skip
+    assert [n for n, _ in back.starts] == ["own optimum"] and back.on(0, 123.5, problem)
+    assert not back.on(0, 123.6, problem) and not back.on(1, 123.5, problem)
+    assert not back.on(0, 123.5, Rungs(small).problem(0))  # (no constraint-only instant)
+    for r in (back.starts[0][1], back.centre):
+        assert r.result.params == result.params and r.problem.samples == problem.samples
+    with pytest.raises(ResumeError, match="holds a solve of K = 0"):
+        restored_common({**data, "knots": 1}, Rungs(small), 0.8)
 
 
 def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
@@ -488,6 +504,86 @@ def test_a_stopped_common_phase_goes_on_from_the_rungs_it_kept():
     assert len(asked) == solves
 
 
+def test_a_common_rung_stopped_in_its_rescue_goes_on_from_there():
+    """A rung of the common phase hands out its starts as it makes them, and its
+    rescue's trust region after each kept box solve; given that rung back (stopped in
+    its trust region), the phase makes none of its stored starts again, hands the trust
+    region its last kept solve to go on with, and ends where the whole phase ends. A
+    stored rung from another rung below is solved afresh."""
+    from types import SimpleNamespace
+
+    from armswing.gait import ladder
+
+    def result(c):
+        return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
+
+    problem = SimpleNamespace(samples=9, constraint_instants=np.array([0.25]))
+    own = SimpleNamespace(samples=9, constraint_instants=np.zeros(0))
+    made: list[str] = []
+    boxed_from: list = []
+
+    def from_rung(p, V, prev, prev_problem, *a, **k):  # K = 1 rises above K = 0
+        made.append(f"from_rung {prev.criterion:g}")
+        return result(12.0 if prev.criterion in (10.0, 12.0) else prev.criterion - 0.5)
+
+    def from_point(p, V, prev, prev_problem, *a, **k):
+        made.append(f"from_point {prev.criterion:g}")
+        return result(11.0)
+
+    def boxed(p, V, prev, prev_problem, progress=None, log=None, made=None, resumed=None):
+        boxed_from.append(resumed)
+        if resumed is None:
+            made(result(9.8), p, 0.2, 2)
+        made(result(9.6), p, 0.4, 3)
+        return result(9.5), p
+
+    rungs = SimpleNamespace(like=lambda k, other: problem, problem=lambda k, n, s: problem,
+                            from_rung=from_rung, from_point=from_point, boxed=boxed,
+                            settle=lambda p, V, r, *a, **k: (r, p))  # fmt: skip
+    climb = [ladder.Rung(0, result(10.0), problem), ladder.Rung(1, result(12.0), own),
+             ladder.Rung(3, result(8.0), own)]  # fmt: skip
+    whole = ladder.common_phase(rungs, climb, 0.8)
+    assert [r.result.criterion for r in whole] == [10.0, 9.5, 7.5]
+    assert whole[1].start == "previous rung, trust region"
+    every = list(made)
+
+    class StoppedError(Exception):
+        pass
+
+    handed: list[tuple] = []
+
+    def stop_in_the_box(u):
+        handed.append(([n for n, _ in u.starts], u.radius, u.solved))
+        if u.centre is not None:
+            raise StoppedError(u)
+
+    kept: list = []
+    made.clear()
+    with pytest.raises(StoppedError) as stopped:
+        ladder.common_phase(rungs, climb, 0.8, solved=lambda out: kept.append(list(out)),
+                            unfinished=stop_in_the_box)  # fmt: skip
+    assert handed == [
+        (["previous rung"], None, 0),
+        (["previous rung", "own optimum"], None, 0),
+        (["previous rung", "own optimum", "previous rung, point alone"], None, 0),
+        (["previous rung", "own optimum", "previous rung, point alone"], 0.2, 2),
+    ]
+    state = stopped.value.args[0]
+    assert state.knots == 1 and state.below == 10.0 and state.centre.result.criterion == 9.8
+    made.clear()
+    boxed_from.clear()
+    again = ladder.common_phase(rungs, climb, 0.8, done=kept[-1], resumed=state)
+    assert boxed_from == [state]  # the trust region goes on from its kept solve
+    assert made == ["from_point 8", "from_rung 9.5", "from_rung 8"]  # (none stored)
+    assert [(r.result.criterion, r.start) for r in again] == [
+        (r.result.criterion, r.start) for r in whole]  # fmt: skip
+    state.below = 10.5  # another rung below: afresh
+    made.clear()
+    boxed_from.clear()
+    ladder.common_phase(rungs, climb, 0.8, done=kept[-1], resumed=state)
+    assert made == every and boxed_from == [None]
+
+
 def test_a_rescue_mended_with_more_instants_starts_the_phase_again_there(monkeypatch):
     """When a rung's rescue finds its lowest feasible optimum only with constraint-only
     instants the phase's problem lacks (the trust region's, mended between the
@@ -511,7 +607,7 @@ def test_a_rescue_mended_with_more_instants_starts_the_phase_again_there(monkeyp
     mended = result(6.5)
     rescued: list[str] = []
 
-    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None):
+    def fake_rescue(rungs_, problem_, V, below, climb_, own, progress=None, log=None, **k):
         rescued.append(f"{own.knots} on {problem_.name}")
         return [
             ("previous rung, point alone", result(5.0, ok=False), problem_),

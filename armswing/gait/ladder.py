@@ -463,7 +463,8 @@ class Ladder:
 
 def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=None,
                  done: list[Rung] | None = None,
-                 solved: Callable[[list[Rung]], None] | None = None) -> list[Rung]:  # fmt: skip
+                 solved: Callable[[list[Rung]], None] | None = None,
+                 unfinished: Callable | None = None, resumed=None) -> list[Rung]:  # fmt: skip
     """Every rung of ``climb`` on its last rung's problem (grid and constraint-only
     instants). A rung climbed on that very problem from the rung below as reported is
     kept; any other is solved there from the reported rung below (laid in) and from
@@ -482,11 +483,24 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
     stores them); ``done``, such rungs of a phase stopped on the way, are taken as they
     are where they lie on this phase's problem (the phase starts on theirs), but for a
     first rung these rules would have rescued, which is solved again (:func:`_kept`).
+    ``unfinished`` is called, while a rung is being solved, with its starts so far
+    (:class:`armswing.gait.unfinished.UnfinishedCommonRung`, after each start and each
+    kept box solve of its rescue's trust region); ``resumed``, such a rung of a phase
+    stopped on the way, is gone on with when it is the first rung this phase solves, on
+    its problem and from the same rung below (the phase starts on its problem when the
+    stored rungs lie on another: it is of a pass started again since).
     """
-    import time
+    from armswing.gait.unfinished import CommonStarts
 
     done = list(done or [])
     top = rungs.like(climb[-1].knots, done[0].problem) if done else climb[-1].problem
+    if resumed is not None:  # the pass a stopped rung was solved in
+        on = rungs.problem(climb[-1].knots, resumed.samples, resumed.instants)
+        if on is not top and log is not None:
+            log(f"ladder: common phase goes on on {on.samples} instants with "
+                f"{on.constraint_instants.size} constraint-only instant(s), where its "
+                f"K = {resumed.knots} was stopped")  # fmt: skip
+        top = on
     out: list[Rung] = []
     carried: dict[int, tuple[str, object, object]] = {}  # what a restart was found with
     for _ in range(COMMON_PASSES):
@@ -508,17 +522,27 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
                     solved(out)
                 continue
             same = False
-            tic = time.perf_counter()
+            anchor = out[-1].result.criterion if out else own.result.criterion
+            starts = CommonStarts(own.knots, anchor, problem, unfinished, resumed)
+            if resumed is not None and log is not None:
+                log(f"ladder: common phase K = {own.knots} goes on from its "
+                    f"{len(resumed.starts)} stored start(s)" if starts.resumed else
+                    f"ladder: the stored unfinished common rung K = {resumed.knots} is not "
+                    f"this phase's K = {own.knots} from the same rung below; solving it "
+                    f"afresh")  # fmt: skip
+            resumed = None  # (the first rung solved is the stopped one, or none is)
             tries: list[tuple[str, object]] = []
             if out and not climbed_here:  # (else the climb made that very solve)
                 below = out[-1]
-                tries.append(("previous rung", rungs.from_rung(
-                    problem, V, below.result, below.problem, progress, log)))  # fmt: skip
+                res = starts.made("previous rung", problem, lambda p=problem, b=below: (
+                    rungs.from_rung(p, V, b.result, b.problem, progress, log)))  # fmt: skip
+                tries.append(("previous rung", res))
             if own.problem is problem:
                 tries.append(("climb", own.result))
             else:
-                tries.append(("own optimum", rungs.from_rung(
-                    problem, V, own.result, own.problem, progress, log)))  # fmt: skip
+                res = starts.made("own optimum", problem, lambda p=problem, o=own: (
+                    rungs.from_rung(p, V, o.result, o.problem, progress, log)))  # fmt: skip
+                tries.append(("own optimum", res))
             if own.knots in carried and carried[own.knots][2] is problem:
                 tries.append(carried[own.knots][:2])  # found here by the pass before
             good = [t for t in tries if t[1].success]
@@ -532,7 +556,7 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
             name, res = min(good, key=_feasible_first)
             if _left_basin(res, out[-1] if out else None, own):  # more starts
                 more = rescue_tries(rungs, problem, V, out[-1] if out else own, climb, own,
-                                    progress, log)  # fmt: skip
+                                    progress, log, starts=starts)  # fmt: skip
                 tries += [(n, r) for n, r, _ in more]
                 good += [(n, r) for n, r, p in more if r.success and p is problem]
                 name, res = min(good, key=_feasible_first)
@@ -543,7 +567,7 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
                 if low is not None and _feasible_first(low) < _feasible_first((name, res)):
                     restart, carried[own.knots] = low[2], low
                     break
-            out.append(Rung(own.knots, res, problem, name, time.perf_counter() - tic))
+            out.append(Rung(own.knots, res, problem, name, starts.time_s))
             if solved is not None:
                 solved(out)
             if log is not None:
@@ -562,7 +586,8 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
 
 
 def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung], own: Rung,
-                 progress=None, log=None) -> list[tuple[str, object, object]]:  # fmt: skip
+                 progress=None, log=None,
+                 starts=None) -> list[tuple[str, object, object]]:  # fmt: skip
     """More starts for a rung whose optimum came out above the rung below's (whose
     point its family contains, so IPOPT left that basin): the rung below's point
     without its multipliers (IPOPT's own barrier path from there), the same point in a
@@ -571,19 +596,31 @@ def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung]
     instants), and the climb's next richer rung fitted down to this family (least
     squares), when there is one. For the common phase's first rung ``below`` is ``own``
     (its own climb optimum stands in for the rung below). Returns ``(name, result,
-    problem it solves)``."""
+    problem it solves)``. Each start goes through ``starts``
+    (:class:`armswing.gait.unfinished.CommonStarts`, which keeps it and goes on with
+    a stopped one), when given."""
+    from armswing.gait.unfinished import CommonStarts
+
+    starts = CommonStarts(own.knots, below.result.criterion, problem) if starts is None else starts
     anchor = "own optimum" if below is own else "previous rung"
     if log is not None:
         what = "its own optimum" if below is own else f"K = {below.knots}"
         log(f"ladder: K = {own.knots} came out above {what}; more starts")
-    tries = [(f"{anchor}, point alone", rungs.from_point(
-        problem, V, below.result, below.problem, progress, log), problem)]  # fmt: skip
-    boxed, settled = rungs.boxed(problem, V, below.result, below.problem, progress, log)
-    tries.append((f"{anchor}, trust region", boxed, settled))
+    name = f"{anchor}, point alone"
+    tries = [(name, starts.made(name, problem, lambda: rungs.from_point(
+        problem, V, below.result, below.problem, progress, log)), problem)]  # fmt: skip
+    name = f"{anchor}, trust region"
+
+    def trust(made, resumed):
+        return rungs.boxed(problem, V, below.result, below.problem, progress, log,
+                           made=made, resumed=resumed)  # fmt: skip
+
+    tries.append((name, *starts.boxed(name, trust)))
     above = [r for r in climb if r.knots > own.knots]
     if above:
-        tries.append(("next rung fitted down", rungs.from_point(
-            problem, V, above[0].result, above[0].problem, progress, log), problem))  # fmt: skip
+        name = "next rung fitted down"
+        tries.append((name, starts.made(name, problem, lambda: rungs.from_point(
+            problem, V, above[0].result, above[0].problem, progress, log)), problem))  # fmt: skip
     return tries
 
 
@@ -695,6 +732,8 @@ def climb_ladder(
     common_solved: Callable[[list[Rung]], None] | None = None,
     unfinished: Callable | None = None,
     resume_rung=None,
+    common_unfinished: Callable | None = None,
+    resume_common=None,
 ) -> Ladder:
     """The quartic (the configured search, or ``start``) on the configuration's grid;
     the quartic again on the grid of the top rung (:func:`common_samples`,
@@ -715,7 +754,8 @@ def climb_ladder(
     the climb's rung in its trust region after each solve there
     (:meth:`Rungs.climb`'s ``stopped``, its ``time_s`` the rung's time so far), and
     ``resume_rung``, such a rung, is gone on with when it is the next rung from the
-    same rung below (else that rung is climbed afresh).
+    same rung below (else that rung is climbed afresh). ``common_unfinished`` and
+    ``resume_common`` are :func:`common_phase`'s ``unfinished`` and ``resumed``.
 
     Raises
     ------
@@ -795,7 +835,7 @@ def climb_ladder(
             break
     if len(ladder.climb) > 1:
         ladder.rungs = common_phase(rungs, ladder.climb, V, progress, log, common_done,
-                                    common_solved)  # fmt: skip
+                                    common_solved, common_unfinished, resume_common)  # fmt: skip
         ladder.rises = rises(ladder.rungs)
     return ladder
 
