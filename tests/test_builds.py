@@ -50,6 +50,31 @@ def test_sx_and_map_graphs_are_the_same_function(reference):
     np.testing.assert_array_equal(tr_sx.ubg, tr_map.ubg)
 
 
+@pytest.mark.parametrize("setting", [{"paths.knots": 1}, {"instants": [0.37]}])
+def test_no_background_compile_for_a_family_or_constraint_only_instants(
+    monkeypatch, tmp_path, setting
+):
+    """A problem whose library would not pay for its compile (a path family with
+    corrections: minutes of one core and GBs of memory; constraint-only instants: one
+    speed's) starts no background compile under ``compiled``: it is solved with sx,
+    and one line says so. The quartic on the same cache does start one."""
+    monkeypatch.setenv("ARMSWING_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv(compiled.BACKGROUND_ENV, "1")
+    monkeypatch.setattr(compiled, "c_compiler", lambda: "cc")
+    started: list[str] = []
+    monkeypatch.setattr(compiled, "start_background", lambda fn, key, cc: started.append(key))
+    overrides = {k: v for k, v in setting.items() if k != "instants"}
+    cfg = load_config(CONFIG, {**SMALL, "solver.build": "compiled", **overrides})
+    problem = GaitProblem(cfg, constraint_instants=setting.get("instants", ()))
+    lines: list[str] = []
+    nlp_solver(problem, lines.append)
+    assert started == [] and problem.solvers["library"] is None
+    assert problem.solvers["transcription"] is problem.transcription("sx")
+    assert any("with the sx build" in line and "only for the quartic" in line for line in lines)
+    nlp_solver(GaitProblem(load_config(CONFIG, {**SMALL, "solver.build": "compiled"})))
+    assert len(started) == 1
+
+
 @pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")
 def test_compiled_build_reaches_the_same_optimum(reference):
     _, _, _, solver_sx, sol_sx = reference

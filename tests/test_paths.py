@@ -304,3 +304,27 @@ def test_a_registered_family_must_keep_the_boundary_values():
         unregister_family("bad")
     with pytest.raises(ValueError, match="shipped"):
         register_family("bspline", bad)
+
+
+def test_a_searched_family_optimum_broken_between_the_instants_is_mended(small):
+    """A search in a family with corrections whose optimum breaks a rule between the
+    instants (K = 1 on 21 instants: the arm-swing rule, by 1.4 times its tolerance)
+    is mended by constraint generation: the result is a gait on the dense grid of the
+    problem as configured, its starts are the search's then the mend's, and the
+    constraint-only instants it needed are recorded."""
+    from armswing.gait.between import dense_check
+
+    problem = GaitProblem(apply_overrides(small, {"paths.knots": 1}))
+    result = solve(problem, starts=1)
+    searched = result.starts[0]
+    assert searched.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert not searched.success  # the search's optimum is not a gait ...
+    assert result.success and result.best_start == 1  # ... the mended one is
+    assert result.starts[1].origin == "warm" and len(result.starts) == 2
+    added = result.search["constraint_instants"]
+    assert added and all(0.0 < s < 1.0 for s in added)
+    assert dense_check(problem, np.array(result.params), 0.8).worst <= 1.0
+    assert result.optima[0]["success"] and result.optima[0]["constraint_instants"] == len(added)
+    assert "mended between the instants" in result.message
+    before = problem.evaluate(np.array(result.params), 0.8).criterion
+    assert result.criterion == pytest.approx(before, rel=1e-9)  # (the same quadrature)

@@ -227,6 +227,9 @@ def _optimum_line(o: Any) -> str:
     starts = o.get("starts")
     count = len(starts) if isinstance(starts, list) else "?"
     verdict = "feasible" if o.get("success") is True else f"not a gait: {o.get('reason')}"
+    added = o.get("constraint_instants")
+    if o.get("success") is True and isinstance(added, int) and added > 0:
+        verdict += f" (mended between the instants: {added} constraint-only instant(s))"
     return (f"    C {number('criterion', '<12.6g')} d {number('step_length', '.4f')} m  "
             f"{count} start(s)  {verdict}")  # fmt: skip
 

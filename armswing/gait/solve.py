@@ -11,6 +11,7 @@ is returned; when none succeeded, the start with the smallest violation, marked
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -119,7 +120,13 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
             if build == "compiled":
                 tr = problem.transcription("compiled")
                 nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-                library, pending = lookup(nlp, log, f"the {problem.samples}-instant NLP")
+                what = f"the {problem.samples}-instant NLP"
+                worth = compile_pays(problem)
+                library, pending = lookup(nlp, log, what, background=worth)
+                if library is None and pending is None and not worth and log is not None:
+                    log(f"solving {what} with the sx build: its C library is compiled in the "
+                        f"background only for the quartic without constraint-only instants "
+                        f"(docs/performance.md)")  # fmt: skip
                 build = "compiled" if library is not None else "sx"
                 if pending is not None:
                     cache["pending"] = (pending, time.monotonic() + RECHECK_S)
@@ -140,6 +147,16 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
                 log(f"  built the {problem.samples}-instant NLP's graph and its derivatives "
                     f"({elapsed:.1f} s)")  # fmt: skip
     return cache[kind]
+
+
+def compile_pays(problem) -> bool:
+    """Whether a background compile of ``problem``'s library pays for itself: the
+    quartic without constraint-only instants. A family with corrections has 2–5× the
+    quartic's C code (K = 4: 51 MB, 945 s of one core and 6.2 GB to compile) for
+    15–20 % less time per iteration, and constraint-only instants are one speed's;
+    their library is used when it is in the cache, and compiled in the foreground with
+    ``ARMSWING_BACKGROUND_COMPILE=0`` (docs/performance.md)."""
+    return problem.family.extra == 0 and problem.constraint_instants.size == 0
 
 
 def _switch_when_ready(problem, log) -> None:
@@ -210,7 +227,10 @@ def solve(
     from its own starting point, as without screening. Warm starts always go to the
     full grid directly, with the refinement's options (:data:`REFINE_OPTIONS`), as
     they are optima of a neighbouring problem. Every reported gait is a full-grid
-    optimum, judged on the ten times denser grid.
+    optimum, judged on the ten times denser grid. In a path family with corrections,
+    a search whose best optimum converged but breaks a rule between the instants is
+    mended by constraint generation (:func:`mended_between`) rather than solved
+    again from every start.
 
     Parameters
     ----------
@@ -289,7 +309,9 @@ def solve(
         for i in cold:
             if i not in chosen:
                 run.screened_only(i, points[i][1], screened[i], reasons[i])
-        if not any(run.outcomes[i].success for i in chosen):
+        mendable = problem.family.extra > 0 and any(
+            run.outcomes[i].status in CONVERGED for i in chosen)  # fmt: skip
+        if not any(run.outcomes[i].success for i in chosen) and not mendable:
             for i in cold:  # the screening found nothing good: solve every start in full
                 run.full(i, points[i][1], points[i][0], screened[i])
 
@@ -302,7 +324,50 @@ def solve(
         "warm": len(initial_guesses), "distinct_optima": len(result.optima),
         "best_share": search.best_share(result.optima, outcomes),
     }  # fmt: skip
+    if k > 0 and problem.family.extra > 0 and not result.success:
+        result = mended_between(problem, V, result, progress, log)
     return result
+
+
+def mended_between(problem, V: float, result: GaitResult, progress=None, log=None) -> GaitResult:
+    """A search's best optimum of a family with corrections (``paths.knots`` > 0) that
+    breaks a rule between the instants (a converged optimum the dense check fails),
+    mended by constraint generation (:func:`armswing.gait.between.enforce_between`: the
+    dense instants where it breaks one are added as constraint-only instants and it is
+    solved again from its point and multipliers), as the ladder mends each rung.
+
+    Between the instants such a family can bend where the quartic cannot: swing at
+    0.8 m/s with K = 4 on 51 instants, every start's optimum (158.174) had its sole
+    1.2e-5 m below the ground at t = 0.656 T. Returns the mended result (its starts
+    after the search's; ``search["constraint_instants"]`` the instants added; in
+    ``optima`` it stands for the optimum it was mended from, with that optimum's
+    starts), or ``result`` when it cannot be mended.
+    """
+    from armswing.gait.between import enforce_between, repairable
+
+    if not repairable(result):
+        return result
+    mended, on = enforce_between(problem, result, V, progress=progress, log=log)
+    if not mended.success:
+        return result
+    first = len(result.starts)
+    mended.starts = result.starts + [
+        dataclasses.replace(o, index=first + o.index) for o in mended.starts]  # fmt: skip
+    mended.best_start = first + mended.best_start
+    mended.solve_time_total_s += result.solve_time_total_s
+    mended.message = (f"start {result.best_start}'s optimum, mended between the instants "
+                      f"({on.constraint_instants.size} constraint-only instant(s))")  # fmt: skip
+    # the optimum it was mended from, now a gait: the same starts reached it
+    source = next((o for o in result.optima if result.best_start in o["starts"]), None)
+    reached = [*(source["starts"] if source else [result.best_start]), mended.best_start]
+    origins = [*(source["origins"] if source else []), "warm"]
+    mended.optima = [{"criterion": float(mended.criterion), "step_length": mended.step_length,
+                      "success": True, "reason": None, "starts": reached, "origins": origins,
+                      "constraint_instants": int(on.constraint_instants.size)},
+                     *(o for o in result.optima if o is not source)]  # fmt: skip
+    mended.search = {**result.search, "constraint_instants": on.constraint_instants.tolist(),
+                     "best_share": search.best_share(mended.optima, mended.starts)}  # fmt: skip
+    return mended
 
 
 def _is_optimum(origin: str) -> bool:
