@@ -19,9 +19,11 @@ simulation (dense re-check, cyclicity, record, criterion) and judged by the
 validity rules (``success``). Cases go speed by speed, and the data file is
 written after each, and after each rung of a case's climb and of its common phase
 with that rung's problem, point and multipliers, and after each solve of a climb's
-rung in its trust region: ``--resume`` goes on with an interrupted case from the
-last rung its climb kept (and the trust region of the rung after it, from its last
-kept solve) and the rungs its common phase kept (none of them is solved again). With
+rung in its trust region and each start (and trust-region solve) of a common-phase
+rung: ``--resume`` goes on with an interrupted case from the last rung its climb
+kept (and the trust region of the rung after it, from its last kept solve) and the
+rungs its common phase kept (and the starts of the rung after them; none of them is
+solved again). With
 ``--knots-from`` (a study's data) each mode climbs to the K its study cases
 ended at: the sweep over the paper's speeds (``--reuse`` copies the study's cases).
 
@@ -1157,7 +1159,8 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--resume", action="store_true",
                    help="keep the finished cases of --data, and go on with an unfinished "
                         "one from the last rung its climb kept (and the trust region of "
-                        "the rung after it) and the rungs its common phase kept")  # fmt: skip
+                        "the rung after it) and the rungs and starts its common phase "
+                        "kept")  # fmt: skip
     c.add_argument("--max-wall-time", type=float, default=300.0,
                    help="IPOPT's max_wall_time per solve (s)")  # fmt: skip
     c.add_argument("--sweep", default=str(ROOT / "results" / "sweep_paper"),
