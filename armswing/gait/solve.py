@@ -330,8 +330,9 @@ def solve(
 
 
 def mended_between(problem, V: float, result: GaitResult, progress=None, log=None) -> GaitResult:
-    """A search's best optimum of a family with corrections (``paths.knots`` > 0) that
-    breaks a rule between the instants (a converged optimum the dense check fails),
+    """A search's reported optimum (none being a gait: the least violating) in a family
+    with corrections (``paths.knots`` > 0) that breaks a rule between the instants (a
+    converged optimum the dense check fails),
     mended by constraint generation (:func:`armswing.gait.between.enforce_between`: the
     dense instants where it breaks one are added as constraint-only instants and it is
     solved again from its point and multipliers), as the ladder mends each rung.
