@@ -970,16 +970,16 @@ def report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _recomputed(meta: dict, cases: list[dict]) -> str:
-    """Which cases were computed again at a later commit (their own ``commit``), and
-    with which build where it is not the run's."""
+def _recomputed(meta: dict, cases: list[dict], verb: str = "computed again") -> str:
+    """Which cases were computed again (``verb``) at a later commit (their own
+    ``commit``), and with which build where it is not the run's."""
     later: dict[tuple[str, str], list[str]] = {}
     for c in cases:
         commit, build = c.get("commit", meta["commit"]), c.get("build", meta["build"])
         if commit != meta["commit"]:
             later.setdefault((commit, build), []).append(f"{c['mode']} {c['speed']:g}")
     parts = [
-        f"{', '.join(names)} computed again at commit `{commit}`"
+        f"{', '.join(names)} {verb} at commit `{commit}`"
         + (f" with `solver.build: {build}`" if build != meta["build"] else "")
         for (commit, build), names in later.items()
     ]  # fmt: skip
@@ -1085,6 +1085,9 @@ def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: s
         )
         caveat = ["", f"This sweep is of the previous edition: the {edition_text(meta)}, "
                   f"not this page's {edition_text(study)}; {rest}."]  # fmt: skip
+    own = [c for c in cases if not c.get("reused")]  # (a copied case keeps its study's commit)
+    later = _recomputed(meta, own, "finished by a later run")  # " (…)" or ""
+    later = f"; {later[2:-1]}" if later else ""
     out = [
         title,
         "",
@@ -1093,7 +1096,7 @@ def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: s
         + _rungs_note(meta, cases)
         + _copied_note(meta, cases)
         + f" (computed at commit `{meta['commit']}`, {meta['started']} to "
-        f"{_sweep_end(meta, cases)}, `solver.build: {meta['build']}`).",
+        f"{_sweep_end(meta, cases)}, `solver.build: {meta['build']}`{later}).",
         *caveat,
         "",
         "| mode | V (m/s) | quartic | converged (K) | quartic above converged | stopped because |",
