@@ -58,15 +58,8 @@ class UnfinishedRung:
 
 def saved_unfinished(rung: UnfinishedRung) -> dict:
     """``rung`` as JSON-able data (:func:`restored_unfinished`)."""
-    return {
-        "knots": rung.knots,
-        "below": rung.below,
-        "warm": saved_rung(rung.warm),
-        "centre": None if rung.centre is None else saved_rung(rung.centre),
-        "radius": rung.radius,
-        "solved": rung.solved,
-        "time_s": rung.time_s,
-    }
+    return {"knots": rung.knots, "below": rung.below, "warm": saved_rung(rung.warm),
+            **_saved_trust(rung)}  # fmt: skip
 
 
 def restored_unfinished(data: dict, rungs: Rungs, V: float) -> UnfinishedRung:
@@ -80,15 +73,34 @@ def restored_unfinished(data: dict, rungs: Rungs, V: float) -> UnfinishedRung:
     """
     knots = int(data["knots"])
     warm = restored_rung(data["warm"], rungs, V)
+    centre, radius, solved, time_s = _restored_trust(data, rungs, V)
+    _of_rung(knots, [warm, centre], "unfinished rung")
+    return UnfinishedRung(knots, float(data["below"]), warm, centre, radius, solved, time_s)
+
+
+def _saved_trust(rung) -> dict:
+    """A stopped rung's trust region (``centre``, ``radius``, ``solved``) and time."""
+    return {
+        "centre": None if rung.centre is None else saved_rung(rung.centre),
+        "radius": rung.radius,
+        "solved": rung.solved,
+        "time_s": rung.time_s,
+    }
+
+
+def _restored_trust(data: dict, rungs: Rungs, V: float) -> tuple:
+    """Inverse of :func:`_saved_trust`: ``(centre, radius, solved, time_s)``."""
     centre = None if data.get("centre") is None else restored_rung(data["centre"], rungs, V)
-    for r in (warm, centre):
-        if r is not None and r.knots != knots:
-            raise ResumeError(f"the stored unfinished rung K = {knots} holds a solve of "
-                              f"K = {r.knots}")  # fmt: skip
     radius = data.get("radius")
-    return UnfinishedRung(knots, float(data["below"]), warm, centre,
-                          None if radius is None else float(radius), int(data.get("solved", 0)),
-                          float(data.get("time_s", 0.0)))  # fmt: skip
+    return (centre, None if radius is None else float(radius), int(data.get("solved", 0)),
+            float(data.get("time_s", 0.0)))  # fmt: skip
+
+
+def _of_rung(knots: int, solves: list, what: str) -> None:
+    """Refuse stored ``solves`` (None: absent) of another rung than ``knots``."""
+    for r in solves:
+        if r is not None and r.knots != knots:
+            raise ResumeError(f"the stored {what} K = {knots} holds a solve of K = {r.knots}")
 
 
 @dataclass
@@ -214,10 +226,7 @@ def saved_common(rung: UnfinishedCommonRung) -> dict:
         "samples": rung.samples,
         "instants": list(rung.instants),
         "starts": [{"name": n, "rung": saved_rung(r)} for n, r in rung.starts],
-        "centre": None if rung.centre is None else saved_rung(rung.centre),
-        "radius": rung.radius,
-        "solved": rung.solved,
-        "time_s": rung.time_s,
+        **_saved_trust(rung),
     }
 
 
@@ -231,15 +240,8 @@ def restored_common(data: dict, rungs: Rungs, V: float) -> UnfinishedCommonRung:
     """
     knots = int(data["knots"])
     starts = [(str(s["name"]), restored_rung(s["rung"], rungs, V)) for s in data["starts"]]
-    centre = None if data.get("centre") is None else restored_rung(data["centre"], rungs, V)
-    for r in [r for _, r in starts] + [centre]:
-        if r is not None and r.knots != knots:
-            raise ResumeError(f"the stored unfinished common rung K = {knots} holds a solve "
-                              f"of K = {r.knots}")  # fmt: skip
-    radius = data.get("radius")
-    return UnfinishedCommonRung(
-        knots, float(data["below"]), int(data["samples"]),
-        tuple(float(s) for s in data["instants"]), starts, centre,
-        None if radius is None else float(radius), int(data.get("solved", 0)),
-        float(data.get("time_s", 0.0)),
-    )  # fmt: skip
+    centre, radius, solved, time_s = _restored_trust(data, rungs, V)
+    _of_rung(knots, [r for _, r in starts] + [centre], "unfinished common rung")
+    instants = tuple(float(s) for s in data["instants"])
+    return UnfinishedCommonRung(knots, float(data["below"]), int(data["samples"]), instants,
+                                starts, centre, radius, solved, time_s)  # fmt: skip
