@@ -534,15 +534,15 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
             tries: list[tuple[str, object]] = []
             if out and not climbed_here:  # (else the climb made that very solve)
                 below = out[-1]
-                res = starts.made("previous rung", problem, lambda p=problem, b=below: (
-                    rungs.from_rung(p, V, b.result, b.problem, progress, log)))  # fmt: skip
-                tries.append(("previous rung", res))
+                tries.append(("previous rung", starts.made(
+                    "previous rung", rungs.from_rung, problem, V, below.result, below.problem,
+                    progress, log)))  # fmt: skip
             if own.problem is problem:
                 tries.append(("climb", own.result))
             else:
-                res = starts.made("own optimum", problem, lambda p=problem, o=own: (
-                    rungs.from_rung(p, V, o.result, o.problem, progress, log)))  # fmt: skip
-                tries.append(("own optimum", res))
+                tries.append(("own optimum", starts.made(
+                    "own optimum", rungs.from_rung, problem, V, own.result, own.problem,
+                    progress, log)))  # fmt: skip
             if own.knots in carried and carried[own.knots][2] is problem:
                 tries.append(carried[own.knots][:2])  # found here by the pass before
             good = [t for t in tries if t[1].success]
@@ -586,8 +586,8 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
 
 
 def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung], own: Rung,
-                 progress=None, log=None,
-                 starts=None) -> list[tuple[str, object, object]]:  # fmt: skip
+                 progress=None, log=None, *,
+                 starts) -> list[tuple[str, object, object]]:  # fmt: skip
     """More starts for a rung whose optimum came out above the rung below's (whose
     point its family contains, so IPOPT left that basin): the rung below's point
     without its multipliers (IPOPT's own barrier path from there), the same point in a
@@ -596,31 +596,23 @@ def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung]
     instants), and the climb's next richer rung fitted down to this family (least
     squares), when there is one. For the common phase's first rung ``below`` is ``own``
     (its own climb optimum stands in for the rung below). Returns ``(name, result,
-    problem it solves)``. Each start goes through ``starts``
-    (:class:`armswing.gait.unfinished.CommonStarts`, which keeps it and goes on with
-    a stopped one), when given."""
-    from armswing.gait.unfinished import CommonStarts
-
-    starts = CommonStarts(own.knots, below.result.criterion, problem) if starts is None else starts
+    problem it solves)``. Each start goes through ``starts``, the rung's
+    :class:`armswing.gait.unfinished.CommonStarts` (which keeps it and goes on with a
+    stopped one)."""
     anchor = "own optimum" if below is own else "previous rung"
     if log is not None:
         what = "its own optimum" if below is own else f"K = {below.knots}"
         log(f"ladder: K = {own.knots} came out above {what}; more starts")
+    from_below = (V, below.result, below.problem, progress, log)
     name = f"{anchor}, point alone"
-    tries = [(name, starts.made(name, problem, lambda: rungs.from_point(
-        problem, V, below.result, below.problem, progress, log)), problem)]  # fmt: skip
+    tries = [(name, starts.made(name, rungs.from_point, problem, *from_below), problem)]
     name = f"{anchor}, trust region"
-
-    def trust(made, resumed):
-        return rungs.boxed(problem, V, below.result, below.problem, progress, log,
-                           made=made, resumed=resumed)  # fmt: skip
-
-    tries.append((name, *starts.boxed(name, trust)))
+    tries.append((name, *starts.boxed(name, rungs.boxed, problem, *from_below)))
     above = [r for r in climb if r.knots > own.knots]
     if above:
         name = "next rung fitted down"
-        tries.append((name, starts.made(name, problem, lambda: rungs.from_point(
-            problem, V, above[0].result, above[0].problem, progress, log)), problem))  # fmt: skip
+        tries.append((name, starts.made(name, rungs.from_point, problem, V, above[0].result,
+                                        above[0].problem, progress, log), problem))  # fmt: skip
     return tries
 
 

@@ -175,32 +175,33 @@ class CommonStarts:
     def _stored(self, name: str) -> Rung | None:
         return next((r for n, r in self.state.starts if n == name), None)
 
-    def made(self, name: str, problem, solve: Callable[[], object]):
-        """The result of start ``name`` (``solve()``, a solve of ``problem``)."""
+    def made(self, name: str, solve: Callable, problem, *args):
+        """The result of start ``name``: ``solve(problem, *args)``, a solve of
+        ``problem`` (e.g. :meth:`armswing.gait.ladder.Rungs.from_rung`)."""
         stored = self._stored(name)
         if stored is not None:
             return stored.result
-        result = solve()
+        result = solve(problem, *args)
         self._keep(name, Rung(self.knots, result, problem))
         return result
 
-    def boxed(self, name: str, solve: Callable) -> tuple[object, object]:
-        """``(result, problem)`` of the trust region ``name``:
-        ``solve(made, resumed)`` with :meth:`armswing.gait.ladder.Rungs.boxed`'s
-        ``made`` and ``resumed``."""
+    def boxed(self, name: str, solve: Callable, problem, *args) -> tuple[object, object]:
+        """``(result, problem it solves)`` of the trust region ``name``:
+        ``solve(problem, *args, made=…, resumed=…)``, with
+        :meth:`armswing.gait.ladder.Rungs.boxed`'s ``made`` and ``resumed``."""
         stored = self._stored(name)
         if stored is not None:
             return stored.result, stored.problem
 
-        def made(box, problem, radius, solved) -> None:
-            self.state.centre = Rung(self.knots, box, problem)
+        def made(box, on, radius, solved) -> None:
+            self.state.centre = Rung(self.knots, box, on)
             self.state.radius, self.state.solved = radius, solved
             self._hand()
 
         resumed = self.state if self.state.centre is not None else None
-        result, problem = solve(made, resumed)
-        self._keep(name, Rung(self.knots, result, problem))
-        return result, problem
+        result, settled = solve(problem, *args, made=made, resumed=resumed)
+        self._keep(name, Rung(self.knots, result, settled))
+        return result, settled
 
     def _keep(self, name: str, rung: Rung) -> None:
         self.state.starts.append((name, rung))
