@@ -970,20 +970,26 @@ def report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _recomputed(meta: dict, cases: list[dict], verb: str = "computed again") -> str:
-    """Which cases were computed again (``verb``) at a later commit (their own
-    ``commit``), and with which build where it is not the run's."""
+def _recomputed(meta: dict, cases: list[dict]) -> str:
+    """Which cases were computed again at a later commit (their own ``commit``), and
+    with which build where it is not the run's: `` (…)``, or "" when none was."""
+    parts = _later_commits(meta, cases, "computed again")
+    return f" ({'; '.join(parts)})" if parts else ""
+
+
+def _later_commits(meta: dict, cases: list[dict], verb: str) -> list[str]:
+    """One phrase per later commit (and build, where it is not the run's) that
+    computed some of ``cases``: "held 1.1 ``verb`` at commit `…`"."""
     later: dict[tuple[str, str], list[str]] = {}
     for c in cases:
         commit, build = c.get("commit", meta["commit"]), c.get("build", meta["build"])
         if commit != meta["commit"]:
             later.setdefault((commit, build), []).append(f"{c['mode']} {c['speed']:g}")
-    parts = [
+    return [
         f"{', '.join(names)} {verb} at commit `{commit}`"
         + (f" with `solver.build: {build}`" if build != meta["build"] else "")
         for (commit, build), names in later.items()
     ]  # fmt: skip
-    return f" ({'; '.join(parts)})" if parts else ""
 
 
 def _rungs_note(meta: dict, cases: list[dict]) -> str:
@@ -1086,8 +1092,7 @@ def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: s
         caveat = ["", f"This sweep is of the previous edition: the {edition_text(meta)}, "
                   f"not this page's {edition_text(study)}; {rest}."]  # fmt: skip
     own = [c for c in cases if not c.get("reused")]  # (a copied case keeps its study's commit)
-    later = _recomputed(meta, own, "finished by a later run")  # " (…)" or ""
-    later = f"; {later[2:-1]}" if later else ""
+    later = "".join(f"; {p}" for p in _later_commits(meta, own, "finished by a later run"))
     out = [
         title,
         "",
