@@ -480,7 +480,7 @@ def ready_library(key: str) -> Path | None:
 
 
 def lookup(
-    nlp: dict, log: Log | None = None, what: str = "the NLP", background: bool = True
+    nlp: dict, log: Log | None = None, what: str = "the NLP", unpaid: str | None = None
 ) -> tuple[Path | None, str | None]:
     """``(library, pending)``: the compiled library of ``nlp``, or None when the
     caller should use the ``sx`` build now; ``pending`` is the key of a library being
@@ -488,8 +488,9 @@ def lookup(
 
     From the cache when a verified library is there. Otherwise, with background
     compiling on (:func:`background_enabled`), a detached process compiles it for
-    the next run, ``log`` says so, and None is returned (with ``background`` False,
-    none is started: a library that would not pay for its compile); with it off the
+    the next run, ``log`` says so, and None is returned (none is started for a library
+    that would not pay for its compile, ``unpaid`` saying why; ``log`` says that); with
+    it off the
     library is compiled now (``log`` gets a line every :data:`HEARTBEAT_S` s). None,
     with a warning naming the cause, when the cache is not private, no C compiler is
     found, or the build fails.
@@ -507,7 +508,9 @@ def lookup(
             reason = "no C compiler was found (set CC or install gcc)"
         elif (refused := still_refused(paths)) is not None:
             reason = refused
-        elif background_enabled() and not background:
+        elif background_enabled() and unpaid is not None:
+            if log is not None:
+                log(f"solving {what} with the sx build: {unpaid}")
             return None, None
         elif background_enabled():
             failed = paths["failed"]

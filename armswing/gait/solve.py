@@ -120,13 +120,11 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
             if build == "compiled":
                 tr = problem.transcription("compiled")
                 nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-                what = f"the {problem.samples}-instant NLP"
-                worth = compile_pays(problem)
-                library, pending = lookup(nlp, log, what, background=worth)
-                if library is None and pending is None and not worth and log is not None:
-                    log(f"solving {what} with the sx build: its C library is compiled in the "
-                        f"background only for the quartic without constraint-only instants "
-                        f"(docs/performance.md)")  # fmt: skip
+                unpaid = None if compile_pays(problem) else (
+                    "its C library is compiled in the background only for the quartic "
+                    "without constraint-only instants (docs/performance.md)")  # fmt: skip
+                library, pending = lookup(nlp, log, f"the {problem.samples}-instant NLP",
+                                          unpaid)  # fmt: skip
                 build = "compiled" if library is not None else "sx"
                 if pending is not None:
                     cache["pending"] = (pending, time.monotonic() + RECHECK_S)
@@ -286,6 +284,7 @@ def solve(
             )
 
     run = _Runner(problem, V, log, progress)
+    corrections = problem.family.extra > 0  # (a search there is mended between the instants)
     cold = [i for i, (_, origin) in enumerate(points) if not _is_optimum(origin)]
     for i, (x0, origin) in enumerate(points):
         if _is_optimum(origin):  # an optimum of a neighbouring problem: start as a refinement
@@ -309,8 +308,7 @@ def solve(
         for i in cold:
             if i not in chosen:
                 run.screened_only(i, points[i][1], screened[i], reasons[i])
-        mendable = problem.family.extra > 0 and any(
-            run.outcomes[i].status in CONVERGED for i in chosen)  # fmt: skip
+        mendable = corrections and any(run.outcomes[i].status in CONVERGED for i in chosen)
         if not any(run.outcomes[i].success for i in chosen) and not mendable:
             for i in cold:  # the screening found nothing good: solve every start in full
                 run.full(i, points[i][1], points[i][0], screened[i])
@@ -324,7 +322,7 @@ def solve(
         "warm": len(initial_guesses), "distinct_optima": len(result.optima),
         "best_share": search.best_share(result.optima, outcomes),
     }  # fmt: skip
-    if k > 0 and problem.family.extra > 0 and not result.success:
+    if k > 0 and corrections and not result.success:
         result = mended_between(problem, V, result, progress, log)
     return result
 
