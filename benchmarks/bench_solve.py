@@ -9,7 +9,10 @@ jac_g, hess_l, from the solver's statistics). Medians and spreads of one run.
 build, the start solved on the coarse screening grid, then refined on the full grid
 from the screening's point and multipliers (its time is both IPOPT runs);
 ``screened-point`` refines from the point alone, ``screened-adaptive`` screens with
-IPOPT's adaptive barrier.
+IPOPT's adaptive barrier, ``screened-mumps`` uses IPOPT's MUMPS in place of
+armswing's arrowhead KKT solver (``solver.linear_solver``), ``screened-previous``
+MUMPS and CasADi's own Lagrangian Hessian in place of the structured one (the
+default path before both).
 
 Baseline: SciPy's SLSQP with finite-difference gradients of numeric objective and
 constraint functions (what MATLAB's fmincon does by default, the paper's tool),
@@ -50,15 +53,23 @@ SOLVE = importlib.import_module("armswing.gait.solve")  # the package also names
 FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
 #: the builds that run the default path (screening, then refinement)
-SCREENED = ("screened", "screened-adaptive", "screened-point")
+SCREENED = ("screened", "screened-adaptive", "screened-point", "screened-mumps",
+            "screened-previous")  # fmt: skip
 
 
 def one_run(mode: str, build: str, speed: float) -> dict:
-    """Build the problem and its solver, then solve once from the nominal guess."""
-    cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": build})
+    """Build the problem and its solver, then solve once from the nominal guess, the
+    plain way: CasADi's own Lagrangian Hessian and IPOPT's MUMPS, no screening (the
+    ``sx`` row is the plain SX build of CasADi's examples)."""
+    cfg = load_config(f"configs/{mode}_0.8.yaml",
+                      {"solver.build": build, "solver.linear_solver": "mumps"})  # fmt: skip
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
-    solver = nlp_solver(problem)
+    saved, SOLVE.STRUCTURED_HESSIAN = SOLVE.STRUCTURED_HESSIAN, False
+    try:
+        solver = nlp_solver(problem)
+    finally:
+        SOLVE.STRUCTURED_HESSIAN = saved
     build_s = time.perf_counter() - tic
     tr = problem.transcription(build)
     x0 = nominal_guess(problem, speed)
@@ -80,24 +91,32 @@ def one_run(mode: str, build: str, speed: float) -> dict:
 
 
 def one_run_screened(
-    mode: str, speed: float, screen_options: dict | None = None, carry: bool = True
+    mode: str,
+    speed: float,
+    screen_options: dict | None = None,
+    carry: bool = True,
+    overrides: dict | None = None,
+    structured: bool = True,
 ) -> dict:
     """The default path of ``armswing-opt`` for one start: compiled build, the start
     screened on the coarse grid, then refined on the full grid (``screen_options``:
     IPOPT options of the screening solve in place of ``SCREEN_OPTIONS``; ``carry``:
-    the refinement starts from the screening's multipliers, ``CARRY_MULTIPLIERS``)."""
-    saved = SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS
+    the refinement starts from the screening's multipliers, ``CARRY_MULTIPLIERS``;
+    ``overrides``: configuration keys, e.g. ``solver.linear_solver``; ``structured``:
+    the structured Lagrangian Hessian, ``STRUCTURED_HESSIAN``)."""
+    saved = SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS, SOLVE.STRUCTURED_HESSIAN
+    SOLVE.STRUCTURED_HESSIAN = structured
     if screen_options is not None:
         SOLVE.SCREEN_OPTIONS = screen_options
     SOLVE.CARRY_MULTIPLIERS = carry
     try:
-        return _one_run_screened(mode, speed)
+        return _one_run_screened(mode, speed, overrides or {})
     finally:
-        SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS = saved
+        SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS, SOLVE.STRUCTURED_HESSIAN = saved
 
 
-def _one_run_screened(mode: str, speed: float) -> dict:
-    cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": "compiled"})
+def _one_run_screened(mode: str, speed: float, overrides: dict) -> dict:
+    cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": "compiled", **overrides})
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
     nlp_solver(problem.screening_problem())
@@ -174,6 +193,11 @@ def bench_builds(modes, builds, runs: int, speed: float) -> dict:
                 return one_run_screened(mode, speed, {"ipopt.mu_strategy": "adaptive"})
             if build == "screened-point":  # the refinement without the multipliers
                 return one_run_screened(mode, speed, carry=False)
+            if build == "screened-mumps":  # IPOPT's MUMPS instead of the arrowhead solver
+                return one_run_screened(mode, speed, overrides={"solver.linear_solver": "mumps"})
+            if build == "screened-previous":  # MUMPS and CasADi's Hessian (before 2026-12-21)
+                return one_run_screened(mode, speed, overrides={"solver.linear_solver": "mumps"},
+                                        structured=False)  # fmt: skip
             return one_run(mode, build, speed)
 
         first = {}

@@ -76,6 +76,7 @@ solver:
   refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
   search: quick              # quick | thorough (4x starts, >= 4 refinements, other modes' optima as starts)
   build: compiled           # sx | map | compiled (C, compiled once, cached)
+  linear_solver: arrowhead   # arrowhead (armswing's own KKT solver) | mumps
   ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}
 
 verify:                      # closed-loop simulation check of the optimized gait

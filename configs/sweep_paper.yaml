@@ -71,6 +71,7 @@ solver:
   refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
   search: thorough           # 4 x 8 starts, >= 4 refinements; the sweep seeds across modes itself
   build: compiled            # sx | map | compiled (the C libraries are cached)
+  linear_solver: arrowhead   # arrowhead (armswing's own KKT solver) | mumps
   ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}
 
 verify:                      # closed-loop simulation check of the optimized gait

@@ -72,6 +72,7 @@ solver:
   screen_samples: null       # off: every start solved on the full grid
   refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
   build: compiled            # sx | map | compiled (the C libraries are cached)
+  linear_solver: arrowhead   # arrowhead (armswing's own KKT solver) | mumps
   ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}
 
 verify:                      # closed-loop simulation check of the optimized gait

@@ -62,7 +62,7 @@ def test_no_background_compile_for_a_family_or_constraint_only_instants(
     monkeypatch.setenv(compiled.BACKGROUND_ENV, "1")
     monkeypatch.setattr(compiled, "c_compiler", lambda: "cc")
     started: list[str] = []
-    monkeypatch.setattr(compiled, "start_background", lambda fn, key, cc: started.append(key))
+    monkeypatch.setattr(compiled, "start_background", lambda fn, key, cc, hess: started.append(key))
     overrides = {k: v for k, v in setting.items() if k != "instants"}
     cfg = load_config(CONFIG, {**SMALL, "solver.build": "compiled", **overrides})
     problem = GaitProblem(cfg, constraint_instants=setting.get("instants", ()))
@@ -82,6 +82,35 @@ def test_compiled_build_reaches_the_same_optimum(reference):
     assert solver_c.stats()["return_status"] == solver_sx.stats()["return_status"]
     assert float(sol_c["f"]) == pytest.approx(float(sol_sx["f"]), rel=1e-8)
     np.testing.assert_allclose(np.array(sol_c["x"]), np.array(sol_sx["x"]), atol=1e-6)
+
+
+@pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")
+def test_the_compiled_library_carries_the_structured_hessian(reference):
+    """The library's ``nlp_hess_l`` is armswing.gait.hessian's (its key says so), and
+    equals CasADi's own Hessian of the SX graph at a random point."""
+    import casadi as ca
+
+    from armswing.gait.hessian import lagrangian_hessian
+
+    problem, tr_sx, x0, _, _ = reference
+    tr = problem.transcription("compiled")
+    nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
+    assert compiled.library_key(nlp, hessian=True) != compiled.library_key(nlp)
+    library, _ = compiled.lookup(nlp, hessian=lambda: lagrangian_hessian(problem, tr.row_layout))
+    assert library is not None  # cached by test_compiled_build_reaches_the_same_optimum
+    theirs = ca.external("nlp_hess_l", str(library))
+    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", tr_sx.g.size1())
+    exact = ca.Function(
+        "h",
+        [tr_sx.x, tr_sx.p, lam_f, lam_g],
+        [ca.triu(ca.hessian(lam_f * tr_sx.f + ca.dot(lam_g, tr_sx.g), tr_sx.x)[0])],
+    )
+    rng = np.random.default_rng(11)
+    x, lg = x0 + 0.02 * rng.standard_normal(x0.size), rng.standard_normal(tr.g.size1())
+    p = tr.parameters(0.8)
+    want = np.array(exact(x, p, 1.3, lg))
+    for hess in (theirs, lagrangian_hessian(problem, tr.row_layout)):
+        assert np.abs(np.array(hess(x, p, 1.3, lg)) - want).max() <= 1e-11 * np.abs(want).max()
 
 
 @pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")

@@ -191,10 +191,10 @@ def test_a_compile_that_would_exhaust_the_memory_is_not_started(cache, monkeypat
     """Refused for memory: nothing compiled, nothing left behind but a note of the C
     code's size, so that the next run refuses at once without writing the C code
     again; once the memory suffices, the compile runs and the note goes."""
-    ran, real = [], compiled._compile
+    ran, real = [], compiled.run_compiler
     built, real_build = [], compiled._build
     monkeypatch.setattr(compiled, "available_memory", lambda: 1_000_000)  # 1 MB free
-    monkeypatch.setattr(compiled, "_compile", lambda *a: (ran.append(a), real(*a)))
+    monkeypatch.setattr(compiled, "run_compiler", lambda *a: (ran.append(a), real(*a)))
     monkeypatch.setattr(compiled, "_build", lambda *a: (built.append(a), real_build(*a)))
     with pytest.warns(RuntimeWarning, match=r"would take about .* GB of memory"):
         assert compiled.compiled_or_none(tiny_nlp()) is None

@@ -32,6 +32,8 @@ Search = Literal["quick", "thorough"]
 QUADRATURES: tuple[str, ...] = ("simpson", "trapezoid")
 SPACINGS: tuple[str, ...] = ("even", "graded")
 BUILDS: tuple[str, ...] = ("sx", "map", "jit", "compiled")
+LinearSolver = Literal["arrowhead", "mumps"]
+LINEAR_SOLVERS: tuple[str, ...] = ("arrowhead", "mumps")  # armswing.gait.arrowhead
 SEARCHES: tuple[str, ...] = ("quick", "thorough")
 
 #: largest grid (instants per step) and count (starts, refinements, simulated steps):
@@ -211,6 +213,11 @@ class Solver(_Section):
     without a C compiler) or
     ``"compiled"`` (the mapped NLP compiled to C once and cached on disk; the
     fastest per solve; falls back to ``"sx"`` with a warning without a C compiler)."""
+    linear_solver: LinearSolver = "arrowhead"
+    """IPOPT's linear solver: ``"arrowhead"`` (armswing's own, for matrices whose
+    few decision values couple with every row; :mod:`armswing.gait.arrowhead`;
+    MUMPS with a warning without a C compiler) or ``"mumps"`` (IPOPT's default). A
+    ``linear_solver`` among the raw ``ipopt`` options takes precedence."""
     ipopt: IpoptOptions = field(default_factory=IpoptOptions)
     """Raw IPOPT options (name -> str/int/float/bool), checked against IPOPT's own
     option table (name, type, range) and tried on a tiny problem when the
@@ -231,6 +238,7 @@ class Solver(_Section):
         "refine": _integer(1, MAX_COUNT),
         "search": _choice(SEARCHES),
         "build": _choice(BUILDS),
+        "linear_solver": _choice(LINEAR_SOLVERS),
         "ipopt": _ipopt,
     }
 

@@ -146,11 +146,19 @@ def nlp_function(nlp: dict) -> ca.Function:
     return ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
 
 
-def library_key(nlp: dict | ca.Function) -> str:
-    """Hash of everything that decides the compiled code."""
+#: the module that assembles the structured Lagrangian Hessian (its code is part of
+#: the key of a library built with it)
+HESSIAN_SOURCE = Path(__file__).with_name("hessian.py")
+
+
+def library_key(nlp: dict | ca.Function, hessian: bool = False) -> str:
+    """Hash of everything that decides the compiled code (``hessian``: the library
+    carries the Hessian of :mod:`armswing.gait.hessian`, whose code then counts too)."""
     fn = nlp if isinstance(nlp, ca.Function) else nlp_function(nlp)
     digest = hashlib.sha256()
     digest.update(fn.serialize().encode())
+    if hessian:
+        digest.update(HESSIAN_SOURCE.read_bytes())
     digest.update(ca.__version__.encode())
     digest.update(" ".join(CFLAGS).encode())
     digest.update(FORMAT.encode())
@@ -192,7 +200,7 @@ def verified_library(folder: Path, key: str, locked: bool = False) -> Path | Non
         return library if _exists(library) else None
     if locked:
         return _remove_bad(paths)
-    with _locked(paths["lock"]):  # not while a builder is installing a fresh one
+    with file_lock(paths["lock"]):  # not while a builder is installing a fresh one
         if not _exists(library) or _entry_ok(paths, key):
             return library if _exists(library) else None
         return _remove_bad(paths)
@@ -229,7 +237,7 @@ def _entry_ok(paths: dict[str, Path], key: str) -> bool:
 
 
 @contextmanager
-def _locked(path: Path, blocking: bool = True) -> Iterator[bool]:
+def file_lock(path: Path, blocking: bool = True) -> Iterator[bool]:
     """Hold an exclusive lock on ``path``; yields False when ``blocking`` is off and
     another process holds it."""
     fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
@@ -247,9 +255,16 @@ def _locked(path: Path, blocking: bool = True) -> Iterator[bool]:
         os.close(fd)
 
 
-def build_library(fn: ca.Function, key: str, compiler: str, log: Log | None = None) -> Path:
+def build_library(
+    fn: ca.Function,
+    key: str,
+    compiler: str,
+    log: Log | None = None,
+    hessian: ca.Function | None = None,
+) -> Path:
     """Compile ``fn`` (an NLP function, :func:`nlp_function`) into the cache under
-    ``key`` and return the library (at once when it is cached already).
+    ``key`` and return the library (at once when it is cached already); ``hessian``:
+    the library's Lagrangian Hessian (``nlp_hess_l``) in place of CasADi's own.
 
     Raises
     ------
@@ -264,13 +279,13 @@ def build_library(fn: ca.Function, key: str, compiler: str, log: Log | None = No
     library = verified_library(folder, key)
     if library is not None:
         return library
-    with _locked(paths["lock"]):
+    with file_lock(paths["lock"]):
         library = verified_library(folder, key, locked=True)
         if library is not None:  # built by another process meanwhile
             return library
-        with _locked(folder / "compiler.lock"):  # one compiler at a time per cache
+        with file_lock(folder / "compiler.lock"):  # one compiler at a time per cache
             try:
-                _build(fn, key, compiler, paths, log)
+                _build(fn, key, compiler, paths, log, hessian)
             except MemoryRefusedError as exc:  # remembered: the next run need not write
                 with suppress(OSError):  # the C code again to find out
                     atomic_write_json(paths["refused"], {"source_bytes": exc.source_bytes})
@@ -297,25 +312,20 @@ def still_refused(paths: dict[str, Path]) -> str | None:
     return None
 
 
-def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log) -> None:
+def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log,
+           hessian: ca.Function | None = None) -> None:  # fmt: skip
     folder = paths["library"].parent
     temps: list[Path] = []
     try:
         with tempfile.TemporaryDirectory(prefix="armswing-cg-") as tmp:
             source = Path(tmp) / f"nlp_{key}.c"
             try:
-                solver = ca.nlpsol("gen", "ipopt", fn, {"print_time": False})
-                here = os.getcwd()
-                try:
-                    os.chdir(tmp)  # CasADi writes the C file into the working folder
-                    solver.generate_dependencies(source.name)
-                finally:
-                    os.chdir(here)
+                _write_code(fn, hessian, source)
             except (RuntimeError, OSError) as exc:
                 raise BuildError(f"CasADi could not write the C code ({_short(exc)})") from exc
             built = Path(tmp) / paths["library"].name
             _check_memory(source.stat().st_size)
-            _compile(compiler, source, built, log)
+            run_compiler(compiler, source, built, log)
             tmp_lib = folder / f".{paths['library'].name}.{os.getpid()}.tmp"
             tmp_rec = folder / f".{paths['record'].name}.{os.getpid()}.tmp"
             temps += [tmp_lib, tmp_rec]
@@ -338,6 +348,29 @@ def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log
     finally:
         for p in temps:
             p.unlink(missing_ok=True)
+
+
+def _write_code(fn: ca.Function, hessian: ca.Function | None, source: Path) -> None:
+    """The C code of the NLP's functions as IPOPT calls them (``nlp_f``, ``nlp_g``,
+    ``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l`` …), with ``hessian`` as
+    ``nlp_hess_l`` when given (``generate_dependencies`` leaves a given one out)."""
+    opts = {"print_time": False} if hessian is None else {"print_time": False,
+                                                           "hess_lag": hessian}  # fmt: skip
+    solver = ca.nlpsol("gen", "ipopt", fn, opts)
+    here = os.getcwd()
+    try:
+        os.chdir(source.parent)  # CasADi writes the C file into the working folder
+        if hessian is None:
+            solver.generate_dependencies(source.name)
+        else:
+            code = ca.CodeGenerator(source.name)
+            code.add(fn)
+            for name in ("nlp_f", "nlp_g", "nlp_grad", "nlp_grad_f", "nlp_jac_g"):
+                code.add(solver.get_function(name))
+            code.add(hessian)
+            code.generate()
+    finally:
+        os.chdir(here)
 
 
 def available_memory() -> int | None:
@@ -367,9 +400,12 @@ def _check_memory(source_bytes: int) -> None:
         )
 
 
-def _compile(compiler: str, source: Path, built: Path, log) -> None:
-    """Run the compiler, with a line every :data:`HEARTBEAT_S` seconds to ``log``."""
-    cmd = [compiler, *CFLAGS, str(source), "-o", str(built)]
+def run_compiler(
+    compiler: str, source: Path, built: Path, log, flags: tuple[str, ...] = CFLAGS
+) -> None:
+    """Run the compiler with ``flags``, with a line every :data:`HEARTBEAT_S` seconds
+    to ``log``."""
+    cmd = [compiler, *flags, str(source), "-o", str(built)]
     with tempfile.TemporaryFile() as err:
         try:
             proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=err, stderr=err)
@@ -396,8 +432,11 @@ def _short(exc: BaseException) -> str:
 # --------------------------------------------------------------------------- background
 
 
-def start_background(fn: ca.Function, key: str, compiler: str) -> subprocess.Popen | None:
-    """Start a detached process that compiles ``fn`` into the cache under ``key``.
+def start_background(
+    fn: ca.Function, key: str, compiler: str, hessian: ca.Function | None = None
+) -> subprocess.Popen | None:
+    """Start a detached process that compiles ``fn`` (with ``hessian``, see
+    :func:`build_library`) into the cache under ``key``.
 
     Returns None (nothing started) when another process is compiling ``key``
     already. The process survives its parent (own session, no terminal), takes the
@@ -405,22 +444,28 @@ def start_background(fn: ca.Function, key: str, compiler: str) -> subprocess.Pop
     """
     folder = private_cache_dir()
     paths = entry_paths(folder, key)
-    with _locked(paths["lock"], blocking=False) as free:
+    with file_lock(paths["lock"], blocking=False) as free:
         if not free:
             return None
     _remove_stale(folder)
-    fd, job = tempfile.mkstemp(prefix=f".nlp_{key}.", suffix=".casadi", dir=folder)
-    os.close(fd)
+    jobs = []
     try:
-        fn.save(job)
-        cmd = [sys.executable, "-m", "armswing.gait.compiled", job, key, compiler]
+        for what in (fn, hessian):
+            if what is None:
+                continue
+            fd, job = tempfile.mkstemp(prefix=f".nlp_{key}.", suffix=".casadi", dir=folder)
+            os.close(fd)
+            jobs.append(job)
+            what.save(job)
+        cmd = [sys.executable, "-m", "armswing.gait.compiled", jobs[0], key, compiler, *jobs[1:]]
         env = limit_openmp_threads(dict(os.environ), force=True)
         return subprocess.Popen(
             cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL, start_new_session=True, close_fds=True, env=env,
         )  # fmt: skip
     except (OSError, RuntimeError) as exc:
-        Path(job).unlink(missing_ok=True)
+        for job in jobs:
+            Path(job).unlink(missing_ok=True)
         raise BuildError(f"the background compiler could not start ({_short(exc)})") from exc
 
 
@@ -438,8 +483,9 @@ def _remove_stale(folder: Path) -> None:
 
 
 def _background_main(argv: list[str]) -> int:
-    """``python -m armswing.gait.compiled JOB KEY COMPILER``: build, then remove JOB."""
-    job, key, compiler = argv
+    """``python -m armswing.gait.compiled JOB KEY COMPILER [HESSIAN_JOB]``: build, then
+    remove the job files."""
+    job, key, compiler, *rest = argv
     with suppress(OSError):
         os.nice(5)
     # a terminated compile cleans up like an interrupted one: the compiler is killed,
@@ -447,7 +493,8 @@ def _background_main(argv: list[str]) -> int:
     signal.signal(signal.SIGTERM, _exit_on_signal)
     try:
         fn = ca.Function.load(job)
-        build_library(fn, key, compiler)
+        hessian = ca.Function.load(rest[0]) if rest else None
+        build_library(fn, key, compiler, hessian=hessian)
         return 0
     except (CacheError, BuildError, RuntimeError, OSError) as exc:
         with suppress(OSError):
@@ -455,7 +502,8 @@ def _background_main(argv: list[str]) -> int:
             failed.write_text(_short(exc) + "\n", encoding="utf-8")
         return 1
     finally:
-        Path(job).unlink(missing_ok=True)
+        for path in (job, *rest):
+            Path(path).unlink(missing_ok=True)
 
 
 def _exit_on_signal(signum: int, frame) -> None:
@@ -480,7 +528,11 @@ def ready_library(key: str) -> Path | None:
 
 
 def lookup(
-    nlp: dict, log: Log | None = None, what: str = "the NLP", unpaid: str | None = None
+    nlp: dict,
+    log: Log | None = None,
+    what: str = "the NLP",
+    unpaid: str | None = None,
+    hessian: Callable[[], ca.Function] | None = None,
 ) -> tuple[Path | None, str | None]:
     """``(library, pending)``: the compiled library of ``nlp``, or None when the
     caller should use the ``sx`` build now; ``pending`` is the key of a library being
@@ -491,7 +543,9 @@ def lookup(
     the next run, ``log`` says so, and None is returned (none is started for a library
     that would not pay for its compile, ``unpaid`` saying why; ``log`` says that); with
     it off the
-    library is compiled now (``log`` gets a line every :data:`HEARTBEAT_S` s). None,
+    library is compiled now (``log`` gets a line every :data:`HEARTBEAT_S` s).
+    ``hessian`` builds the library's Lagrangian Hessian when one is compiled (None:
+    CasADi's own). None,
     with a warning naming the cause, when the cache is not private, no C compiler is
     found, or the build fails.
     """
@@ -499,7 +553,7 @@ def lookup(
     try:
         folder = private_cache_dir()
         fn = nlp_function(nlp)
-        key = library_key(fn)
+        key = library_key(fn, hessian=hessian is not None)
         library = verified_library(folder, key)
         if library is not None:
             return library, None
@@ -517,7 +571,7 @@ def lookup(
             if failed.exists():
                 note = failed.read_text(encoding="utf-8", errors="replace").strip()[:300]
                 _warn(f"the last background compile of {what} failed ({note}); trying again")
-            started = start_background(fn, key, compiler)
+            started = start_background(fn, key, compiler, _built(hessian))
             if log is not None:
                 how = "compiling" if started is not None else "another process is compiling"
                 log(f"{how} the C library of {what} in the background for the next run "
@@ -527,11 +581,15 @@ def lookup(
             if log is not None:
                 log(f"compiling the C library of {what} once (cache {folder}); "
                     f"this takes a few minutes")  # fmt: skip
-            return build_library(fn, key, compiler, log), None
+            return build_library(fn, key, compiler, log, _built(hessian)), None
     except (CacheError, BuildError) as exc:
         reason = str(exc)
     _warn(f"solver.build is 'compiled' but {reason}; falling back to the 'sx' build")
     return None, None
+
+
+def _built(hessian: Callable[[], ca.Function] | None) -> ca.Function | None:
+    return None if hessian is None else hessian()
 
 
 def _warn(message: str) -> None:

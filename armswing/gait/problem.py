@@ -39,6 +39,7 @@ from armswing.gait.constraints import (
     path_groups,
 )
 from armswing.gait.duals import instant_key
+from armswing.gait.hessian import RowLayout
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
 from armswing.gait.paths import QUARTIC, family_of, sampled_config
@@ -597,6 +598,17 @@ class GaitProblem:
             blocks.append((ca.vec(e_all), *rows_at(every, "path", extra_s)))
             blocks.append((ca.vec(e_int), *rows_at(inner, "interior", extra_s)))
         g = ca.vertcat(*(bl[0] for bl in blocks))
+        layout = None
+        if not self._jets:  # the row blocks in order: impact, all, interior, sole, extra
+            starts = np.cumsum([0] + [bl[0].numel() for bl in blocks])
+            layout = RowLayout(
+                impact=int(starts[1]), grid=grid, weights=np.asarray(self.weights, float),
+                grid_all=int(starts[1]), grid_interior=int(starts[2]), sole=between,
+                sole_start=int(starts[3]), extra=extra_s,
+                extra_all=int(starts[4]) if extra_s.size else int(starts[-1]),
+                extra_interior=int(starts[5]) if extra_s.size else int(starts[-1]),
+                rows=int(starts[-1]),
+            )  # fmt: skip
         lbg = np.concatenate([bl[1] for bl in blocks])
         ubg = np.concatenate([bl[2] for bl in blocks])
         rows = tuple(key for bl in blocks for key in bl[3])
@@ -604,7 +616,7 @@ class GaitProblem:
         lbx, ubx = self.variable_bounds()
         self._transcriptions[build] = Transcription(
             x=x, p=p, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx,
-            p_fixed=self.parameter_values(), rows=rows,
+            p_fixed=self.parameter_values(), rows=rows, row_layout=layout,
         )  # fmt: skip
         return self._transcriptions[build]
 

@@ -20,10 +20,11 @@ import casadi as ca
 import numpy as np
 
 from armswing import interrupts
-from armswing.gait import search
+from armswing.gait import arrowhead, search
 from armswing.gait.compiled import lookup, ready_library
 from armswing.gait.duals import WARM_OPTIONS, Duals, WarmStart
 from armswing.gait.guess import starting_points
+from armswing.gait.hessian import lagrangian_hessian
 from armswing.gait.records import Candidate, Evaluation, IpoptRun, ScreenRecord
 from armswing.gait.result import GaitResult, StartOutcome
 from armswing.gait.trajectory import TrajectoryLayout
@@ -42,7 +43,9 @@ def ipopt_options(solver_cfg) -> dict:
         "ipopt.max_iter": int(solver_cfg.max_iter),
         "ipopt.max_wall_time": float(solver_cfg.max_wall_time),
     }
-    for key, value in dict(solver_cfg.ipopt).items():
+    raw = dict(solver_cfg.ipopt)
+    opts.update(arrowhead.ipopt_options(solver_cfg.linear_solver, raw))
+    for key, value in raw.items():
         opts[f"ipopt.{key}"] = value
     return opts
 
@@ -124,7 +127,7 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
                     "its C library is compiled in the background only for the quartic "
                     "without constraint-only instants (docs/performance.md)")  # fmt: skip
                 library, pending = lookup(nlp, log, f"the {problem.samples}-instant NLP",
-                                          unpaid)  # fmt: skip
+                                          unpaid, _hessian_of(problem, tr))  # fmt: skip
                 build = "compiled" if library is not None else "sx"
                 if pending is not None:
                     cache["pending"] = (pending, time.monotonic() + RECHECK_S)
@@ -135,6 +138,8 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
             cache[kind] = ca.nlpsol("gait", "ipopt", str(library), opts)
         else:
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
+            if (hessian := _hessian_of(problem, tr)) is not None:
+                opts = {**opts, "hess_lag": hessian()}
             what = f"building the {problem.samples}-instant NLP's graph and its derivatives"
             if problem.config.solver.build == "jit":
                 what += " (compiling the per-instant kernel's derivatives it needs)"
@@ -145,6 +150,25 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
                 log(f"  built the {problem.samples}-instant NLP's graph and its derivatives "
                     f"({elapsed:.1f} s)")  # fmt: skip
     return cache[kind]
+
+
+#: use the structured Lagrangian Hessian where it applies (benchmarks/bench_solve.py
+#: compares it with CasADi's own by turning this off)
+STRUCTURED_HESSIAN = True
+
+
+def _hessian_of(problem, tr):
+    """A builder of the NLP's structured Lagrangian Hessian (:mod:`armswing.gait.hessian`,
+    built once per problem), or None where CasADi's own is used (path families)."""
+    if tr.row_layout is None or not STRUCTURED_HESSIAN:
+        return None
+
+    def build():
+        if "hessian" not in problem.solvers:
+            problem.solvers["hessian"] = lagrangian_hessian(problem, tr.row_layout)
+        return problem.solvers["hessian"]
+
+    return build
 
 
 def compile_pays(problem) -> bool:

@@ -34,7 +34,7 @@ class Transcription:
     ``p`` is the parameter vector ``(V, *PARAMETERS)``; ``p_fixed`` holds the values
     of :data:`PARAMETERS` from the problem's configuration; ``rows`` names each row of
     ``g`` (:data:`armswing.gait.duals.RowKey`), so that multipliers can be carried
-    from one problem to another.
+    from one problem to another; ``row_layout`` says where each block of rows starts.
     """
 
     x: ca.SX
@@ -47,6 +47,9 @@ class Transcription:
     ubx: np.ndarray
     p_fixed: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
     rows: tuple = ()
+    row_layout: object = None
+    """:class:`armswing.gait.hessian.RowLayout` when the Lagrangian Hessian can be
+    assembled instant by instant (the quartic), else None (CasADi's own)."""
 
     def parameters(self, V: float) -> np.ndarray:
         """The NLP's parameter vector at speed ``V``."""

@@ -1,0 +1,140 @@
+"""armswing's own KKT solver for IPOPT (``solver.linear_solver: arrowhead``).
+
+Every constraint row of the gait NLP depends on all of its few decision values
+(22 for swing), so IPOPT's linear systems are arrowhead matrices: a dense corner
+of the decision values, and a slack and a multiplier per row that touch nothing but
+each other and that corner. A general sparse solver (MUMPS) spends most of its
+time on bookkeeping there; eliminating the rows into the corner and factorizing a
+dense matrix of about the decision values' size takes a fraction of it
+(docs/performance.md).
+
+The solver is C code beside this module (``arrowhead.c``). IPOPT loads it at run
+time through its interface to HSL's MA27 (``linear_solver: ma27`` with ``hsllib``):
+it speaks MA27's calling convention, with the same threshold pivoting test on the
+pivot tolerance IPOPT sets, and reports the inertia IPOPT needs. It is **not** HSL's
+MA27, and IPOPT's own log (``print_level`` 5) calls it ``ma27``.
+
+It is compiled once per machine into the library cache (:mod:`armswing.gait.compiled`:
+the same private folder, a digest record beside the library, a file lock); without a
+C compiler, or when that fails, IPOPT's MUMPS is used with a warning.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import shutil
+import tempfile
+import warnings
+from pathlib import Path
+
+from armswing.gait import compiled
+
+#: the C source of the solver
+SOURCE = Path(__file__).with_name("arrowhead.c")
+
+#: compiler flags (the solver's loops are short: -O2 compiles in well under a second)
+CFLAGS = ("-O2", "-fPIC", "-shared")
+
+#: version of the cache entry's layout (part of the key)
+FORMAT = "armswing-kkt-1"
+
+_ready: dict[tuple[str, str], Path] = {}
+_warned: set[str] = set()
+
+
+def library_key(compiler: str) -> str:
+    """Cache key of the library: the source, the flags, the compiler, the machine."""
+    h = hashlib.sha256()
+    for part in (FORMAT, SOURCE.read_text(encoding="utf-8"), " ".join(CFLAGS),
+                 os.path.realpath(compiler), platform.machine()):  # fmt: skip
+        h.update(part.encode())
+        h.update(b"\0")
+    return h.hexdigest()[:20]
+
+
+def _paths(folder: Path, key: str) -> tuple[Path, Path, Path]:
+    stem = folder / f"kkt_{key}"
+    return stem.with_suffix(".so"), stem.with_suffix(".json"), stem.with_suffix(".lock")
+
+
+def _verified(library: Path, record: Path, key: str) -> bool:
+    try:
+        data = json.loads(record.read_text(encoding="utf-8"))
+        return data.get("key") == key and data.get("sha256") == compiled.file_digest(library)
+    except (OSError, ValueError, UnicodeDecodeError):
+        return False
+
+
+def library(log=None) -> Path | None:
+    """The compiled solver (built into the cache on first use), or None with a
+    warning when there is no C compiler, the cache is not private or the build
+    fails (IPOPT then uses MUMPS)."""
+    compiler = compiled.c_compiler()
+    if compiler is None:
+        _warn("no C compiler found")
+        return None
+    key = library_key(compiler)
+    where = str(compiled.cache_dir())
+    if (where, key) in _ready and _ready[(where, key)].exists():
+        return _ready[(where, key)]
+    try:
+        folder = compiled.private_cache_dir()
+        lib, record, lock = _paths(folder, key)
+        if not _verified(lib, record, key):
+            with compiled.file_lock(lock):
+                if not _verified(lib, record, key):
+                    _build(compiler, key, lib, record, log)
+    except (compiled.CacheError, compiled.BuildError, OSError) as exc:
+        _warn(str(exc))
+        return None
+    _ready[(where, key)] = lib
+    return lib
+
+
+def _build(compiler: str, key: str, lib: Path, record: Path, log) -> None:
+    folder = lib.parent
+    tmp_lib = folder / f".{lib.name}.{os.getpid()}.tmp"
+    tmp_rec = folder / f".{record.name}.{os.getpid()}.tmp"
+    try:
+        with tempfile.TemporaryDirectory(prefix="armswing-kkt-") as tmp:
+            built = Path(tmp) / lib.name
+            compiled.run_compiler(compiler, SOURCE, built, log, flags=CFLAGS)
+            shutil.copyfile(built, tmp_lib)
+        os.chmod(tmp_lib, 0o700)
+        data = {"key": key, "sha256": compiled.file_digest(tmp_lib), "cflags": list(CFLAGS)}
+        tmp_rec.write_text(json.dumps(data, indent=1), encoding="utf-8")
+        os.replace(tmp_rec, record)  # the record first: a library never appears alone
+        os.replace(tmp_lib, lib)
+    finally:
+        tmp_lib.unlink(missing_ok=True)
+        tmp_rec.unlink(missing_ok=True)
+
+
+def _warn(reason: str) -> None:
+    if reason not in _warned:
+        _warned.add(reason)
+        warnings.warn(
+            f"armswing's KKT solver is not available ({reason}); IPOPT uses MUMPS, "
+            f"about 1.5x slower per start (docs/performance.md)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+
+
+def ipopt_options(linear_solver: str, raw: dict) -> dict:
+    """The CasADi options that make IPOPT use ``linear_solver``: for ``arrowhead``
+    the compiled library through IPOPT's MA27 interface, unless the raw IPOPT
+    options (``raw``, without the ``ipopt.`` prefix) choose a linear solver
+    themselves; nothing for ``mumps`` (IPOPT's default)."""
+    if linear_solver != "arrowhead" or "linear_solver" in raw:
+        return {}
+    path = library()
+    if path is None:
+        return {}
+    opts = {"ipopt.linear_solver": "ma27", "ipopt.hsllib": str(path)}
+    if "linear_system_scaling" not in raw:  # MA27's default, MC19, is HSL's own
+        opts["ipopt.linear_system_scaling"] = "none"
+    return opts

@@ -1,0 +1,134 @@
+"""The Lagrangian Hessian of the quartic NLP, assembled instant by instant.
+
+Every path constraint and every term of the criterion at an instant depends on the
+decision vector ``x`` only through ``w = (vec C, T, d)``: the path coefficients,
+the step duration and length that the boundary function (inverse geometry, impact
+map) computes from ``x`` once. So, with ``L_k`` the instant's share of the
+Lagrangian and ``J = ∂w/∂x``,
+
+    ∇²ₓL = Jᵀ (Σₖ ∇²_w Lₖ) J + ∇²ₓ(μᵀ w(x) + λ_impactᵀ g_impact(x)),  μ = Σₖ ∇_w Lₖ,
+
+where each ``∇²_w Lₖ`` comes from one small symbolic kernel (the instant's
+constraints and torques, 42 inputs for swing) mapped over the instants, and the
+second term is one Hessian of the boundary function. CasADi's own Hessian of the
+mapped graph differentiates through every instant in each of the ``x`` directions;
+this one is the same matrix (to rounding; tests/test_hessian.py) for a fraction of
+the work: 0.80 ms against 4.9 ms per evaluation compiled, for the 11-instant swing
+NLP (docs/performance.md), and a fifth of the C code to compile.
+
+It covers the quartic paths (``paths`` absent); the other path families keep
+CasADi's Hessian.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RowLayout:
+    """Where each block of the NLP's constraint rows starts, as
+    :meth:`GaitProblem.transcription` lays them out."""
+
+    impact: int
+    """Rows of the impact families (they come first)."""
+    grid: np.ndarray
+    """Normalized instants of the grid (every path family there)."""
+    weights: np.ndarray
+    """Quadrature weights of the criterion on ``grid``."""
+    grid_all: int
+    """First row of the families enforced at every grid instant."""
+    grid_interior: int
+    """First row of the interior families (at the grid's interior instants)."""
+    sole: np.ndarray
+    """Normalized instants of the clearance rows (heel and toe at each)."""
+    sole_start: int
+    extra: np.ndarray
+    """Constraint-only instants (every path family, no weight)."""
+    extra_all: int
+    extra_interior: int
+    rows: int
+    """Number of rows."""
+
+
+def lagrangian_hessian(problem, layout: RowLayout) -> ca.Function:
+    """``nlp_hess_l(x, p, lam_f, lam_g) → triu(∇²ₓ(lam_f f + lam_gᵀ g))`` of the
+    quartic ``problem`` (IPOPT's Hessian as CasADi names it)."""
+    n, nx = problem.n, problem.layout.size
+    instant = problem._instant_parametric()
+    boundary = problem._boundary_parametric()
+    n_all, n_int = instant.size1_out(0), instant.size1_out(1)
+    kernel = _instant_kernel(instant, n)
+    x, p = ca.MX.sym("x", nx), ca.MX.sym("p", instant.size1_in(5) + 1)
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", layout.rows)
+    V, P = p[0], p[1:]
+    b = boundary(x=x, V=V, P=P)
+    C, T, d = b["coeffs"], b["T"], b["d"]
+    width = 5 * n + 2
+
+    def block(start: int, rows: int, count: int) -> ca.MX:
+        return ca.reshape(lam_g[start : start + rows * count], rows, count)
+
+    N = layout.grid.size
+    interior = block(layout.grid_interior, n_int, N - 2)
+    zero = ca.MX.zeros(n_int, 1)
+    terms = [
+        (layout.grid, block(layout.grid_all, n_all, N), ca.horzcat(zero, interior, zero),
+         lam_f * ca.DM(layout.weights).T),
+    ]  # fmt: skip
+    M = layout.extra.size
+    if M:
+        terms.append((layout.extra, block(layout.extra_all, n_all, M),
+                      block(layout.extra_interior, n_int, M), ca.MX.zeros(1, M)))  # fmt: skip
+    H_w, g_w = ca.MX(width, width), ca.MX(width, 1)
+    for s, lam_all, lam_int, sigma in terms:
+        mapped = kernel.map("instants", "serial", s.size, [0, 1, 3, 4, 5], [0, 1])
+        H, g = mapped(C, T, ca.DM(s).T, d, V, P, lam_all, lam_int, sigma)
+        H_w, g_w = H_w + H, g_w + g
+    if layout.sole.size:
+        sole = _sole_kernel(problem.sole_function(), n)
+        mapped = sole.map("sole", "serial", layout.sole.size, [0], [0, 1])
+        lam = block(layout.sole_start, 2, layout.sole.size)
+        H, g = mapped(C, ca.DM(layout.sole).T, lam)
+        H_w = H_w + ca.diagcat(H, ca.MX(2, 2))
+        g_w = g_w + ca.vertcat(g, ca.MX(2, 1))
+    H_b, J = _boundary_kernel(boundary, nx, width)(x, V, P, g_w, lam_g[: layout.impact])
+    hess = ca.triu(ca.mtimes([J.T, H_w, J]) + H_b)
+    return ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess],
+                       ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])  # fmt: skip
+
+
+def _instant_kernel(instant: ca.Function, n: int) -> ca.Function:
+    """``(C, T, s, d, V, P, λ_all, λ_interior, σ) → (∇²_w L, ∇_w L)`` at one instant,
+    ``L = λ_allᵀ g_all + λ_interiorᵀ g_interior + σ (T/d) ΓᵀΓ``, ``w = (vec C, T, d)``."""
+    C, T, s = ca.SX.sym("C", n, 5), ca.SX.sym("T"), ca.SX.sym("s")
+    d, V, P = ca.SX.sym("d"), ca.SX.sym("V"), ca.SX.sym("P", instant.size1_in(5))
+    g_all, g_int, cost, _, _ = instant(C, T, s, d, V, P)
+    lam_all, lam_int = ca.SX.sym("lam_all", g_all.size1()), ca.SX.sym("lam_int", g_int.size1())
+    sigma = ca.SX.sym("sigma")
+    lag = ca.dot(lam_all, g_all) + ca.dot(lam_int, g_int) + sigma * cost * T / d
+    H, g = ca.hessian(lag, ca.vertcat(ca.vec(C), T, d))
+    return ca.Function("instant_hessian", [C, T, s, d, V, P, lam_all, lam_int, sigma],
+                       [ca.densify(H), g])  # fmt: skip
+
+
+def _sole_kernel(sole: ca.Function, n: int) -> ca.Function:
+    """``(C, s, λ) → (∇²L, ∇L)`` of ``L = λᵀ (heel, toe heights)`` in ``vec C``."""
+    C, s, lam = ca.SX.sym("C", n, 5), ca.SX.sym("s"), ca.SX.sym("lam", 2)
+    H, g = ca.hessian(ca.dot(lam, sole(C, s)), ca.vec(C))
+    return ca.Function("sole_hessian", [C, s, lam], [ca.densify(H), g])
+
+
+def _boundary_kernel(boundary: ca.Function, nx: int, width: int) -> ca.Function:
+    """``(x, V, P, μ, λ_impact) → (∇²ₓ(μᵀ w + λ_impactᵀ g_impact), ∂w/∂x)``."""
+    x, V = ca.SX.sym("x", nx), ca.SX.sym("V")
+    P = ca.SX.sym("P", boundary.size1_in(2))
+    b = boundary(x=x, V=V, P=P)
+    w = ca.vertcat(ca.vec(b["coeffs"]), b["T"], b["d"])
+    mu, lam = ca.SX.sym("mu", width), ca.SX.sym("lam", b["g_impact"].size1())
+    H = ca.hessian(ca.dot(mu, w) + ca.dot(lam, b["g_impact"]), x)[0]
+    return ca.Function("boundary_hessian", [x, V, P, mu, lam],
+                       [ca.densify(H), ca.densify(ca.jacobian(w, x))])  # fmt: skip
