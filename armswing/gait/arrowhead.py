@@ -3,10 +3,10 @@
 Every constraint row of the gait NLP depends on all of its few decision values
 (22 for swing), so IPOPT's linear systems are arrowhead matrices: a dense corner
 of the decision values, and a slack and a multiplier per row that touch nothing but
-each other and that corner. A general sparse solver (MUMPS) spends most of its
-time on bookkeeping there; eliminating the rows into the corner and factorizing a
-dense matrix of about the decision values' size takes a fraction of it
-(docs/performance.md).
+each other and that corner. Eliminating the rows into the corner and factorizing a
+dense matrix of about the decision values' size takes a fraction of what a general
+sparse solver spends on it (MUMPS: 3.4 ms per iteration of the 11-instant swing NLP,
+a third of the iteration; docs/performance.md).
 
 The solver is C code beside this module (``arrowhead.c``). IPOPT loads it at run
 time through its interface to HSL's MA27 (``linear_solver: ma27`` with ``hsllib``):
@@ -118,7 +118,7 @@ def _warn(reason: str) -> None:
         _warned.add(reason)
         warnings.warn(
             f"armswing's KKT solver is not available ({reason}); IPOPT uses MUMPS, "
-            f"about 1.5x slower per start (docs/performance.md)",
+            f"1.5-2x slower per start (docs/performance.md)",
             RuntimeWarning,
             stacklevel=3,
         )
