@@ -3,11 +3,13 @@
 The mapped NLP (one per-instant kernel looped over the instants, see
 :meth:`GaitProblem.transcription`) is small enough for the C compiler, unlike
 the unrolled SX graph. CasADi writes the NLP's functions (objective, constraints,
-their gradient, Jacobian and Lagrangian Hessian) to C; ``cc -O1`` turns them into
-a shared library, which IPOPT then calls directly.
+their gradient, Jacobian and Lagrangian Hessian, or the quartic's Hessian assembled
+instant by instant, :mod:`armswing.gait.hessian`) to C; ``cc -O1`` turns them into a
+shared library, which IPOPT then calls directly.
 
-The library is cached under a hash of the serialized NLP, the CasADi version and
-the compiler flags, in ``$ARMSWING_CACHE_DIR`` (default ``~/.cache/armswing``):
+The library is cached under a hash of the serialized NLP, the CasADi version, the
+compiler flags and, for a library with that Hessian, ``hessian.py``'s code, in
+``$ARMSWING_CACHE_DIR`` (default ``~/.cache/armswing``):
 
 - the folder is private: created ``0700``, and refused when another user owns it
   or group or others can write to it (a library in it is code that runs as you);
