@@ -196,6 +196,20 @@ def test_without_a_compiler_ipopt_uses_mumps_and_says_so(monkeypatch, tmp_path):
     assert "ipopt.linear_solver" not in opts and "ipopt.hsllib" not in opts
 
 
+def test_a_damaged_solver_library_is_rebuilt_not_loaded(monkeypatch, tmp_path):
+    """The solver's cache entry is checked against its record as the NLP libraries'
+    are (armswing.gait.compiled.verified_library)."""
+    monkeypatch.setenv("ARMSWING_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(arrowhead, "_ready", {})
+    first = arrowhead.library()
+    data = first.read_bytes()
+    first.write_bytes(data[:-1] + bytes([data[-1] ^ 1]))
+    monkeypatch.setattr(arrowhead, "_ready", {})
+    with pytest.warns(RuntimeWarning, match="does not match the record"):
+        again = arrowhead.library()
+    assert again == first and again.read_bytes() == data
+
+
 def test_a_linear_solver_among_the_raw_options_takes_precedence():
     cfg = load_config(CONFIGS / "bound_0.8.yaml", {"solver.ipopt": {"linear_solver": "mumps"}})
     opts = ipopt_options(cfg.solver)

@@ -22,10 +22,8 @@ C compiler, or when that fails, IPOPT's MUMPS is used with a warning.
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import platform
-import shutil
 import tempfile
 import warnings
 from pathlib import Path
@@ -41,6 +39,9 @@ CFLAGS = ("-O2", "-fPIC", "-shared")
 #: version of the cache entry's layout (part of the key)
 FORMAT = "armswing-kkt-1"
 
+#: the cache entry's kind (:func:`armswing.gait.compiled.entry_paths`): ``kkt_<key>.so``
+KIND = "kkt"
+
 _ready: dict[tuple[str, str], Path] = {}
 _warned: set[str] = set()
 
@@ -53,19 +54,6 @@ def library_key(compiler: str) -> str:
         h.update(part.encode())
         h.update(b"\0")
     return h.hexdigest()[:20]
-
-
-def _paths(folder: Path, key: str) -> tuple[Path, Path, Path]:
-    stem = folder / f"kkt_{key}"
-    return stem.with_suffix(".so"), stem.with_suffix(".json"), stem.with_suffix(".lock")
-
-
-def _verified(library: Path, record: Path, key: str) -> bool:
-    try:
-        data = json.loads(record.read_text(encoding="utf-8"))
-        return data.get("key") == key and data.get("sha256") == compiled.file_digest(library)
-    except (OSError, ValueError, UnicodeDecodeError):
-        return False
 
 
 def library(log=None) -> Path | None:
@@ -82,11 +70,14 @@ def library(log=None) -> Path | None:
         return _ready[(where, key)]
     try:
         folder = compiled.private_cache_dir()
-        lib, record, lock = _paths(folder, key)
-        if not _verified(lib, record, key):
-            with compiled.file_lock(lock):
-                if not _verified(lib, record, key):
-                    _build(compiler, key, lib, record, log)
+        lib = compiled.verified_library(folder, key, kind=KIND)
+        if lib is None:
+            paths = compiled.entry_paths(folder, key, KIND)
+            with compiled.file_lock(paths["lock"]):
+                lib = compiled.verified_library(folder, key, locked=True, kind=KIND)
+                if lib is None:  # not built by another process meanwhile
+                    _build(compiler, key, paths, log)
+                    lib = paths["library"]
     except (compiled.CacheError, compiled.BuildError, OSError) as exc:
         _warn(str(exc))
         return None
@@ -94,23 +85,11 @@ def library(log=None) -> Path | None:
     return lib
 
 
-def _build(compiler: str, key: str, lib: Path, record: Path, log) -> None:
-    folder = lib.parent
-    tmp_lib = folder / f".{lib.name}.{os.getpid()}.tmp"
-    tmp_rec = folder / f".{record.name}.{os.getpid()}.tmp"
-    try:
-        with tempfile.TemporaryDirectory(prefix="armswing-kkt-") as tmp:
-            built = Path(tmp) / lib.name
-            compiled.run_compiler(compiler, SOURCE, built, log, flags=CFLAGS)
-            shutil.copyfile(built, tmp_lib)
-        os.chmod(tmp_lib, 0o700)
-        data = {"key": key, "sha256": compiled.file_digest(tmp_lib), "cflags": list(CFLAGS)}
-        tmp_rec.write_text(json.dumps(data, indent=1), encoding="utf-8")
-        os.replace(tmp_rec, record)  # the record first: a library never appears alone
-        os.replace(tmp_lib, lib)
-    finally:
-        tmp_lib.unlink(missing_ok=True)
-        tmp_rec.unlink(missing_ok=True)
+def _build(compiler: str, key: str, paths: dict[str, Path], log) -> None:
+    with tempfile.TemporaryDirectory(prefix="armswing-kkt-") as tmp:
+        built = Path(tmp) / paths["library"].name
+        compiled.run_compiler(compiler, SOURCE, built, log, flags=CFLAGS)
+        compiled.install_library(built, paths, {"key": key, "cflags": list(CFLAGS)})
 
 
 def _warn(reason: str) -> None:

@@ -176,10 +176,12 @@ def file_digest(path: Path) -> str:
     return digest.hexdigest()
 
 
-def entry_paths(folder: Path, key: str) -> dict[str, Path]:
+def entry_paths(folder: Path, key: str, kind: str = "nlp") -> dict[str, Path]:
     """The files of one cache entry: library, record, lock, failure note, and the
-    note of a compile refused for memory (the size of its C code)."""
-    stem = folder / f"nlp_{key}"
+    note of a compile refused for memory (the size of its C code). ``kind`` names the
+    entry's files: ``nlp`` (an NLP's library) or ``kkt``
+    (:mod:`armswing.gait.arrowhead`)."""
+    stem = folder / f"{kind}_{key}"
     return {
         "library": stem.with_suffix(".so"),
         "record": stem.with_suffix(".json"),
@@ -189,14 +191,17 @@ def entry_paths(folder: Path, key: str) -> dict[str, Path]:
     }
 
 
-def verified_library(folder: Path, key: str, locked: bool = False) -> Path | None:
+def verified_library(
+    folder: Path, key: str, locked: bool = False, kind: str = "nlp"
+) -> Path | None:
     """The cached library of ``key`` when it matches its record, else None.
 
     A library that exists but does not match (no record, another key, another
     digest, not a regular file of ours) is never loaded: it is removed, with a
-    warning, so that it is rebuilt. ``locked``: the caller holds the key's lock.
+    warning, so that it is rebuilt. ``locked``: the caller holds the key's lock;
+    ``kind``: see :func:`entry_paths`.
     """
-    paths = entry_paths(folder, key)
+    paths = entry_paths(folder, key, kind)
     library = paths["library"]
     if not _exists(library) or _entry_ok(paths, key):
         return library if _exists(library) else None
@@ -317,7 +322,6 @@ def still_refused(paths: dict[str, Path]) -> str | None:
 def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log,
            hessian: ca.Function | None = None) -> None:  # fmt: skip
     folder = paths["library"].parent
-    temps: list[Path] = []
     try:
         with tempfile.TemporaryDirectory(prefix="armswing-cg-") as tmp:
             source = Path(tmp) / f"nlp_{key}.c"
@@ -328,27 +332,35 @@ def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log
             built = Path(tmp) / paths["library"].name
             _check_memory(source.stat().st_size)
             run_compiler(compiler, source, built, log)
-            tmp_lib = folder / f".{paths['library'].name}.{os.getpid()}.tmp"
-            tmp_rec = folder / f".{paths['record'].name}.{os.getpid()}.tmp"
-            temps += [tmp_lib, tmp_rec]
-            shutil.copyfile(built, tmp_lib)
-            os.chmod(tmp_lib, 0o700)
-            record = {
-                "key": key,
-                "sha256": file_digest(tmp_lib),
-                "size": tmp_lib.stat().st_size,
-                "casadi": ca.__version__,
-                "cflags": list(CFLAGS),
-                "built": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-            }
-            tmp_rec.write_text(json.dumps(record, indent=1), encoding="utf-8")
-            os.replace(tmp_rec, paths["record"])  # record first: a library never
-            os.replace(tmp_lib, paths["library"])  # appears without its record
+            record = {"key": key, "casadi": ca.__version__, "cflags": list(CFLAGS)}
+            install_library(built, paths, record)
     except OSError as exc:
         what = "no space left on the device" if exc.errno == errno.ENOSPC else _short(exc)
         raise BuildError(f"the library could not be written into {folder} ({what})") from exc
+
+
+def install_library(built: Path, paths: dict[str, Path], record: dict) -> None:
+    """Put the freshly built library ``built`` into its cache entry ``paths``
+    atomically, with its record (``record``, which holds the key, plus the file's
+    size, digest and build time): the record first, so that a library never appears
+    without it. Raises OSError; no temporary file is left behind."""
+    folder = paths["library"].parent
+    tmp_lib = folder / f".{paths['library'].name}.{os.getpid()}.tmp"
+    tmp_rec = folder / f".{paths['record'].name}.{os.getpid()}.tmp"
+    try:
+        shutil.copyfile(built, tmp_lib)
+        os.chmod(tmp_lib, 0o700)
+        record = {
+            **record,
+            "sha256": file_digest(tmp_lib),
+            "size": tmp_lib.stat().st_size,
+            "built": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        }
+        tmp_rec.write_text(json.dumps(record, indent=1), encoding="utf-8")
+        os.replace(tmp_rec, paths["record"])
+        os.replace(tmp_lib, paths["library"])
     finally:
-        for p in temps:
+        for p in (tmp_lib, tmp_rec):
             p.unlink(missing_ok=True)
 
 
