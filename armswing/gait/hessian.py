@@ -33,14 +33,13 @@ class RowLayout:
     """Where each block of the NLP's constraint rows starts, as
     :meth:`GaitProblem.transcription` lays them out."""
 
-    impact: int
-    """Rows of the impact families (they come first)."""
     grid: np.ndarray
     """Normalized instants of the grid (every path family there)."""
     weights: np.ndarray
     """Quadrature weights of the criterion on ``grid``."""
     grid_all: int
-    """First row of the families enforced at every grid instant."""
+    """First row of the families enforced at every grid instant; the rows before it
+    are the impact families'."""
     grid_interior: int
     """First row of the interior families (at the grid's interior instants)."""
     sole: np.ndarray
@@ -95,7 +94,7 @@ def lagrangian_hessian(problem, layout: RowLayout) -> ca.Function:
         H, g = mapped(C, ca.DM(layout.sole).T, lam)
         H_w = H_w + ca.diagcat(H, ca.MX(2, 2))
         g_w = g_w + ca.vertcat(g, ca.MX(2, 1))
-    H_b, J = _boundary_kernel(boundary, nx, width)(x, V, P, g_w, lam_g[: layout.impact])
+    H_b, J = _boundary_kernel(boundary, nx, width)(x, V, P, g_w, lam_g[: layout.grid_all])
     hess = ca.triu(ca.mtimes([J.T, H_w, J]) + H_b)
     return ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess],
                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])  # fmt: skip

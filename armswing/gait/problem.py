@@ -602,7 +602,7 @@ class GaitProblem:
         if not self._jets:  # the row blocks in order: impact, all, interior, sole, extra
             starts = np.cumsum([0] + [bl[0].numel() for bl in blocks])
             layout = RowLayout(
-                impact=int(starts[1]), grid=grid, weights=np.asarray(self.weights, float),
+                grid=grid, weights=np.asarray(self.weights, float),
                 grid_all=int(starts[1]), grid_interior=int(starts[2]), sole=between,
                 sole_start=int(starts[3]), extra=extra_s,
                 extra_all=int(starts[4]) if extra_s.size else int(starts[-1]),
