@@ -21,6 +21,7 @@ C compiler, or when that fails, IPOPT's MUMPS is used with a warning.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import platform
@@ -46,6 +47,7 @@ _ready: dict[tuple[str, str], Path] = {}
 _warned: set[str] = set()
 
 
+@functools.cache  # asked for every IPOPT solver a process creates
 def library_key(compiler: str) -> str:
     """Cache key of the library: the source, the flags, the compiler, the machine."""
     h = hashlib.sha256()

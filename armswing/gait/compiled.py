@@ -368,9 +368,8 @@ def _write_code(fn: ca.Function, hessian: ca.Function | None, source: Path) -> N
     """The C code of the NLP's functions as IPOPT calls them (``nlp_f``, ``nlp_g``,
     ``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l`` …), with ``hessian`` as
     ``nlp_hess_l`` when given (``generate_dependencies`` leaves a given one out)."""
-    opts = {"print_time": False} if hessian is None else {"print_time": False,
-                                                           "hess_lag": hessian}  # fmt: skip
-    solver = ca.nlpsol("gen", "ipopt", fn, opts)
+    given = {} if hessian is None else {"hess_lag": hessian}
+    solver = ca.nlpsol("gen", "ipopt", fn, {"print_time": False, **given})
     here = os.getcwd()
     try:
         os.chdir(source.parent)  # CasADi writes the C file into the working folder
