@@ -285,6 +285,57 @@ static int passes(double pivot, double column_max, double u) {
     return pivot != 0.0 && absd(pivot) >= u * column_max;
 }
 
+/* S -= F' B^-1 F for one block: F holds the couplings of its eliminated nodes with
+   the dense positions (its items), B^-1 the inverse of their pivot (bd[0], bd[1],
+   bd[2]). Only the lower triangle of S is updated (mirrored later). The couplings
+   are scattered into dense columns u0, u1 (u: 2 m values, zero on entry and on
+   return; mark[p] == stamp: position p already met), so that the update runs over
+   contiguous rows: with every constraint row depending on every decision variable,
+   a block couples with the whole dense set. */
+static void schur_update(double *S, ipint m, const ipint *items, ipint count, ipint elim,
+                         const double *a, const double *bd, double *u, ipint *touched,
+                         ipint *mark, ipint stamp) {
+    double *u0 = u, *u1 = u + m;
+    ipint t = 0, has0 = 0, has1 = 0;
+    for (ipint e = 0; e < count; ++e) {
+        const ipint *x = items + ITEM_INTS * e;
+        if (!(elim >> x[0] & 1)) continue;
+        double v = x[2] >= 0 ? a[x[2]] : bd[3];
+        ipint p = x[1];
+        if (mark[p] != stamp) { mark[p] = stamp; touched[t++] = p; }
+        if (x[0]) { u1[p] += v; has1 = 1; }
+        else { u0[p] += v; has0 = 1; }
+    }
+    /* two rank-one terms: u0 (c00 u0 + c01 u1)' + u1 (c01 u0 + c11 u1)' */
+    double c00 = bd[0], c01 = bd[1], c11 = bd[2];
+    if (t * 4 >= m) { /* dense rows */
+        ipint lo = m, hi = -1;
+        for (ipint k = 0; k < t; ++k) {
+            if (touched[k] < lo) lo = touched[k];
+            if (touched[k] > hi) hi = touched[k];
+        }
+        for (ipint i = lo; i <= hi; ++i) {
+            double p0 = u0[i], p1 = u1[i];
+            if (p0 == 0.0 && p1 == 0.0) continue;
+            double *row = S + (size_t)i * m;
+            double a0 = p0 * c00 + p1 * c01, a1 = p0 * c01 + p1 * c11;
+            if (!has1) for (ipint j = lo; j <= i; ++j) row[j] -= a0 * u0[j];
+            else if (!has0) for (ipint j = lo; j <= i; ++j) row[j] -= a1 * u1[j];
+            else for (ipint j = lo; j <= i; ++j) row[j] -= a0 * u0[j] + a1 * u1[j];
+        }
+    } else { /* a few dense positions: over their pairs */
+        for (ipint k = 0; k < t; ++k) {
+            ipint i = touched[k];
+            double a0 = u0[i] * c00 + u1[i] * c01, a1 = u0[i] * c01 + u1[i] * c11;
+            for (ipint l = 0; l < t; ++l) {
+                ipint j = touched[l];
+                if (j <= i) S[(size_t)i * m + j] -= a0 * u0[j] + a1 * u1[j];
+            }
+        }
+    }
+    for (ipint k = 0; k < t; ++k) u0[touched[k]] = u1[touched[k]] = 0.0;
+}
+
 void ma27bd_(ipint *N, ipint *NZ, const ipint *irn, const ipint *icn, double *a, ipint *la,
              ipint *iw, ipint *liw, ipint *ikeep, ipint *nsteps, ipint *maxfrt, ipint *iw1,
              ipint *icntl, double *cntl, ipint *info) {
@@ -435,6 +486,12 @@ void ma27bd_(ipint *N, ipint *NZ, const ipint *irn, const ipint *icn, double *a,
         }
     }
     /* the deferred nodes' own entries, then the Schur complement of the eliminated */
+    double *columns = calloc((size_t)(2 * m + 1), sizeof(double));
+    ipint *touched = malloc(sizeof(ipint) * (size_t)(2 * m + 1)); /* and the marks */
+    if (!columns || !touched) {
+        free(columns); free(touched); free(elim); free(binv); info[0] = -4; info[1] = *la; goto done;
+    }
+    for (ipint k = 0; k < m; ++k) touched[m + k] = -1;
     for (ipint b = 0; b < nb; ++b) {
         ipint *blk = blocks + BLOCK_INTS * b;
         double *bd = bdata + BLOCK_DOUBLES * b;
@@ -456,25 +513,12 @@ void ma27bd_(ipint *N, ipint *NZ, const ipint *irn, const ipint *icn, double *a,
             S[(size_t)q * m + p] += bd[3];
         }
         if (elim[b] == 0) continue;
-        /* S -= F' B^-1 F over the pairs of the eliminated nodes' items, into the lower
-           triangle (mirrored below); a pair on the diagonal stands for both orders */
-        for (ipint e = blk[3]; e < blk[4]; ++e) {
-            const ipint *x = item + ITEM_INTS * e;
-            if (!(elim[b] >> x[0] & 1)) continue;
-            double vx = x[2] >= 0 ? a[x[2]] : bd[3];
-            S[(size_t)x[1] * m + x[1]] -= vx * bd[2 * x[0]] * vx;
-            for (ipint f = blk[3]; f < e; ++f) {
-                const ipint *y = item + ITEM_INTS * f;
-                if (!(elim[b] >> y[0] & 1)) continue;
-                double vy = y[2] >= 0 ? a[y[2]] : bd[3];
-                double c = x[0] == y[0] ? bd[2 * x[0]] : bd[1];
-                ipint hi = x[1] > y[1] ? x[1] : y[1], lo = x[1] > y[1] ? y[1] : x[1];
-                S[(size_t)hi * m + lo] -= (hi == lo ? 2.0 : 1.0) * vx * c * vy;
-            }
-        }
+        schur_update(S, m, item + ITEM_INTS * blk[3], blk[4] - blk[3], elim[b], a, bd, columns, touched,
+                     touched + m, b);
     }
     for (ipint i = 0; i < m; ++i)
         for (ipint j = 0; j < i; ++j) S[(size_t)j * m + i] = S[(size_t)i * m + j];
+    free(columns); free(touched);
     ipint dneg = 0;
     ipint zeros = bunch_kaufman(S, m, piv, step, &dneg, S + (size_t)m * m);
     iw[0] = n; iw[1] = m; iw[2] = nb; iw[3] = items; iw[4] = nz;

@@ -34,8 +34,9 @@ from armswing.gait import compiled
 #: the C source of the solver
 SOURCE = Path(__file__).with_name("arrowhead.c")
 
-#: compiler flags (the solver's loops are short: -O2 compiles in well under a second)
-CFLAGS = ("-O2", "-fPIC", "-shared")
+#: compiler flags: -O3 vectorizes the Schur update (a screening solve 19 % faster than
+#: with -O2, docs/performance.md) and still compiles in under a second
+CFLAGS = ("-O3", "-fPIC", "-shared")
 
 #: version of the cache entry's layout (part of the key)
 FORMAT = "armswing-kkt-1"
