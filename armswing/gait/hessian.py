@@ -9,8 +9,8 @@ Lagrangian and ``J = ∂w/∂x``,
     ∇²ₓL = Jᵀ (Σₖ ∇²_w Lₖ) J + ∇²ₓ(μᵀ w(x) + λ_impactᵀ g_impact(x)),  μ = Σₖ ∇_w Lₖ,
 
 where each ``∇²_w Lₖ`` comes from one small symbolic kernel (the instant's
-constraints and torques, 42 inputs for swing) mapped over the instants, and the
-second term is one Hessian of the boundary function. CasADi's own Hessian of the
+constraints and torques, differentiated in the path's jet there) mapped over the
+instants, and the second term is one Hessian of the boundary function. CasADi's own Hessian of the
 mapped graph differentiates through every instant in each of the ``x`` directions;
 this one is the same matrix (to rounding; tests/test_hessian.py) for a fraction of
 the work: 0.80 ms against 4.9 ms per evaluation compiled, for the 11-instant swing
@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+
+from armswing.gait.paths import QUARTIC
 
 
 @dataclass(frozen=True)
@@ -57,7 +59,7 @@ def lagrangian_hessian(problem, layout: RowLayout) -> ca.Function:
     """``nlp_hess_l(x, p, lam_f, lam_g) → triu(∇²ₓ(lam_f f + lam_gᵀ g))`` of the
     quartic ``problem`` (IPOPT's Hessian as CasADi names it)."""
     n, nx = problem.n, problem.layout.size
-    instant = problem._instant_parametric()
+    instant = problem.instant_jet_function()
     boundary = problem._boundary_parametric()
     n_all, n_int = instant.size1_out(0), instant.size1_out(1)
     kernel = _instant_kernel(instant, n)
@@ -102,16 +104,27 @@ def lagrangian_hessian(problem, layout: RowLayout) -> ca.Function:
 
 def _instant_kernel(instant: ca.Function, n: int) -> ca.Function:
     """``(C, T, s, d, V, P, λ_all, λ_interior, σ) → (∇²_w L, ∇_w L)`` at one instant,
-    ``L = λ_allᵀ g_all + λ_interiorᵀ g_interior + σ (T/d) ΓᵀΓ``, ``w = (vec C, T, d)``."""
-    C, T, s = ca.SX.sym("C", n, 5), ca.SX.sym("T"), ca.SX.sym("s")
+    ``L = λ_allᵀ g_all + λ_interiorᵀ g_interior + σ (T/d) ΓᵀΓ``, ``w = (vec C, T, d)``.
+
+    ``instant`` takes the path's jet at the instant, ``z = (vec jet, T, d)`` with
+    ``jet = C B(s)`` (``B``: the quartic basis and its two derivatives, ``5 × 3``), so
+    L is differentiated in the 3 n + 2 entries of ``z`` and the result carried to
+    ``w`` by the linear map ``∂z/∂w = diag(Bᵀ ⊗ I, I)``: a third fewer operations
+    than differentiating in ``w`` itself (docs/performance.md)."""
+    jet, T, s = ca.SX.sym("jet", n, 3), ca.SX.sym("T"), ca.SX.sym("s")
     d, V, P = ca.SX.sym("d"), ca.SX.sym("V"), ca.SX.sym("P", instant.size1_in(5))
-    g_all, g_int, cost, _, _ = instant(C, T, s, d, V, P)
+    g_all, g_int, cost, _, _ = instant(jet, T, s, d, V, P)
     lam_all, lam_int = ca.SX.sym("lam_all", g_all.size1()), ca.SX.sym("lam_int", g_int.size1())
     sigma = ca.SX.sym("sigma")
     lag = ca.dot(lam_all, g_all) + ca.dot(lam_int, g_int) + sigma * cost * T / d
-    H, g = ca.hessian(lag, ca.vertcat(ca.vec(C), T, d))
+    H_z, g_z = ca.hessian(lag, ca.vertcat(ca.vec(jet), T, d))
+    basis = ca.horzcat(*QUARTIC.basis_symbolic(s))
+    dz_dw = ca.diagcat(ca.kron(basis.T, ca.SX.eye(n)), ca.SX.eye(2))
+    H_w = ca.mtimes(dz_dw.T, ca.mtimes(ca.densify(H_z), dz_dw))
+    C = ca.SX.sym("C", n, 5)
+    H_w, g_w = ca.substitute([H_w, ca.mtimes(dz_dw.T, g_z)], [jet], [C @ basis])
     return ca.Function("instant_hessian", [C, T, s, d, V, P, lam_all, lam_int, sigma],
-                       [ca.densify(H), g])  # fmt: skip
+                       [ca.densify(H_w), g_w])  # fmt: skip
 
 
 def _sole_kernel(sole: ca.Function, n: int) -> ca.Function:
@@ -130,4 +143,4 @@ def _boundary_kernel(boundary: ca.Function, nx: int, width: int) -> ca.Function:
     mu, lam = ca.SX.sym("mu", width), ca.SX.sym("lam", b["g_impact"].size1())
     H = ca.hessian(ca.dot(mu, w) + ca.dot(lam, b["g_impact"]), x)[0]
     return ca.Function("boundary_hessian", [x, V, P, mu, lam],
-                       [ca.densify(H), ca.densify(ca.jacobian(w, x))])  # fmt: skip
+                       [ca.densify(H), ca.jacobian(w, x)])  # fmt: skip

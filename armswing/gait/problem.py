@@ -340,34 +340,42 @@ class GaitProblem:
         for a family other than the quartic the first input is the path's jet
         ``(n, 3)`` at the instant (:meth:`instant_path`)."""
         if self._instant_p is None:
-            n = self.n
-            T, s = ca.SX.sym("T"), ca.SX.sym("s")
-            d, V = ca.SX.sym("d"), ca.SX.sym("V")
-            P = ca.SX.sym("P", len(PARAMETERS))
-            if self._jets:
-                C = ca.SX.sym("coeffs", n, 3)
-                smp = self.jet_sample(C, T, s, d, V)
-            else:
-                C = ca.SX.sym("coeffs", n, 5)
-                smp = self.path_sample(C, T, s, d, V)
-            groups = self._path_groups(smp, P)
-            g_all = ca.vertcat(*[g.expr for g in groups if not g.interior])
-            g_int = ca.vertcat(*[g.expr for g in groups if g.interior])
-            cost = ca.sumsqr(smp.tau)
-            cost_arms = ca.sumsqr(smp.tau[6:]) if n == 8 else ca.SX(0)
-            base = TrajectoryLayout.base(n)
-            row = base.pack({"q": smp.q, "dq": smp.dq, "ddq": smp.ddq, "tau": smp.tau,
-                             "grf": smp.grf, "zmp": smp.zmp})  # fmt: skip
-            self._instant_p = ca.Function(
-                "instant", [C, T, s, d, V, P], [g_all, g_int, cost, cost_arms, row],
-                ["coeffs", "T", "s", "d", "V", "P"],
-                ["g_all", "g_interior", "cost", "cost_arms", "row"],
-            )  # fmt: skip
-            self._path_infos = [
-                GroupInfo(g.name, g.lower, g.upper, g.unit, "path", g.interior, g.size)
-                for g in groups
-            ]
+            self._instant_p = self._instant_of(jets=self._jets)
         return self._instant_p
+
+    def instant_jet_function(self) -> ca.Function:
+        """:meth:`_instant_parametric` with the path's jet ``(n, 3)`` (``q``, ``dq/ds``,
+        ``d²q/ds²``) as its first input, whatever the family (the structured Hessian
+        differentiates in the jet: 3 n + 2 directions rather than 5 n + 2)."""
+        return self._instant_parametric() if self._jets else self._instant_of(jets=True)
+
+    def _instant_of(self, jets: bool) -> ca.Function:
+        n = self.n
+        T, s = ca.SX.sym("T"), ca.SX.sym("s")
+        d, V = ca.SX.sym("d"), ca.SX.sym("V")
+        P = ca.SX.sym("P", len(PARAMETERS))
+        if jets:
+            C = ca.SX.sym("coeffs", n, 3)
+            smp = self.jet_sample(C, T, s, d, V)
+        else:
+            C = ca.SX.sym("coeffs", n, 5)
+            smp = self.path_sample(C, T, s, d, V)
+        groups = self._path_groups(smp, P)
+        g_all = ca.vertcat(*[g.expr for g in groups if not g.interior])
+        g_int = ca.vertcat(*[g.expr for g in groups if g.interior])
+        cost = ca.sumsqr(smp.tau)
+        cost_arms = ca.sumsqr(smp.tau[6:]) if n == 8 else ca.SX(0)
+        base = TrajectoryLayout.base(n)
+        row = base.pack({"q": smp.q, "dq": smp.dq, "ddq": smp.ddq, "tau": smp.tau,
+                         "grf": smp.grf, "zmp": smp.zmp})  # fmt: skip
+        self._path_infos = [
+            GroupInfo(g.name, g.lower, g.upper, g.unit, "path", g.interior, g.size) for g in groups
+        ]
+        return ca.Function(
+            "instant", [C, T, s, d, V, P], [g_all, g_int, cost, cost_arms, row],
+            ["coeffs", "T", "s", "d", "V", "P"],
+            ["g_all", "g_interior", "cost", "cost_arms", "row"],
+        )  # fmt: skip
 
     def boundary_function(self) -> ca.Function:
         """``(x, V) → (coeffs, T, d, g_impact, q_minus, dq_minus, dX_plus, impulse, q_ini,
