@@ -65,11 +65,11 @@ def one_run(mode: str, build: str, speed: float) -> dict:
                       {"solver.build": build, "solver.linear_solver": "mumps"})  # fmt: skip
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
-    saved, SOLVE.STRUCTURED_HESSIAN = SOLVE.STRUCTURED_HESSIAN, False
+    saved, SOLVE.STRUCTURED_DERIVATIVES = SOLVE.STRUCTURED_DERIVATIVES, False
     try:
         solver = nlp_solver(problem)
     finally:
-        SOLVE.STRUCTURED_HESSIAN = saved
+        SOLVE.STRUCTURED_DERIVATIVES = saved
     build_s = time.perf_counter() - tic
     tr = problem.transcription(build)
     x0 = nominal_guess(problem, speed)
@@ -103,16 +103,16 @@ def one_run_screened(
     IPOPT options of the screening solve in place of ``SCREEN_OPTIONS``; ``carry``:
     the refinement starts from the screening's multipliers, ``CARRY_MULTIPLIERS``;
     ``overrides``: configuration keys, e.g. ``solver.linear_solver``; ``structured``:
-    the structured Lagrangian Hessian, ``STRUCTURED_HESSIAN``)."""
-    saved = SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS, SOLVE.STRUCTURED_HESSIAN
-    SOLVE.STRUCTURED_HESSIAN = structured
+    the structured Lagrangian Hessian and constraint Jacobian, ``STRUCTURED_DERIVATIVES``)."""
+    saved = SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS, SOLVE.STRUCTURED_DERIVATIVES
+    SOLVE.STRUCTURED_DERIVATIVES = structured
     if screen_options is not None:
         SOLVE.SCREEN_OPTIONS = screen_options
     SOLVE.CARRY_MULTIPLIERS = carry
     try:
         return _one_run_screened(mode, speed, overrides or {})
     finally:
-        SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS, SOLVE.STRUCTURED_HESSIAN = saved
+        SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS, SOLVE.STRUCTURED_DERIVATIVES = saved
 
 
 def _one_run_screened(mode: str, speed: float, overrides: dict) -> dict:

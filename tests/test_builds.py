@@ -85,32 +85,39 @@ def test_compiled_build_reaches_the_same_optimum(reference):
 
 
 @pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")
-def test_the_compiled_library_carries_the_structured_hessian(reference):
-    """The library's ``nlp_hess_l`` is armswing.gait.hessian's (its key says so), and
-    equals CasADi's own Hessian of the SX graph at a random point."""
+def test_the_compiled_library_carries_the_structured_derivatives(reference):
+    """The library's ``nlp_hess_l`` and ``nlp_jac_g`` are armswing.gait.hessian's and
+    armswing.gait.jacobian's (its key says so), and equal CasADi's own Hessian and
+    Jacobian of the SX graph at a random point."""
     import casadi as ca
 
     from armswing.gait.hessian import lagrangian_hessian
+    from armswing.gait.jacobian import constraint_jacobian
 
     problem, tr_sx, x0, _, _ = reference
     tr = problem.transcription("compiled")
     nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-    assert compiled.library_key(nlp, hessian=True) != compiled.library_key(nlp)
-    library, _ = compiled.lookup(nlp, hessian=lambda: lagrangian_hessian(problem, tr.row_layout))
+    assert compiled.library_key(nlp, structured=True) != compiled.library_key(nlp)
+    given = {"hess_lag": lagrangian_hessian(problem, tr.row_layout),
+             "jac_g": constraint_jacobian(problem, tr.row_layout)}  # fmt: skip
+    library, _ = compiled.lookup(nlp, derivatives=lambda: given)
     assert library is not None  # cached by test_compiled_build_reaches_the_same_optimum
-    theirs = ca.external("nlp_hess_l", str(library))
     lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", tr_sx.g.size1())
-    exact = ca.Function(
+    exact_h = ca.Function(
         "h",
         [tr_sx.x, tr_sx.p, lam_f, lam_g],
         [ca.triu(ca.hessian(lam_f * tr_sx.f + ca.dot(lam_g, tr_sx.g), tr_sx.x)[0])],
     )
+    exact_j = ca.Function("j", [tr_sx.x, tr_sx.p], [ca.jacobian(tr_sx.g, tr_sx.x)])
     rng = np.random.default_rng(11)
     x, lg = x0 + 0.02 * rng.standard_normal(x0.size), rng.standard_normal(tr.g.size1())
     p = tr.parameters(0.8)
-    want = np.array(exact(x, p, 1.3, lg))
-    for hess in (theirs, lagrangian_hessian(problem, tr.row_layout)):
+    want = np.array(exact_h(x, p, 1.3, lg))
+    for hess in (ca.external("nlp_hess_l", str(library)), given["hess_lag"]):
         assert np.abs(np.array(hess(x, p, 1.3, lg)) - want).max() <= 1e-11 * np.abs(want).max()
+    want = np.array(exact_j(x, p))
+    for jac in (ca.external("nlp_jac_g", str(library)), given["jac_g"]):
+        assert np.abs(np.array(jac(x, p)[1]) - want).max() <= 1e-11 * np.abs(want).max()
 
 
 @pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")

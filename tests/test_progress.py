@@ -62,11 +62,12 @@ def test_heartbeat_reports_while_its_body_runs_and_stops_after():
 def test_the_graph_build_is_not_silent(monkeypatch):
     """CasADi's derivative build runs without Python's lock: the lines come during it."""
     monkeypatch.setattr(solve_module, "heartbeat", partial(heartbeat, every=0.1))
-    problem = GaitProblem(load_config("configs/bound_0.8.yaml", FAST))
+    # 121 instants: with the structured derivatives, 21 instants' graph took 0.4 s
+    problem = GaitProblem(load_config("configs/bound_0.8.yaml", {**FAST, "grid.samples": 121}))
     lines: list[str] = []
     tic = time.perf_counter()
     nlp_solver(problem, log=lines.append)
     took = time.perf_counter() - tic
-    beats = [line for line in lines if "still building the 21-instant NLP's graph" in line]
-    assert took > 0.5  # the graph of 21 instants and its exact Hessian
+    beats = [line for line in lines if "still building the 121-instant NLP's graph" in line]
+    assert took > 0.5  # the graph of 121 instants and its derivatives
     assert len(beats) >= int(took / 0.1) // 2  # on time, not all at the end

@@ -3,12 +3,14 @@
 The mapped NLP (one per-instant kernel looped over the instants, see
 :meth:`GaitProblem.transcription`) is small enough for the C compiler, unlike
 the unrolled SX graph. CasADi writes the NLP's functions (objective, constraints,
-their gradient, Jacobian and Lagrangian Hessian, or the quartic's Hessian assembled
-instant by instant, :mod:`armswing.gait.hessian`) to C; ``cc -O1`` turns them into a
-shared library, which IPOPT then calls directly.
+their gradient, Jacobian and Lagrangian Hessian, or for the quartic the Jacobian and
+Hessian assembled instant by instant, :mod:`armswing.gait.jacobian` and
+:mod:`armswing.gait.hessian`) to C; ``cc -O1`` turns them into a shared library,
+which IPOPT then calls directly.
 
 The library is cached under a hash of the serialized NLP, the CasADi version, the
-compiler flags and, for a library with that Hessian, ``hessian.py``'s code, in
+compiler flags and, for a library with those derivatives, the code of the two
+modules that assemble them, in
 ``$ARMSWING_CACHE_DIR`` (default ``~/.cache/armswing``):
 
 - the folder is private: created ``0700``, and refused when another user owns it
@@ -148,19 +150,28 @@ def nlp_function(nlp: dict) -> ca.Function:
     return ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
 
 
-#: the module that assembles the structured Lagrangian Hessian (its code is part of
-#: the key of a library built with it)
-HESSIAN_SOURCE = Path(__file__).with_name("hessian.py")
+#: the modules that assemble the structured derivatives (their code is part of the
+#: key of a library built with them)
+DERIVATIVE_SOURCES = tuple(Path(__file__).with_name(f) for f in ("hessian.py", "jacobian.py"))
+
+#: the nlpsol option of each function a library may carry in place of CasADi's own
+OPTION_OF = {"nlp_hess_l": "hess_lag", "nlp_jac_g": "jac_g"}
+OPTION_OF_NAME = {option: name for name, option in OPTION_OF.items()}
+
+#: given derivatives, by nlpsol option (``hess_lag``, ``jac_g``)
+Given = dict[str, ca.Function]
 
 
-def library_key(nlp: dict | ca.Function, hessian: bool = False) -> str:
-    """Hash of everything that decides the compiled code (``hessian``: the library
-    carries the Hessian of :mod:`armswing.gait.hessian`, whose code then counts too)."""
+def library_key(nlp: dict | ca.Function, structured: bool = False) -> str:
+    """Hash of everything that decides the compiled code (``structured``: the library
+    carries the derivatives of :mod:`armswing.gait.hessian` and
+    :mod:`armswing.gait.jacobian`, whose code then counts too)."""
     fn = nlp if isinstance(nlp, ca.Function) else nlp_function(nlp)
     digest = hashlib.sha256()
     digest.update(fn.serialize().encode())
-    if hessian:
-        digest.update(HESSIAN_SOURCE.read_bytes())
+    if structured:
+        for source in DERIVATIVE_SOURCES:
+            digest.update(source.read_bytes())
     digest.update(ca.__version__.encode())
     digest.update(" ".join(CFLAGS).encode())
     digest.update(FORMAT.encode())
@@ -267,11 +278,12 @@ def build_library(
     key: str,
     compiler: str,
     log: Log | None = None,
-    hessian: ca.Function | None = None,
+    given: Given | None = None,
 ) -> Path:
     """Compile ``fn`` (an NLP function, :func:`nlp_function`) into the cache under
-    ``key`` and return the library (at once when it is cached already); ``hessian``:
-    the library's Lagrangian Hessian (``nlp_hess_l``) in place of CasADi's own.
+    ``key`` and return the library (at once when it is cached already); ``given``:
+    derivatives in place of CasADi's own, by nlpsol option (``hess_lag`` becomes the
+    library's ``nlp_hess_l``, ``jac_g`` its ``nlp_jac_g``).
 
     Raises
     ------
@@ -292,7 +304,7 @@ def build_library(
             return library
         with file_lock(folder / "compiler.lock"):  # one compiler at a time per cache
             try:
-                _build(fn, key, compiler, paths, log, hessian)
+                _build(fn, key, compiler, paths, log, given)
             except MemoryRefusedError as exc:  # remembered: the next run need not write
                 with suppress(OSError):  # the C code again to find out
                     atomic_write_json(paths["refused"], {"source_bytes": exc.source_bytes})
@@ -320,13 +332,13 @@ def still_refused(paths: dict[str, Path]) -> str | None:
 
 
 def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log,
-           hessian: ca.Function | None = None) -> None:  # fmt: skip
+           given: Given | None = None) -> None:  # fmt: skip
     folder = paths["library"].parent
     try:
         with tempfile.TemporaryDirectory(prefix="armswing-cg-") as tmp:
             source = Path(tmp) / f"nlp_{key}.c"
             try:
-                _write_code(fn, hessian, source)
+                _write_code(fn, given or {}, source)
             except (RuntimeError, OSError) as exc:
                 raise BuildError(f"CasADi could not write the C code ({_short(exc)})") from exc
             built = Path(tmp) / paths["library"].name
@@ -364,23 +376,25 @@ def install_library(built: Path, paths: dict[str, Path], record: dict) -> None:
             p.unlink(missing_ok=True)
 
 
-def _write_code(fn: ca.Function, hessian: ca.Function | None, source: Path) -> None:
+def _write_code(fn: ca.Function, given: Given, source: Path) -> None:
     """The C code of the NLP's functions as IPOPT calls them (``nlp_f``, ``nlp_g``,
-    ``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l`` …), with ``hessian`` as
-    ``nlp_hess_l`` when given (``generate_dependencies`` leaves a given one out)."""
-    given = {} if hessian is None else {"hess_lag": hessian}
+    ``nlp_grad_f``, ``nlp_jac_g``, ``nlp_hess_l`` …), the ``given`` ones in place of
+    CasADi's (``generate_dependencies`` leaves a given one out)."""
     solver = ca.nlpsol("gen", "ipopt", fn, {"print_time": False, **given})
     here = os.getcwd()
     try:
         os.chdir(source.parent)  # CasADi writes the C file into the working folder
-        if hessian is None:
+        if not given:
             solver.generate_dependencies(source.name)
         else:
             code = ca.CodeGenerator(source.name)
             code.add(fn)
+            mine = {OPTION_OF_NAME[option] for option in given}
             for name in ("nlp_f", "nlp_g", "nlp_grad", "nlp_grad_f", "nlp_jac_g"):
-                code.add(solver.get_function(name))
-            code.add(hessian)
+                if name not in mine:
+                    code.add(solver.get_function(name))
+            for function in given.values():
+                code.add(function)
             code.generate()
     finally:
         os.chdir(here)
@@ -446,10 +460,10 @@ def _short(exc: BaseException) -> str:
 
 
 def start_background(
-    fn: ca.Function, key: str, compiler: str, hessian: ca.Function | None = None
+    fn: ca.Function, key: str, compiler: str, given: Given | None = None
 ) -> subprocess.Popen | None:
-    """Start a detached process that compiles ``fn`` (with ``hessian``, see
-    :func:`build_library`) into the cache under ``key``.
+    """Start a detached process that compiles ``fn`` (with the ``given`` derivatives,
+    see :func:`build_library`) into the cache under ``key``.
 
     Returns None (nothing started) when another process is compiling ``key``
     already. The process survives its parent (own session, no terminal), takes the
@@ -463,9 +477,7 @@ def start_background(
     _remove_stale(folder)
     jobs = []
     try:
-        for what in (fn, hessian):
-            if what is None:
-                continue
+        for what in (fn, *(given or {}).values()):
             fd, job = tempfile.mkstemp(prefix=f".nlp_{key}.", suffix=".casadi", dir=folder)
             os.close(fd)
             jobs.append(job)
@@ -496,8 +508,9 @@ def _remove_stale(folder: Path) -> None:
 
 
 def _background_main(argv: list[str]) -> int:
-    """``python -m armswing.gait.compiled JOB KEY COMPILER [HESSIAN_JOB]``: build, then
-    remove the job files."""
+    """``python -m armswing.gait.compiled JOB KEY COMPILER [DERIVATIVE_JOB …]``: build,
+    then remove the job files (a derivative's option follows from its name,
+    :data:`OPTION_OF`)."""
     job, key, compiler, *rest = argv
     with suppress(OSError):
         os.nice(5)
@@ -506,8 +519,9 @@ def _background_main(argv: list[str]) -> int:
     signal.signal(signal.SIGTERM, _exit_on_signal)
     try:
         fn = ca.Function.load(job)
-        hessian = ca.Function.load(rest[0]) if rest else None
-        build_library(fn, key, compiler, hessian=hessian)
+        loaded = [ca.Function.load(path) for path in rest]
+        given = {OPTION_OF[f.name()]: f for f in loaded}
+        build_library(fn, key, compiler, given=given or None)
         return 0
     except (CacheError, BuildError, RuntimeError, OSError) as exc:
         with suppress(OSError):
@@ -545,7 +559,7 @@ def lookup(
     log: Log | None = None,
     what: str = "the NLP",
     unpaid: str | None = None,
-    hessian: Callable[[], ca.Function] | None = None,
+    derivatives: Callable[[], Given] | None = None,
 ) -> tuple[Path | None, str | None]:
     """``(library, pending)``: the compiled library of ``nlp``, or None when the
     caller should use the ``sx`` build now; ``pending`` is the key of a library being
@@ -557,8 +571,8 @@ def lookup(
     that would not pay for its compile, ``unpaid`` saying why; ``log`` says that); with
     it off the
     library is compiled now (``log`` gets a line every :data:`HEARTBEAT_S` s).
-    ``hessian`` builds the library's Lagrangian Hessian when one is compiled (None:
-    CasADi's own). None,
+    ``derivatives`` builds the library's structured derivatives when one is compiled
+    (:data:`Given`; None: CasADi's own). None,
     with a warning naming the cause, when the cache is not private, no C compiler is
     found, or the build fails.
     """
@@ -566,7 +580,7 @@ def lookup(
     try:
         folder = private_cache_dir()
         fn = nlp_function(nlp)
-        key = library_key(fn, hessian=hessian is not None)
+        key = library_key(fn, structured=derivatives is not None)
         library = verified_library(folder, key)
         if library is not None:
             return library, None
@@ -584,7 +598,7 @@ def lookup(
             if failed.exists():
                 note = failed.read_text(encoding="utf-8", errors="replace").strip()[:300]
                 _warn(f"the last background compile of {what} failed ({note}); trying again")
-            started = start_background(fn, key, compiler, _built(hessian))
+            started = start_background(fn, key, compiler, _built(derivatives))
             if log is not None:
                 how = "compiling" if started is not None else "another process is compiling"
                 log(f"{how} the C library of {what} in the background for the next run "
@@ -594,15 +608,15 @@ def lookup(
             if log is not None:
                 log(f"compiling the C library of {what} once (cache {folder}); "
                     f"this takes a few minutes")  # fmt: skip
-            return build_library(fn, key, compiler, log, _built(hessian)), None
+            return build_library(fn, key, compiler, log, _built(derivatives)), None
     except (CacheError, BuildError) as exc:
         reason = str(exc)
     _warn(f"solver.build is 'compiled' but {reason}; falling back to the 'sx' build")
     return None, None
 
 
-def _built(hessian: Callable[[], ca.Function] | None) -> ca.Function | None:
-    return None if hessian is None else hessian()
+def _built(derivatives: Callable[[], Given] | None) -> Given | None:
+    return None if derivatives is None else derivatives()
 
 
 def _warn(message: str) -> None:

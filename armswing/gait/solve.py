@@ -25,6 +25,7 @@ from armswing.gait.compiled import lookup, ready_library
 from armswing.gait.duals import WARM_OPTIONS, Duals, WarmStart
 from armswing.gait.guess import starting_points
 from armswing.gait.hessian import lagrangian_hessian
+from armswing.gait.jacobian import constraint_jacobian
 from armswing.gait.records import Candidate, Evaluation, IpoptRun, ScreenRecord
 from armswing.gait.result import GaitResult, StartOutcome
 from armswing.gait.trajectory import TrajectoryLayout
@@ -127,7 +128,7 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
                     "its C library is compiled in the background only for the quartic "
                     "without constraint-only instants (docs/performance.md)")  # fmt: skip
                 library, pending = lookup(nlp, log, f"the {problem.samples}-instant NLP",
-                                          unpaid, _hessian_of(problem, tr))  # fmt: skip
+                                          unpaid, _derivatives_of(problem, tr))  # fmt: skip
                 build = "compiled" if library is not None else "sx"
                 if pending is not None:
                     cache["pending"] = (pending, time.monotonic() + RECHECK_S)
@@ -138,8 +139,8 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
             cache[kind] = ca.nlpsol("gait", "ipopt", str(library), opts)
         else:
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-            if (hessian := _hessian_of(problem, tr)) is not None:
-                opts = {**opts, "hess_lag": hessian()}
+            if (derivatives := _derivatives_of(problem, tr)) is not None:
+                opts = {**opts, **derivatives()}
             what = f"building the {problem.samples}-instant NLP's graph and its derivatives"
             if problem.config.solver.build == "jit":
                 what += " (compiling the per-instant kernel's derivatives it needs)"
@@ -152,21 +153,26 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
     return cache[kind]
 
 
-#: use the structured Lagrangian Hessian where it applies (benchmarks/bench_solve.py
-#: compares it with CasADi's own by turning this off)
-STRUCTURED_HESSIAN = True
+#: use the structured Lagrangian Hessian and constraint Jacobian where they apply
+#: (benchmarks/bench_solve.py compares them with CasADi's own by turning this off)
+STRUCTURED_DERIVATIVES = True
 
 
-def _hessian_of(problem, tr):
-    """A builder of the NLP's structured Lagrangian Hessian (:mod:`armswing.gait.hessian`,
-    built once per problem), or None where CasADi's own is used (path families)."""
-    if tr.row_layout is None or not STRUCTURED_HESSIAN:
+def _derivatives_of(problem, tr):
+    """A builder of the NLP's structured derivatives, by nlpsol option: the Lagrangian
+    Hessian (:mod:`armswing.gait.hessian`) and the constraint Jacobian
+    (:mod:`armswing.gait.jacobian`), built once per problem; or None where CasADi's
+    own are used (path families)."""
+    if tr.row_layout is None or not STRUCTURED_DERIVATIVES:
         return None
 
-    def build():
-        if "hessian" not in problem.solvers:
-            problem.solvers["hessian"] = lagrangian_hessian(problem, tr.row_layout)
-        return problem.solvers["hessian"]
+    def build() -> dict:
+        if "derivatives" not in problem.solvers:
+            problem.solvers["derivatives"] = {
+                "hess_lag": lagrangian_hessian(problem, tr.row_layout),
+                "jac_g": constraint_jacobian(problem, tr.row_layout),
+            }
+        return problem.solvers["derivatives"]
 
     return build
 
