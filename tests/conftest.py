@@ -30,3 +30,24 @@ def small():
     from armswing.config import load_config
 
     return load_config(SHIPPED / "swing_0.8.yaml", SMALL)
+
+
+@pytest.fixture
+def every_row_problem():
+    """``make(mode, extra=()) → GaitProblem``: the 7-instant problem at 0.8 m/s with every
+    kind of constraint row (impact, every-instant and interior families, clearance
+    instants between the grid's, a user's path and impact constraints, and the
+    constraint-only instants ``extra``), for checking the structured derivatives."""
+    from armswing import GaitProblem
+    from armswing.config import load_config
+
+    def make(mode: str, extra: tuple = ()) -> GaitProblem:
+        cfg = load_config(SHIPPED / f"{mode}_0.8.yaml", {"grid.samples": 7, "solver.starts": 1})
+        problem = GaitProblem(cfg, constraint_instants=extra)
+        problem.add_path_constraint(lambda s: s.hip[1] * s.dq[0] ** 2, upper=5.0, name="mine")
+        problem.add_impact_constraint(lambda s: s.dq_minus[1] * s.d**2, upper=9.0, name="mine_T")
+        layout = problem.transcription("sx").row_layout
+        assert layout.sole.size > 0 and layout.extra.size == len(extra)
+        return problem
+
+    return make

@@ -36,12 +36,9 @@ def random_points(problem, count=3, seed=0):
 
 @pytest.mark.parametrize("mode", ["swing", "held", "bound"])
 @pytest.mark.parametrize("extra", [(), (0.31, 0.74)])
-def test_structured_jacobian_equals_casadis(mode, extra):
-    problem = problem_of(mode, constraint_instants=extra)
-    problem.add_path_constraint(lambda s: s.hip[1] * s.dq[0] ** 2, upper=5.0, name="mine")
-    problem.add_impact_constraint(lambda s: s.dq_minus[1] * s.d**2, upper=9.0, name="mine_T")
+def test_structured_jacobian_equals_casadis(mode, extra, every_row_problem):
+    problem = every_row_problem(mode, extra)
     tr = problem.transcription("sx")
-    assert tr.row_layout.sole.size > 0 and tr.row_layout.extra.size == len(extra)
     ours = constraint_jacobian(problem, tr.row_layout)
     theirs = ca.Function("j", [tr.x, tr.p], [tr.g, ca.jacobian(tr.g, tr.x)])
     p = tr.parameters(0.8)
