@@ -11,8 +11,8 @@ from the screening's point and multipliers (its time is both IPOPT runs);
 ``screened-point`` refines from the point alone, ``screened-adaptive`` screens with
 IPOPT's adaptive barrier, ``screened-mumps`` uses IPOPT's MUMPS in place of
 armswing's arrowhead KKT solver (``solver.linear_solver``), ``screened-previous``
-MUMPS and CasADi's own Lagrangian Hessian in place of the structured one (the
-default path before both).
+MUMPS and CasADi's own Lagrangian Hessian and constraint Jacobian in place of the
+structured ones (the default path before 2026-12-21).
 
 Baseline: SciPy's SLSQP with finite-difference gradients of numeric objective and
 constraint functions (what MATLAB's fmincon does by default, the paper's tool),
@@ -195,7 +195,7 @@ def bench_builds(modes, builds, runs: int, speed: float) -> dict:
                 return one_run_screened(mode, speed, carry=False)
             if build == "screened-mumps":  # IPOPT's MUMPS instead of the arrowhead solver
                 return one_run_screened(mode, speed, overrides={"solver.linear_solver": "mumps"})
-            if build == "screened-previous":  # MUMPS and CasADi's Hessian (before 2026-12-21)
+            if build == "screened-previous":  # MUMPS and CasADi's derivatives (before 2026-12-21)
                 return one_run_screened(mode, speed, overrides={"solver.linear_solver": "mumps"},
                                         structured=False)  # fmt: skip
             return one_run(mode, build, speed)

@@ -10,11 +10,10 @@ Lagrangian and ``J = ∂w/∂x``,
 
 where each ``∇²_w Lₖ`` comes from one small symbolic kernel (the instant's
 constraints and torques, differentiated in the path's jet there) mapped over the
-instants, and the second term is one Hessian of the boundary function. CasADi's own Hessian of the
-mapped graph differentiates through every instant in each of the ``x`` directions;
-this one is the same matrix (to rounding; tests/test_hessian.py) for a fraction of
-the work: 0.80 ms against 4.9 ms per evaluation compiled, for the 11-instant swing
-NLP (docs/performance.md), and a fifth of the C code to compile.
+instants, and the second term is one Hessian of the boundary function. CasADi's own
+Hessian of the mapped graph differentiates through every instant in each of the
+``x`` directions; this one is the same matrix (to rounding; tests/test_hessian.py)
+for a fraction of the work and of the C code to compile (docs/performance.md).
 
 It covers the quartic paths (``paths`` absent); the other path families keep
 CasADi's Hessian.
