@@ -159,6 +159,39 @@ def test_background_compile_solves_now_and_fills_the_cache(cache, monkeypatch):
     assert leftovers(cache) == []  # the serialized job is gone
 
 
+def test_a_background_compile_carries_the_given_derivatives(cache):
+    """The derivatives handed to the background compiler (as armswing.gait.solve hands
+    the structured Hessian and Jacobian) are the library's: its ``nlp_hess_l`` has the
+    given, densified pattern (CasADi's own Hessian of this NLP is diagonal), and the
+    library solves the NLP."""
+    nlp = tiny_nlp()
+    x, p, f, g = nlp["x"], nlp["p"], nlp["f"], nlp["g"]
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g")
+    hess = ca.triu(ca.densify(ca.hessian(lam_f * f + lam_g * g, x)[0]))
+    given = {
+        "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess],
+                                ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
+        "jac_g": ca.Function("nlp_jac_g", [x, p], [g, ca.jacobian(g, x)], ["x", "p"],
+                             ["g", "jac_g_x"]),
+    }  # fmt: skip
+    fn = compiled.nlp_function(nlp)
+    key = compiled.library_key(fn, structured=True)
+    assert key != compiled.library_key(fn)
+    proc = compiled.start_background(fn, key, compiled.c_compiler(), given)
+    try:
+        assert proc.wait(timeout=120) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    library = compiled.ready_library(key)
+    assert library is not None
+    assert ca.external("nlp_hess_l", str(library)).sparsity_out(0).nnz() == 3
+    jac = ca.external("nlp_jac_g", str(library))
+    np.testing.assert_allclose(np.array(jac([0.3, 0.2], 2.0)[1]), [[1.0, 1.0]])
+    np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
+    assert leftovers(cache) == []  # the serialized jobs are gone
+
+
 def test_a_failed_background_compile_is_reported_next_time(cache, monkeypatch):
     monkeypatch.setenv("CC", "false")
     fn = compiled.nlp_function(tiny_nlp())
