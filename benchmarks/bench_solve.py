@@ -59,7 +59,7 @@ SCREENED = ("screened", "screened-adaptive", "screened-point", "screened-mumps",
 
 def one_run(mode: str, build: str, speed: float) -> dict:
     """Build the problem and its solver, then solve once from the nominal guess, the
-    plain way: CasADi's own Lagrangian Hessian and IPOPT's MUMPS, no screening (the
+    plain way: CasADi's own Hessian and Jacobian and IPOPT's MUMPS, no screening (the
     ``sx`` row is the plain SX build of CasADi's examples)."""
     cfg = load_config(f"configs/{mode}_0.8.yaml",
                       {"solver.build": build, "solver.linear_solver": "mumps"})  # fmt: skip

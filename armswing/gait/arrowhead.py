@@ -73,14 +73,9 @@ def library(log=None) -> Path | None:
         return _ready[(where, key)]
     try:
         folder = compiled.private_cache_dir()
-        lib = compiled.verified_library(folder, key, kind=KIND)
-        if lib is None:
-            paths = compiled.entry_paths(folder, key, KIND)
-            with compiled.file_lock(paths["lock"]):
-                lib = compiled.verified_library(folder, key, locked=True, kind=KIND)
-                if lib is None:  # not built by another process meanwhile
-                    _build(compiler, key, paths, log)
-                    lib = paths["library"]
+        lib = compiled.cached_entry(
+            folder, key, lambda paths: _build(compiler, key, paths, log), KIND
+        )
     except (compiled.CacheError, compiled.BuildError, OSError) as exc:
         _warn(str(exc))
         return None

@@ -156,7 +156,6 @@ DERIVATIVE_SOURCES = tuple(Path(__file__).with_name(f) for f in ("hessian.py", "
 
 #: the nlpsol option of each function a library may carry in place of CasADi's own
 OPTION_OF = {"nlp_hess_l": "hess_lag", "nlp_jac_g": "jac_g"}
-OPTION_OF_NAME = {option: name for name, option in OPTION_OF.items()}
 
 #: given derivatives, by nlpsol option (``hess_lag``, ``jac_g``)
 Given = dict[str, ca.Function]
@@ -294,14 +293,8 @@ def build_library(
         temporary file is left behind.
     """
     folder = private_cache_dir()
-    paths = entry_paths(folder, key)
-    library = verified_library(folder, key)
-    if library is not None:
-        return library
-    with file_lock(paths["lock"]):
-        library = verified_library(folder, key, locked=True)
-        if library is not None:  # built by another process meanwhile
-            return library
+
+    def build(paths: dict[str, Path]) -> None:
         with file_lock(folder / "compiler.lock"):  # one compiler at a time per cache
             try:
                 _build(fn, key, compiler, paths, log, given)
@@ -311,6 +304,26 @@ def build_library(
                 raise
         paths["failed"].unlink(missing_ok=True)
         paths["refused"].unlink(missing_ok=True)
+
+    return cached_entry(folder, key, build)
+
+
+def cached_entry(
+    folder: Path, key: str, build: Callable[[dict[str, Path]], None], kind: str = "nlp"
+) -> Path:
+    """The verified library of the cache entry ``key`` (of ``kind``, see
+    :func:`entry_paths`), built by ``build(paths)`` under the entry's lock when it is
+    not there yet, unless another process built it meanwhile. ``build`` installs
+    the library (:func:`install_library`) or raises."""
+    library = verified_library(folder, key, kind=kind)
+    if library is not None:
+        return library
+    paths = entry_paths(folder, key, kind)
+    with file_lock(paths["lock"]):
+        library = verified_library(folder, key, locked=True, kind=kind)
+        if library is not None:  # built by another process meanwhile
+            return library
+        build(paths)
     return paths["library"]
 
 
@@ -389,7 +402,7 @@ def _write_code(fn: ca.Function, given: Given, source: Path) -> None:
         else:
             code = ca.CodeGenerator(source.name)
             code.add(fn)
-            mine = {OPTION_OF_NAME[option] for option in given}
+            mine = {function.name() for function in given.values()}
             for name in ("nlp_f", "nlp_g", "nlp_grad", "nlp_grad_f", "nlp_jac_g"):
                 if name not in mine:
                     code.add(solver.get_function(name))

@@ -21,37 +21,24 @@ CasADi's Hessian.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import casadi as ca
-import numpy as np
 
 from armswing.gait.paths import QUARTIC
+from armswing.gait.transcription import RowLayout
 
 
-@dataclass(frozen=True)
-class RowLayout:
-    """Where each block of the NLP's constraint rows starts, as
-    :meth:`GaitProblem.transcription` lays them out."""
+def jet_map(s: ca.SX, n: int) -> tuple[ca.SX, ca.SX]:
+    """The quartic basis at ``s`` with its two derivatives (``5 × 3``: ``jet = C B``),
+    and ``∂z/∂w = diag(Bᵀ ⊗ I, I)`` (``(3 n + 2) × (5 n + 2)``), ``z = (vec jet, T, d)``."""
+    basis = ca.horzcat(*QUARTIC.basis_symbolic(s))
+    return basis, ca.diagcat(ca.kron(basis.T, ca.SX.eye(n)), ca.SX.eye(2))
 
-    grid: np.ndarray
-    """Normalized instants of the grid (every path family there)."""
-    weights: np.ndarray
-    """Quadrature weights of the criterion on ``grid``."""
-    grid_all: int
-    """First row of the families enforced at every grid instant; the rows before it
-    are the impact families'."""
-    grid_interior: int
-    """First row of the interior families (at the grid's interior instants)."""
-    sole: np.ndarray
-    """Normalized instants of the clearance rows (heel and toe at each)."""
-    sole_start: int
-    extra: np.ndarray
-    """Constraint-only instants (every path family, no weight)."""
-    extra_all: int
-    extra_interior: int
-    rows: int
-    """Number of rows."""
+
+def decision_image(boundary_outputs: dict) -> ca.SX:
+    """``w = (vec C, T, d)`` from the boundary function's outputs: all a path row
+    depends on."""
+    b = boundary_outputs
+    return ca.vertcat(ca.vec(b["coeffs"]), b["T"], b["d"])
 
 
 def lagrangian_hessian(problem, layout: RowLayout) -> ca.Function:
@@ -117,8 +104,7 @@ def _instant_kernel(instant: ca.Function, n: int) -> ca.Function:
     sigma = ca.SX.sym("sigma")
     lag = ca.dot(lam_all, g_all) + ca.dot(lam_int, g_int) + sigma * cost * T / d
     H_z, g_z = ca.hessian(lag, ca.vertcat(ca.vec(jet), T, d))
-    basis = ca.horzcat(*QUARTIC.basis_symbolic(s))
-    dz_dw = ca.diagcat(ca.kron(basis.T, ca.SX.eye(n)), ca.SX.eye(2))
+    basis, dz_dw = jet_map(s, n)
     H_w = ca.mtimes(dz_dw.T, ca.mtimes(ca.densify(H_z), dz_dw))
     C = ca.SX.sym("C", n, 5)
     H_w, g_w = ca.substitute([H_w, ca.mtimes(dz_dw.T, g_z)], [jet], [C @ basis])
@@ -138,7 +124,7 @@ def _boundary_kernel(boundary: ca.Function, nx: int, width: int) -> ca.Function:
     x, V = ca.SX.sym("x", nx), ca.SX.sym("V")
     P = ca.SX.sym("P", boundary.size1_in(2))
     b = boundary(x=x, V=V, P=P)
-    w = ca.vertcat(ca.vec(b["coeffs"]), b["T"], b["d"])
+    w = decision_image(b)
     mu, lam = ca.SX.sym("mu", width), ca.SX.sym("lam", b["g_impact"].size1())
     H = ca.hessian(ca.dot(mu, w) + ca.dot(lam, b["g_impact"]), x)[0]
     return ca.Function("boundary_hessian", [x, V, P, mu, lam],

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import casadi as ca
 
-from armswing.gait.hessian import RowLayout
-from armswing.gait.paths import QUARTIC
+from armswing.gait.hessian import decision_image, jet_map
+from armswing.gait.transcription import RowLayout
 
 
 def constraint_jacobian(problem, layout: RowLayout) -> ca.Function:
@@ -63,13 +63,6 @@ def constraint_jacobian(problem, layout: RowLayout) -> ca.Function:
                        ["x", "p"], ["g", "jac_g_x"])  # fmt: skip
 
 
-def _jet_map(s: ca.SX, n: int) -> tuple[ca.SX, ca.SX]:
-    """The quartic basis at ``s`` with its two derivatives (``5 × 3``), and
-    ``∂z/∂w = diag(Bᵀ ⊗ I, I)`` (``(3 n + 2) × (5 n + 2)``)."""
-    basis = ca.horzcat(*QUARTIC.basis_symbolic(s))
-    return basis, ca.diagcat(ca.kron(basis.T, ca.SX.eye(n)), ca.SX.eye(2))
-
-
 def _instant_kernel(instant: ca.Function, n: int, pattern: ca.Sparsity) -> ca.Function:
     """``(C, T, s, d, V, P, J) → (g_all, g_interior, (∂g_all/∂x)ᵀ, (∂g_interior/∂x)ᵀ)``
     at one instant, ``J = ∂w/∂x`` with the sparsity ``pattern``."""
@@ -78,7 +71,7 @@ def _instant_kernel(instant: ca.Function, n: int, pattern: ca.Sparsity) -> ca.Fu
     J = ca.SX.sym("J", pattern)
     g_all, g_int, _, _, _ = instant(jet, T, s, d, V, P)
     z = ca.vertcat(ca.vec(jet), T, d)
-    basis, dz_dw = _jet_map(s, n)
+    basis, dz_dw = jet_map(s, n)
     dz_dx = ca.mtimes(dz_dw, J)
     rows = [ca.mtimes(ca.jacobian(g, z), dz_dx).T for g in (g_all, g_int)]
     C = ca.SX.sym("C", n, 5)
@@ -99,6 +92,5 @@ def _boundary_kernel(boundary: ca.Function, nx: int) -> ca.Function:
     x, V = ca.SX.sym("x", nx), ca.SX.sym("V")
     P = ca.SX.sym("P", boundary.size1_in(2))
     b = boundary(x=x, V=V, P=P)
-    w = ca.vertcat(ca.vec(b["coeffs"]), b["T"], b["d"])
-    return ca.Function("boundary_jacobian", [x, V, P],
-                       [ca.jacobian(w, x), ca.jacobian(b["g_impact"], x)])  # fmt: skip
+    jacobians = [ca.jacobian(decision_image(b), x), ca.jacobian(b["g_impact"], x)]
+    return ca.Function("boundary_jacobian", [x, V, P], jacobians)

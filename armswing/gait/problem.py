@@ -39,14 +39,13 @@ from armswing.gait.constraints import (
     path_groups,
 )
 from armswing.gait.duals import instant_key
-from armswing.gait.hessian import RowLayout
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
 from armswing.gait.paths import QUARTIC, family_of, sampled_config
 from armswing.gait.records import BoundaryValues, Evaluation, Violation, keep_worst
 from armswing.gait.samples import ImpactSample, PathSample
 from armswing.gait.trajectory import TrajectoryLayout
-from armswing.gait.transcription import PARAMETERS, GroupInfo, Transcription
+from armswing.gait.transcription import PARAMETERS, GroupInfo, RowLayout, Transcription
 from armswing.gait.user_constraints import apply_to
 from armswing.model.biped import Biped
 from armswing.model.geometry import max_reach
@@ -133,6 +132,7 @@ class GaitProblem:
         self._instant: ca.Function | None = None
         self._boundary: ca.Function | None = None
         self._instant_p: ca.Function | None = None
+        self._instant_jet: ca.Function | None = None
         self._boundary_p: ca.Function | None = None
         self._screening: GaitProblem | None = None
         self._plain: GaitProblem | None = None
@@ -340,16 +340,22 @@ class GaitProblem:
         for a family other than the quartic the first input is the path's jet
         ``(n, 3)`` at the instant (:meth:`instant_path`)."""
         if self._instant_p is None:
-            self._instant_p = self._instant_of(jets=self._jets)
+            self._instant_p, self._path_infos = self._instant_of(jets=self._jets)
         return self._instant_p
 
     def instant_jet_function(self) -> ca.Function:
         """:meth:`_instant_parametric` with the path's jet ``(n, 3)`` (``q``, ``dq/ds``,
         ``d²q/ds²``) as its first input, whatever the family (the structured Hessian
         differentiates in the jet: 3 n + 2 directions rather than 5 n + 2)."""
-        return self._instant_parametric() if self._jets else self._instant_of(jets=True)
+        if self._jets:
+            return self._instant_parametric()
+        if self._instant_jet is None:
+            self._instant_jet, _ = self._instant_of(jets=True)
+        return self._instant_jet
 
-    def _instant_of(self, jets: bool) -> ca.Function:
+    def _instant_of(self, jets: bool) -> tuple[ca.Function, list[GroupInfo]]:
+        """The instant function (the coefficients or, with ``jets``, the path's jet as
+        its first input) and the index of its constraint families."""
         n = self.n
         T, s = ca.SX.sym("T"), ca.SX.sym("s")
         d, V = ca.SX.sym("d"), ca.SX.sym("V")
@@ -368,14 +374,14 @@ class GaitProblem:
         base = TrajectoryLayout.base(n)
         row = base.pack({"q": smp.q, "dq": smp.dq, "ddq": smp.ddq, "tau": smp.tau,
                          "grf": smp.grf, "zmp": smp.zmp})  # fmt: skip
-        self._path_infos = [
+        infos = [
             GroupInfo(g.name, g.lower, g.upper, g.unit, "path", g.interior, g.size) for g in groups
         ]
         return ca.Function(
             "instant", [C, T, s, d, V, P], [g_all, g_int, cost, cost_arms, row],
             ["coeffs", "T", "s", "d", "V", "P"],
             ["g_all", "g_interior", "cost", "cost_arms", "row"],
-        )  # fmt: skip
+        ), infos  # fmt: skip
 
     def boundary_function(self) -> ca.Function:
         """``(x, V) → (coeffs, T, d, g_impact, q_minus, dq_minus, dX_plus, impulse, q_ini,

@@ -23,6 +23,32 @@ class GroupInfo:
     size: int = 1
 
 
+@dataclass(frozen=True)
+class RowLayout:
+    """Where each block of the NLP's constraint rows starts, as
+    :meth:`GaitProblem.transcription` lays them out (what the structured derivatives,
+    :mod:`armswing.gait.hessian` and :mod:`armswing.gait.jacobian`, need to know)."""
+
+    grid: np.ndarray
+    """Normalized instants of the grid (every path family there)."""
+    weights: np.ndarray
+    """Quadrature weights of the criterion on ``grid``."""
+    grid_all: int
+    """First row of the families enforced at every grid instant; the rows before it
+    are the impact families'."""
+    grid_interior: int
+    """First row of the interior families (at the grid's interior instants)."""
+    sole: np.ndarray
+    """Normalized instants of the clearance rows (heel and toe at each)."""
+    sole_start: int
+    extra: np.ndarray
+    """Constraint-only instants (every path family, no weight)."""
+    extra_all: int
+    extra_interior: int
+    rows: int
+    """Number of rows."""
+
+
 #: the NLP parameters after the speed, in the order of the parameter vector
 PARAMETERS = ("friction", "reach_limit")
 
@@ -47,9 +73,10 @@ class Transcription:
     ubx: np.ndarray
     p_fixed: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
     rows: tuple = ()
-    row_layout: object = None
-    """:class:`armswing.gait.hessian.RowLayout` when the Lagrangian Hessian can be
-    assembled instant by instant (the quartic), else None (CasADi's own)."""
+    row_layout: RowLayout | None = None
+    """Where each block of rows starts, when the Lagrangian Hessian and the constraint
+    Jacobian can be assembled instant by instant (the quartic), else None (CasADi's
+    own)."""
 
     def parameters(self, V: float) -> np.ndarray:
         """The NLP's parameter vector at speed ``V``."""
