@@ -145,6 +145,24 @@ def test_arrowhead_systems_against_numpy(lib, spread, pivtol):
         check(lib, kkt(rng, n, md, mc, spread, delta), rng, pivtol=pivtol)
 
 
+def test_a_large_hessian_shift_keeps_the_dense_set_small(lib):
+    """IPOPT's inertia correction adds delta_w to the decision values' and the slacks'
+    diagonals. With delta_w far above the couplings, every multiplier fails the column
+    test after its slack; eliminating the pairs whole instead grows the corner by
+    delta_w times the couplings squared, its own size. The dense set, which would hold
+    every row (over the 400 where this second chance starts), stays at the decision
+    values' size, and solutions and inertia stay right."""
+    rng = np.random.default_rng(11)
+    n, md = 8, 500
+    for delta_w in (1e5, 1e8):
+        A = kkt(rng, n, md, 0, 0)
+        A[n + md :, :n] *= 50.0  # couplings up to ~150: 1 / delta_w below 1e-6 of them
+        A[:n, n + md :] *= 50.0
+        A[: n + md, : n + md] += delta_w * np.eye(n + md)
+        solver = check(lib, A, rng, pivtol=1e-6)
+        assert solver.maxfrt.value == n
+
+
 def test_a_matrix_that_is_no_arrowhead_is_solved_densely(lib):
     rng = np.random.default_rng(7)
     for size in (1, 2, 5, 30):

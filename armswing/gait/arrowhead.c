@@ -17,6 +17,16 @@
  *   The tolerance is at least PIVOT_FLOOR, IPOPT's pivot tolerance for MUMPS: MA27's
  *   1e-8 let equality rows of a regularized matrix (diagonal -1e-8) be eliminated
  *   with an element growth of 1e8.
+ *   When that would leave more than DEFER_CAP of the rows' unknowns in the dense
+ *   set (beside the decision values it started from), each two-node block gets a
+ *   second chance as a 2 x 2 pivot whose update may grow the dense corner's entries
+ *   to at most 1/u times its own largest entry. This is the
+ *   case of IPOPT's inertia correction: a Hessian shift delta_w far above the
+ *   multipliers' couplings puts every row's slack pivot at delta_w, and the column
+ *   test then fails at every multiplier (the dense set grew to every row, 1,460
+ *   unknowns of the 51-instant held NLP, a second per factorization), while the
+ *   update, delta_w times the row's couplings squared, is of the corner's own size,
+ *   which holds delta_w too.
  *   Inertia is that of the eliminated blocks plus that of the Schur complement.
  * - Solve (ma27cd): block forward elimination, dense solve, block back-substitution.
  *
@@ -36,6 +46,8 @@ typedef int ipint;
 #define ITEM_INTS 3       /* local node, dense target, value index (-1: block coupling) */
 #define BLOCK_DOUBLES 4   /* inverse of the eliminated part (00, 01, 11), block coupling */
 #define MAX_DENSE 4000
+#define DEFER_CAP 400     /* deferred unknowns beyond which blocks get a second chance:
+                             the dense factorization, m^3 / 3 flops, is then > 20 Mflop */
 #define ZERO_PIVOT 1e-15  /* relative to the largest entry of the pivot's row */
 #ifndef PIVOT_FLOOR
 #define PIVOT_FLOOR 1e-6  /* least pivot tolerance (IPOPT gives MUMPS the same): growth < 1e6 */
@@ -285,6 +297,34 @@ static int passes(double pivot, double column_max, double u) {
     return pivot != 0.0 && absd(pivot) >= u * column_max;
 }
 
+/* Second chance for the two-node blocks a threshold test deferred (see the head of
+   this file): each is eliminated whole when its 2 x 2 pivot is well determined and
+   the update it makes, at most |B^-1|_00 c0^2 + 2 |B^-1|_01 c0 c1 + |B^-1|_11 c1^2
+   (c the largest couplings of its nodes with the dense set), is at most 1/u times
+   the largest entry among the dense set's own (corner). Updates elim, binv, *neg and
+   *m. */
+static void second_chance(ipint nb, const ipint *node, const double *diag, const double *cmax,
+                          const double *coup, double corner, double u, ipint *elim,
+                          double *binv, ipint *neg, ipint *m) {
+    for (ipint b = 0; b < nb; ++b) {
+        if (node[2 * b + 1] < 0 || elim[b] == 3) continue;
+        double d0 = diag[2 * b], d1 = diag[2 * b + 1], o = coup[b];
+        double c0 = cmax[2 * b], c1 = cmax[2 * b + 1];
+        double det = d0 * d1 - o * o;
+        if (det == 0.0 || absd(det) < 1e-8 * (absd(d0 * d1) + o * o)) continue;
+        double b00 = d1 / det, b01 = -o / det, b11 = d0 / det;
+        double growth = absd(b00) * c0 * c0 + 2.0 * absd(b01) * c0 * c1 + absd(b11) * c1 * c1;
+        if (!(growth * u <= corner)) continue;
+        if (elim[b] == 1) { if (d0 < 0) (*neg)--; (*m)--; }
+        else if (elim[b] == 2) { if (d1 < 0) (*neg)--; (*m)--; }
+        else *m -= 2;
+        elim[b] = 3;
+        binv[3 * b] = b00; binv[3 * b + 1] = b01; binv[3 * b + 2] = b11;
+        if (det < 0) (*neg)++;
+        else if (d0 + d1 < 0) (*neg) += 2;
+    }
+}
+
 /* S -= F' B^-1 F for one block: F holds the couplings of its eliminated nodes with
    the dense positions (its items), B^-1 the inverse of their pivot (bd[0], bd[1],
    bd[2]). Only the lower triangle of S is updated (mirrored later). The couplings
@@ -424,6 +464,15 @@ void ma27bd_(ipint *N, ipint *NZ, const ipint *irn, const ipint *icn, double *a,
         } else if (first1) {
             elim[b] = 2; binv[3 * b + 2] = 1.0 / d1; if (d1 < 0) neg++; m++;
         } else m += 2;
+    }
+    if (m - nd > DEFER_CAP) {
+        double corner = 0.0; /* the largest entry among the dense set's own */
+        for (ipint k = 0; k < nz; ++k) {
+            ipint i = irn[k] - 1, j = icn[k] - 1;
+            if (i < 0 || j < 0 || i >= n || j >= n || ikeep[i] < 0 || ikeep[j] < 0) continue;
+            if (absd(a[k]) > corner) corner = absd(a[k]);
+        }
+        second_chance(nb, node, diag, cmax, coup, corner, u, elim, binv, &neg, &m);
     }
     if (m > MAX_DENSE) { free(elim); free(binv); info[0] = -5; goto done; }
     /* sizes */
