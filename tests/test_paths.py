@@ -306,6 +306,25 @@ def test_a_registered_family_must_keep_the_boundary_values():
         register_family("bspline", bad)
 
 
+def test_a_quartic_optimum_broken_between_graded_instants_is_mended(small):
+    """The quartic on 21 graded instants (sparse mid-step) breaks the arm-swing rule
+    between them: once solving every start again found no gait either, the least
+    violating optimum is mended by constraint generation as a family's is."""
+    from armswing.gait.between import dense_check
+
+    problem = GaitProblem(apply_overrides(small, {"grid.spacing": "graded"}))
+    assert problem.family.extra == 0
+    result = solve(problem, starts=1)
+    assert not result.starts[0].success and result.starts[0].status == "Solve_Succeeded"
+    assert result.success and result.best_start == 1
+    added = result.search["constraint_instants"]
+    assert added and all(0.0 < s < 1.0 for s in added)
+    assert dense_check(problem, np.array(result.params), 0.8).worst <= 1.0
+    assert "mended between the instants" in result.message
+    before = problem.evaluate(np.array(result.params), 0.8).criterion
+    assert result.criterion == pytest.approx(before, rel=1e-9)
+
+
 def test_a_searched_family_optimum_broken_between_the_instants_is_mended(small):
     """A search in a family with corrections whose optimum breaks a rule between the
     instants (K = 1 on 21 instants: the arm-swing rule, by 1.4 times its tolerance)

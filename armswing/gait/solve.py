@@ -255,10 +255,11 @@ def solve(
     from its own starting point, as without screening. Warm starts always go to the
     full grid directly, with the refinement's options (:data:`REFINE_OPTIONS`), as
     they are optima of a neighbouring problem. Every reported gait is a full-grid
-    optimum, judged on the ten times denser grid. In a path family with corrections,
-    a search whose best optimum converged but breaks a rule between the instants is
-    mended by constraint generation (:func:`mended_between`) rather than solved
-    again from every start.
+    optimum, judged on the ten times denser grid. A search whose best optimum
+    converged but breaks a rule between the instants is mended by constraint
+    generation (:func:`mended_between`): in a path family with corrections rather
+    than solved again from every start, for the quartic (on a coarse or graded grid)
+    when solving every start again found no gait either.
 
     Parameters
     ----------
@@ -352,22 +353,25 @@ def solve(
         "warm": len(initial_guesses), "distinct_optima": len(result.optima),
         "best_share": search.best_share(result.optima, outcomes),
     }  # fmt: skip
-    if k > 0 and corrections and not result.success:
+    if k > 0 and not result.success:
         result = mended_between(problem, V, result, progress, log)
     return result
 
 
 def mended_between(problem, V: float, result: GaitResult, progress=None, log=None) -> GaitResult:
-    """A search's reported optimum (none being a gait: the least violating) in a family
-    with corrections (``paths.knots`` > 0) that breaks a rule between the instants (a
-    converged optimum the dense check fails),
-    mended by constraint generation (:func:`armswing.gait.between.enforce_between`: the
-    dense instants where it breaks one are added as constraint-only instants and it is
+    """A search's reported optimum (none being a gait: the least violating) that breaks
+    a rule between the instants (a converged optimum the dense check fails), mended by
+    constraint generation (:func:`armswing.gait.between.enforce_between`: the dense
+    instants where it breaks one are added as constraint-only instants and it is
     solved again from its point and multipliers), as the ladder mends each rung.
 
-    Between the instants such a family can bend where the quartic cannot: swing at
-    0.8 m/s with K = 4 on 51 instants, every start's optimum (158.174) had its sole
-    1.2e-5 m below the ground at t = 0.656 T. Returns the mended result (its starts
+    Between the instants a family with corrections can bend where the quartic
+    cannot: swing at 0.8 m/s with K = 4 on 51 instants, every start's optimum
+    (158.174) had its sole 1.2e-5 m below the ground at t = 0.656 T. The quartic
+    breaks them on grids sparser than the paper's: swing at 0.8 m/s on 31 graded
+    instants, every start's optimum broke the arm-swing rule by 1.9 times its
+    tolerance at t = 0.15 T (mended with 5 constraint-only instants: 193.289).
+    Returns the mended result (its starts
     after the search's; ``search["constraint_instants"]`` the instants added; in
     ``optima`` it stands for the optimum it was mended from, with that optimum's
     starts), or ``result`` when it cannot be mended.
