@@ -56,17 +56,25 @@ def test_optimum_lands_descending_and_never_dips(swing):
 
 
 def test_without_a7_the_foot_rises_through_the_ground_at_landing():
-    """The defect A7 removes is real: with the paper's constraints only, the
-    optimum's swing foot is rising at T⁻, so it was below the ground just before."""
+    """The defect A7 removes is real: with the paper's constraints only, every
+    start's optimum has its swing sole below the ground just before T. Mended
+    between the instants (constraint-only clearance instants), the reported gait is
+    within the clearance tolerance but its foot still lands rising: it grazes the
+    ground from below, which only A7's landing-descent rule forbids."""
     cfg = load_config(
         "configs/swing_0.8.yaml",
         {**FAST, "limits.landing_descent": False, "grid.clearance_factor": 1},
     )
     problem = GaitProblem(cfg)
     result = problem.solve()
+    searched = [s for s in result.starts if s.origin != "warm"]
+    assert searched and all("below the ground" in (s.reason or "") for s in searched)
+    depth = [float(s.reason.split()[2]) for s in searched]  # "swing sole D m below ..."
+    assert min(depth) > 1e-4, depth
+    assert result.success and result.search["constraint_instants"]
     v = problem.biped.swing_sole_velocity(result.q_minus, result.dq_minus)
     lowest, when = problem.lowest_sole(result.params, result.speed, 20001)
-    assert np.max(v) > 1e-3 and lowest < -1e-5, (v, lowest, when)
+    assert np.max(v) > 1e-3 and lowest < 0.0, (v, lowest, when)
 
 
 def test_assess_rejects_a_gait_through_the_ground(swing):
