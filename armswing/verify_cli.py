@@ -29,6 +29,9 @@ from armswing.cli_common import (
 )
 
 PROG = "armswing-verify"
+#: a failed closed loop whose error decays fewer time constants than this in a step
+#: gets a note with gains made for the step
+SLOW_LOOP = 4.0
 
 
 def parser() -> argparse.ArgumentParser:
@@ -177,6 +180,16 @@ def _render_closed(report) -> list[str]:
         f"{_mark(inside)}; contact conditions along the simulated motion "
         f"{_mark(cl.contact_ok)}"
     )
+    from armswing.verify.simulation import error_decay_rate, step_gains
+
+    rate = error_decay_rate(v.kp, v.kd)
+    if not (inside and cl.contact_ok) and 0.0 < rate * T < SLOW_LOOP:
+        kp, kd = step_gains(T)
+        lines.append(
+            f"   note: the feedback's error decays as exp(-t / {1 / rate:.2g} s), slow against "
+            f"the step (T = {T:.3g} s); faster gains, e.g. --set verify.kp={kp:.0f}.0 "
+            f"--set verify.kd={kd:.0f}.0, tell whether the gait can be held at all"
+        )
     worst = {}
     for o in cl.steps:
         for m in o.contact:

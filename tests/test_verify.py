@@ -277,3 +277,22 @@ def test_state_distance_scales_rates_by_the_period():
     x = np.array([0.01, 0.0, 0.0, 0.5])
     d = state_distance(x, np.zeros(4), 2, 0.4)
     assert d[0] == pytest.approx(0.2)  # 0.4 s * 0.5 rad/s beats 0.01 rad
+
+
+@pytest.mark.parametrize("kp, kd", [(400.0, 40.0), (400.0, 100.0), (400.0, 10.0), (1.0, 3.0)])
+def test_error_decay_rate_is_the_slowest_root(kp, kd):
+    """The decay rate of ë + kd ė + kp e = 0 against numpy's roots of s² + kd s + kp."""
+    from armswing.verify.simulation import error_decay_rate
+
+    roots = np.roots([1.0, kd, kp])
+    assert error_decay_rate(kp, kd) == pytest.approx(min(-roots.real), rel=1e-9)
+
+
+def test_step_gains_are_critically_damped_and_decay_per_step():
+    from armswing.verify.simulation import error_decay_rate, step_gains
+
+    for period in (0.14, 0.46, 1.9):
+        kp, kd = step_gains(period, per_step=10.0)
+        assert kd * kd == pytest.approx(4.0 * kp, rel=1e-12)  # a double root
+        assert error_decay_rate(kp, kd) * period == pytest.approx(10.0, rel=1e-6)
+    assert error_decay_rate(0.0, 0.0) == 0.0  # feed-forward alone: nothing decays

@@ -34,6 +34,23 @@ TOUCHDOWN_AFTER = 0.5
 TOUCHDOWN_BEFORE = 1.5
 
 
+def error_decay_rate(kp: float, kd: float) -> float:
+    """Decay rate (1/s) of the slowest mode of the tracking error under computed
+    torque, ``ë + kd ė + kp e = 0``: the least ``-Re s`` over the roots of
+    ``s² + kd s + kp`` (0 when the error does not decay)."""
+    if kp <= 0.0 or kd <= 0.0:
+        return 0.0
+    disc = kd * kd - 4.0 * kp
+    return (kd - math.sqrt(disc)) / 2.0 if disc > 0.0 else kd / 2.0
+
+
+def step_gains(period: float, per_step: float = 10.0) -> tuple[float, float]:
+    """Critically damped gains ``(kp, kd)`` whose error decays ``per_step`` time
+    constants in a step of ``period`` seconds."""
+    rate = per_step / period
+    return rate * rate, 2.0 * rate
+
+
 def state_distance(x: np.ndarray, x_ref: np.ndarray, n: int, period: float) -> np.ndarray:
     """Scaled state norm ``max(‖q - q_ref‖∞, T ‖q̇ - q̇_ref‖∞)`` (rad), row by row."""
     e = np.atleast_2d(np.asarray(x) - np.asarray(x_ref))
