@@ -20,13 +20,12 @@
  *   When that would leave more than DEFER_CAP of the rows' unknowns in the dense
  *   set (beside the decision values it started from), each two-node block gets a
  *   second chance as a 2 x 2 pivot whose update may grow the dense corner's entries
- *   to at most 1/u times its own largest entry. This is the
- *   case of IPOPT's inertia correction: a Hessian shift delta_w far above the
- *   multipliers' couplings puts every row's slack pivot at delta_w, and the column
- *   test then fails at every multiplier (the dense set grew to every row, 1,460
- *   unknowns of the 51-instant held NLP, a second per factorization), while the
- *   update, delta_w times the row's couplings squared, is of the corner's own size,
- *   which holds delta_w too.
+ *   to at most 1/u times its own largest entry. This is the case of IPOPT's inertia
+ *   correction: a Hessian shift delta_w far above the multipliers' couplings puts
+ *   every row's slack pivot at delta_w, and the column test then fails at every
+ *   multiplier (the dense set grew to every row, 1,460 unknowns of the 51-instant
+ *   held NLP, a second per factorization), while the update, delta_w times the
+ *   row's couplings squared, is of the corner's own size, which holds delta_w too.
  *   Inertia is that of the eliminated blocks plus that of the Schur complement.
  * - Solve (ma27cd): block forward elimination, dense solve, block back-substitution.
  *

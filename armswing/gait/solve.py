@@ -368,10 +368,10 @@ def mended_between(problem, V: float, result: GaitResult, progress=None, log=Non
     Between the instants a family with corrections can bend where the quartic
     cannot: swing at 0.8 m/s with K = 4 on 51 instants, every start's optimum
     (158.174) had its sole 1.2e-5 m below the ground at t = 0.656 T. The quartic
-    breaks them on grids sparser than the paper's: swing at 0.8 m/s on 31 graded
-    instants, every start's optimum broke the arm-swing rule by 1.9 times its
-    tolerance at t = 0.15 T (mended with 5 constraint-only instants: 193.289).
-    Returns the mended result (its starts
+    breaks rules between the instants on grids sparser than the paper's: swing at
+    0.8 m/s on 31 graded instants, every start's optimum (193.234) broke the
+    arm-swing rule by 1.9 times its tolerance at t = 0.15 T (mended with 5
+    constraint-only instants: 193.289). Returns the mended result (its starts
     after the search's; ``search["constraint_instants"]`` the instants added; in
     ``optima`` it stands for the optimum it was mended from, with that optimum's
     starts), or ``result`` when it cannot be mended.
