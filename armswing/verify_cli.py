@@ -241,6 +241,13 @@ def _render_map(report) -> list[str]:
             f"     radius per step h tried: {tried}; |P(x*) - x*| = "
             f"{_num(rm.fixed_point_error, '.2e')} rad",
         ]
+        if rm.early:
+            lines.append(
+                f"     not smooth here: {len(rm.early)} perturbed step(s) touched down early "
+                f"(the earliest at {min(rm.early):.4f} s, T = {report.reference.T:.4f} s), so "
+                "the differences measure that jump: the sole has no margin where it "
+                "comes closest to the ground"
+            )
     return lines
 
 

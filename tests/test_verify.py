@@ -296,3 +296,45 @@ def test_step_gains_are_critically_damped_and_decay_per_step():
         assert kd * kd == pytest.approx(4.0 * kp, rel=1e-12)  # a double root
         assert error_decay_rate(kp, kd) * period == pytest.approx(10.0, rel=1e-6)
     assert error_decay_rate(0.0, 0.0) == 0.0  # feed-forward alone: nothing decays
+
+
+class _LinearStep:
+    """A stand-in for HybridSimulator: the step map x -> x* + A (x - x*), touching
+    down at T, except that a perturbation of the first component by more than
+    ``graze`` touches down early, 0.2 T sooner, at a state 1e-2 off the map (a sole
+    that grazes the ground)."""
+
+    def __init__(self, A, graze=None):
+        from types import SimpleNamespace
+
+        self.A, self.graze = A, graze
+        n2 = A.shape[0]
+        self.ref = SimpleNamespace(x_star=np.linspace(0.1, 0.2, n2), n=n2 // 2, T=0.5)
+        self.config = SimpleNamespace(verify=SimpleNamespace(early_contact_tol=0.005))
+
+    def step(self, x, feedback, diagnose=False):
+        from types import SimpleNamespace
+
+        d = x - self.ref.x_star
+        nxt, td = self.ref.x_star + self.A @ d, self.ref.T
+        if self.graze is not None and d[0] > self.graze:
+            nxt, td = nxt + 1e-2, 0.8 * self.ref.T
+        return SimpleNamespace(x_next=nxt, touchdown=td)
+
+
+def test_return_map_of_a_linear_step_is_its_matrix_and_an_early_touchdown_is_named():
+    """Central differences of a linear step map give the matrix itself (radius = the
+    largest eigenvalue modulus); a perturbation that makes the step touch down early
+    is reported, with the jump's huge radius, and the JSON lists its touchdown."""
+    from armswing.verify.poincare import return_map
+
+    rng = np.random.default_rng(4)
+    A = 0.3 * rng.standard_normal((4, 4))
+    smooth = return_map(_LinearStep(A), True)
+    np.testing.assert_allclose(smooth.jacobian, A, atol=1e-9)
+    assert smooth.spectral_radius == pytest.approx(max(abs(np.linalg.eigvals(A))), rel=1e-9)
+    assert smooth.early == []
+    grazing = return_map(_LinearStep(A, graze=1e-5), True)
+    assert grazing.early and all(t == pytest.approx(0.4) for t in grazing.early)
+    assert grazing.spectral_radius > 10.0  # 1e-2 / (2 h): the jump, not a slope
+    assert grazing.to_dict()["early_touchdowns"] == grazing.early

@@ -27,22 +27,32 @@ FD_AGREEMENT = 0.05
 FD_FLOOR = 0.01
 
 
-def _jacobian(sim: HybridSimulator, feedback: bool, h: float) -> tuple[np.ndarray, int]:
-    """Central differences of the step map at ``x*`` with step ``h`` (``4 n`` steps)."""
+def _jacobian(
+    sim: HybridSimulator, feedback: bool, h: float, touchdown: float | None
+) -> tuple[np.ndarray, int, list[float]]:
+    """Central differences of the step map at ``x*`` with step ``h`` (``4 n`` steps),
+    the perturbed steps that failed, and the touchdowns of those that came earlier
+    than ``touchdown`` (the unperturbed step's) by more than
+    ``verify.early_contact_tol`` of the period."""
     x_star = sim.ref.x_star
     N = x_star.size
     J = np.full((N, N), math.nan)
-    failed = 0
+    failed, early = 0, []
+    jump = sim.config.verify.early_contact_tol * sim.ref.T
     for i in range(N):
         e = np.zeros(N)
         e[i] = h
-        plus = sim.step(x_star + e, feedback, diagnose=False).x_next
-        minus = sim.step(x_star - e, feedback, diagnose=False).x_next
+        ends = [sim.step(x_star + e, feedback, diagnose=False),
+                sim.step(x_star - e, feedback, diagnose=False)]  # fmt: skip
+        if touchdown is not None:
+            early += [o.touchdown for o in ends
+                      if o.touchdown is not None and o.touchdown < touchdown - jump]  # fmt: skip
+        plus, minus = ends[0].x_next, ends[1].x_next
         if plus is None or minus is None:
             failed += 1
             continue
         J[:, i] = (plus - minus) / (2 * h)
-    return J, failed
+    return J, failed, early
 
 
 def return_map(
@@ -67,15 +77,16 @@ def return_map(
     if not steps or not all(h > 0 for h in steps):
         raise ValueError(f"steps: expected finite-difference steps > 0, got {steps!r}")
     x_star, n, T = sim.ref.x_star, sim.ref.n, sim.ref.T
-    centre = sim.step(x_star, feedback, diagnose=False).x_next
+    unperturbed = sim.step(x_star, feedback, diagnose=False)
+    centre = unperturbed.x_next
     fp = INF if centre is None else float(state_distance(centre, x_star, n, T)[0])
     tried: list[tuple[float, float, int]] = []
     maps: list[ReturnMap] = []
     for h in steps:
-        J, failed = _jacobian(sim, feedback, h)
+        J, failed, early = _jacobian(sim, feedback, h, unperturbed.touchdown)
         eig = np.linalg.eigvals(J) if not failed else np.full(J.shape[0], math.nan, complex)
         eig = eig[np.argsort(-np.abs(eig))]
-        current = ReturnMap(feedback, J, eig, fp, failed, h, tried)
+        current = ReturnMap(feedback, J, eig, fp, failed, h, tried, early)
         maps.append(current)
         tried.append((h, current.spectral_radius, failed))
         good = [m for m in maps if not m.failed]

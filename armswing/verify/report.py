@@ -266,6 +266,10 @@ class ReturnMap:
         Finite-difference step used (rad, rad/s).
     tried : list of (h, spectral radius, failed)
         Every step tried, largest first.
+    early : list of float
+        Touchdown times (s) of the perturbed steps at ``h`` that touched down early
+        (before the unperturbed one by more than ``verify.early_contact_tol`` of the
+        period): the map is not smooth there, and the differences measure the jump.
     """
 
     feedback: bool
@@ -275,6 +279,7 @@ class ReturnMap:
     failed: int
     h: float
     tried: list[tuple[float, float, int]] = field(default_factory=list)
+    early: list[float] = field(default_factory=list)
 
     @property
     def spectral_radius(self) -> float:
@@ -296,6 +301,7 @@ class ReturnMap:
             "fd_steps_tried": [
                 {"h": h, "spectral_radius": r, "failed": f} for h, r, f in self.tried
             ],
+            "early_touchdowns": [float(t) for t in self.early],
             "jacobian": self.jacobian.tolist(),
         }
 
