@@ -165,6 +165,11 @@ done:
     free(queue); free(fill);
 }
 
+/* Negative eigenvalues of a symmetric 2 x 2 matrix of determinant det and trace tr. */
+static ipint pair_negatives(double det, double tr) {
+    return det < 0 ? 1 : (tr < 0 ? 2 : 0);
+}
+
 /* ------------------------------------------------ dense Bunch-Kaufman (full) */
 
 /* Factorize the symmetric m x m matrix S (row-major, full) in place: P S P' = L D L'.
@@ -234,8 +239,7 @@ static ipint bunch_kaufman(double *S, ipint m, ipint *piv, ipint *step, ipint *n
             piv[k + 1] = kp; step[k + 1] = 0;
             double d11 = AT(k, k), d21 = AT(k + 1, k), d22 = AT(k + 1, k + 1);
             double det = d11 * d22 - d21 * d21;
-            if (det < 0) (*neg)++;
-            else if (d11 + d22 < 0) (*neg) += 2;
+            *neg += pair_negatives(det, d11 + d22);
             double i11 = d22 / det, i21 = -d21 / det, i22 = d11 / det;
             for (ipint i = m - 1; i >= k + 2; --i) { /* descending: rows below i hold L */
                 double a = AT(i, k), b = AT(i, k + 1);
@@ -296,32 +300,51 @@ static int passes(double pivot, double column_max, double u) {
     return pivot != 0.0 && absd(pivot) >= u * column_max;
 }
 
+/* The inverse of a block's 2 x 2 pivot (entries 00, 01, 11) into inv. */
+static void invert_pair(double d0, double d1, double o, double *inv) {
+    double det = d0 * d1 - o * o;
+    inv[0] = d1 / det; inv[1] = -o / det; inv[2] = d0 / det;
+}
+
 /* Second chance for the two-node blocks a threshold test deferred (see the head of
    this file): each is eliminated whole when its 2 x 2 pivot is well determined and
    the update it makes, at most |B^-1|_00 c0^2 + 2 |B^-1|_01 c0 c1 + |B^-1|_11 c1^2
    (c the largest couplings of its nodes with the dense set), is at most 1/u times
-   the largest entry among the dense set's own (corner). Updates elim, binv, *neg and
-   *m. */
+   the largest entry among the dense set's own (corner). Updates elim and binv. */
 static void second_chance(ipint nb, const ipint *node, const double *diag, const double *cmax,
                           const double *coup, double corner, double u, ipint *elim,
-                          double *binv, ipint *neg, ipint *m) {
+                          double *binv) {
     for (ipint b = 0; b < nb; ++b) {
         if (node[2 * b + 1] < 0 || elim[b] == 3) continue;
         double d0 = diag[2 * b], d1 = diag[2 * b + 1], o = coup[b];
         double c0 = cmax[2 * b], c1 = cmax[2 * b + 1];
         double det = d0 * d1 - o * o;
         if (det == 0.0 || absd(det) < 1e-8 * (absd(d0 * d1) + o * o)) continue;
-        double b00 = d1 / det, b01 = -o / det, b11 = d0 / det;
-        double growth = absd(b00) * c0 * c0 + 2.0 * absd(b01) * c0 * c1 + absd(b11) * c1 * c1;
+        double inv[3];
+        invert_pair(d0, d1, o, inv);
+        double growth = absd(inv[0]) * c0 * c0 + 2.0 * absd(inv[1]) * c0 * c1
+                        + absd(inv[2]) * c1 * c1;
         if (!(growth * u <= corner)) continue;
-        if (elim[b] == 1) { if (d0 < 0) (*neg)--; (*m)--; }
-        else if (elim[b] == 2) { if (d1 < 0) (*neg)--; (*m)--; }
-        else *m -= 2;
         elim[b] = 3;
-        binv[3 * b] = b00; binv[3 * b + 1] = b01; binv[3 * b + 2] = b11;
-        if (det < 0) (*neg)++;
-        else if (d0 + d1 < 0) (*neg) += 2;
+        memcpy(binv + 3 * b, inv, sizeof inv);
     }
+}
+
+/* The unknowns the blocks leave to the dense set under elim, and (*neg) the negative
+   eigenvalues of what they eliminate. */
+static ipint deferred(ipint nb, const ipint *node, const double *diag, const double *coup,
+                      const ipint *elim, ipint *neg) {
+    ipint left = 0;
+    *neg = 0;
+    for (ipint b = 0; b < nb; ++b) {
+        double d0 = diag[2 * b], d1 = diag[2 * b + 1];
+        ipint nodes = node[2 * b + 1] < 0 ? 1 : 2;
+        if (elim[b] == 3) *neg += pair_negatives(d0 * d1 - coup[b] * coup[b], d0 + d1);
+        else if (elim[b] == 1) *neg += d0 < 0;
+        else if (elim[b] == 2) *neg += d1 < 0;
+        left += nodes - (elim[b] == 3 ? 2 : elim[b] ? 1 : 0);
+    }
+    return left;
 }
 
 /* S -= F' B^-1 F for one block: F holds the couplings of its eliminated nodes with
@@ -423,16 +446,11 @@ void ma27bd_(ipint *N, ipint *NZ, const ipint *irn, const ipint *icn, double *a,
     /* decide what each block eliminates: bit 0 / bit 1 for its nodes */
     ipint *elim = calloc((size_t)nb + 1, sizeof(ipint));
     double *binv = calloc((size_t)(3 * nb + 1), sizeof(double));
-    ipint neg = 0, m = nd;
     if (!elim || !binv) { free(elim); free(binv); info[0] = -4; info[1] = *la; goto done; }
     for (ipint b = 0; b < nb; ++b) {
         double d0 = diag[2 * b], c0 = cmax[2 * b];
         if (node[2 * b + 1] < 0) {
-            if (passes(d0, c0, u)) {
-                elim[b] = 1;
-                binv[3 * b] = 1.0 / d0;
-                if (d0 < 0) neg++;
-            } else m++;
+            if (passes(d0, c0, u)) { elim[b] = 1; binv[3 * b] = 1.0 / d0; }
             continue;
         }
         double d1 = diag[2 * b + 1], c1 = cmax[2 * b + 1], o = coup[b];
@@ -453,26 +471,21 @@ void ma27bd_(ipint *N, ipint *NZ, const ipint *irn, const ipint *icn, double *a,
             double g1 = (absd(o) * c0 + absd(d0) * c1) / absd(det);
             both = (g0 > g1 ? g0 : g1) * u <= 1.0;
         }
-        if (both) {
-            elim[b] = 3;
-            binv[3 * b] = d1 / det; binv[3 * b + 1] = -o / det; binv[3 * b + 2] = d0 / det;
-            if (det < 0) neg++;
-            else if (d0 + d1 < 0) neg += 2;
-        } else if (first0) {
-            elim[b] = 1; binv[3 * b] = 1.0 / d0; if (d0 < 0) neg++; m++;
-        } else if (first1) {
-            elim[b] = 2; binv[3 * b + 2] = 1.0 / d1; if (d1 < 0) neg++; m++;
-        } else m += 2;
+        if (both) { elim[b] = 3; invert_pair(d0, d1, o, binv + 3 * b); }
+        else if (first0) { elim[b] = 1; binv[3 * b] = 1.0 / d0; }
+        else if (first1) { elim[b] = 2; binv[3 * b + 2] = 1.0 / d1; }
     }
-    if (m - nd > DEFER_CAP) {
+    ipint neg;
+    if (deferred(nb, node, diag, coup, elim, &neg) > DEFER_CAP) {
         double corner = 0.0; /* the largest entry among the dense set's own */
         for (ipint k = 0; k < nz; ++k) {
             ipint i = irn[k] - 1, j = icn[k] - 1;
             if (i < 0 || j < 0 || i >= n || j >= n || ikeep[i] < 0 || ikeep[j] < 0) continue;
             if (absd(a[k]) > corner) corner = absd(a[k]);
         }
-        second_chance(nb, node, diag, cmax, coup, corner, u, elim, binv, &neg, &m);
+        second_chance(nb, node, diag, cmax, coup, corner, u, elim, binv);
     }
+    ipint m = nd + deferred(nb, node, diag, coup, elim, &neg);
     if (m > MAX_DENSE) { free(elim); free(binv); info[0] = -5; goto done; }
     /* sizes */
     ipint items = 0;
