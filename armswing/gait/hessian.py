@@ -21,6 +21,8 @@ CasADi's Hessian.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import casadi as ca
 
 from armswing.gait.paths import QUARTIC
@@ -32,6 +34,43 @@ def jet_map(s: ca.SX, n: int) -> tuple[ca.SX, ca.SX]:
     and ``∂z/∂w = diag(Bᵀ ⊗ I, I)`` (``(3 n + 2) × (5 n + 2)``), ``z = (vec jet, T, d)``."""
     basis = ca.horzcat(*QUARTIC.basis_symbolic(s))
     return basis, ca.diagcat(ca.kron(basis.T, ca.SX.eye(n)), ca.SX.eye(2))
+
+
+@dataclass(frozen=True)
+class JetInstant:
+    """The instant function evaluated at a symbolic jet (:func:`jet_instant`): its
+    inputs, its outputs, and the map from ``z = (vec jet, T, d)`` to ``w``."""
+
+    jet: ca.SX
+    T: ca.SX
+    s: ca.SX
+    d: ca.SX
+    V: ca.SX
+    P: ca.SX
+    outputs: tuple
+    """``(g_all, g_interior, cost, cost_arms, row)`` at ``(jet, T, s, d, V, P)``."""
+    basis: ca.SX
+    dz_dw: ca.SX
+
+    @property
+    def z(self) -> ca.SX:
+        """The directions it is differentiated in: ``(vec jet, T, d)``."""
+        return ca.vertcat(ca.vec(self.jet), self.T, self.d)
+
+    def in_coefficients(self, exprs: list) -> tuple[ca.SX, list]:
+        """``(C, exprs)`` with the jet written as ``C B(s)``, ``C`` the ``n × 5``
+        quartic coefficients (the kernels' first input)."""
+        C = ca.SX.sym("C", self.jet.size1(), 5)
+        return C, ca.substitute(exprs, [self.jet], [C @ self.basis])
+
+
+def jet_instant(instant: ca.Function, n: int) -> JetInstant:
+    """``instant`` (:meth:`GaitProblem.instant_jet_function`) at symbolic inputs, with
+    the quartic's jet map at its instant ``s`` (:func:`jet_map`)."""
+    jet, T, s = ca.SX.sym("jet", n, 3), ca.SX.sym("T"), ca.SX.sym("s")
+    d, V, P = ca.SX.sym("d"), ca.SX.sym("V"), ca.SX.sym("P", instant.size1_in(5))
+    basis, dz_dw = jet_map(s, n)
+    return JetInstant(jet, T, s, d, V, P, tuple(instant(jet, T, s, d, V, P)), basis, dz_dw)
 
 
 def decision_image(boundary_outputs: dict) -> ca.SX:
@@ -97,18 +136,16 @@ def _instant_kernel(instant: ca.Function, n: int) -> ca.Function:
     L is differentiated in the 3 n + 2 entries of ``z`` and the result carried to
     ``w`` by the linear map ``∂z/∂w = diag(Bᵀ ⊗ I, I)``: a third fewer operations
     than differentiating in ``w`` itself (docs/performance.md)."""
-    jet, T, s = ca.SX.sym("jet", n, 3), ca.SX.sym("T"), ca.SX.sym("s")
-    d, V, P = ca.SX.sym("d"), ca.SX.sym("V"), ca.SX.sym("P", instant.size1_in(5))
-    g_all, g_int, cost, _, _ = instant(jet, T, s, d, V, P)
+    at = jet_instant(instant, n)
+    g_all, g_int, cost, _, _ = at.outputs
     lam_all, lam_int = ca.SX.sym("lam_all", g_all.size1()), ca.SX.sym("lam_int", g_int.size1())
     sigma = ca.SX.sym("sigma")
-    lag = ca.dot(lam_all, g_all) + ca.dot(lam_int, g_int) + sigma * cost * T / d
-    H_z, g_z = ca.hessian(lag, ca.vertcat(ca.vec(jet), T, d))
-    basis, dz_dw = jet_map(s, n)
-    H_w = ca.mtimes(dz_dw.T, ca.mtimes(ca.densify(H_z), dz_dw))
-    C = ca.SX.sym("C", n, 5)
-    H_w, g_w = ca.substitute([H_w, ca.mtimes(dz_dw.T, g_z)], [jet], [C @ basis])
-    return ca.Function("instant_hessian", [C, T, s, d, V, P, lam_all, lam_int, sigma],
+    lag = ca.dot(lam_all, g_all) + ca.dot(lam_int, g_int) + sigma * cost * at.T / at.d
+    H_z, g_z = ca.hessian(lag, at.z)
+    H_w = ca.mtimes(at.dz_dw.T, ca.mtimes(ca.densify(H_z), at.dz_dw))
+    C, (H_w, g_w) = at.in_coefficients([H_w, ca.mtimes(at.dz_dw.T, g_z)])
+    return ca.Function("instant_hessian",
+                       [C, at.T, at.s, at.d, at.V, at.P, lam_all, lam_int, sigma],
                        [ca.densify(H_w), g_w])  # fmt: skip
 
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from armswing.gait.hessian import decision_image, jet_map
+from armswing.gait.hessian import decision_image, jet_instant
 from armswing.gait.transcription import RowLayout
 
 
@@ -66,17 +66,13 @@ def constraint_jacobian(problem, layout: RowLayout) -> ca.Function:
 def _instant_kernel(instant: ca.Function, n: int, pattern: ca.Sparsity) -> ca.Function:
     """``(C, T, s, d, V, P, J) → (g_all, g_interior, (∂g_all/∂x)ᵀ, (∂g_interior/∂x)ᵀ)``
     at one instant, ``J = ∂w/∂x`` with the sparsity ``pattern``."""
-    jet, T, s = ca.SX.sym("jet", n, 3), ca.SX.sym("T"), ca.SX.sym("s")
-    d, V, P = ca.SX.sym("d"), ca.SX.sym("V"), ca.SX.sym("P", instant.size1_in(5))
+    at = jet_instant(instant, n)
     J = ca.SX.sym("J", pattern)
-    g_all, g_int, _, _, _ = instant(jet, T, s, d, V, P)
-    z = ca.vertcat(ca.vec(jet), T, d)
-    basis, dz_dw = jet_map(s, n)
-    dz_dx = ca.mtimes(dz_dw, J)
-    rows = [ca.mtimes(ca.jacobian(g, z), dz_dx).T for g in (g_all, g_int)]
-    C = ca.SX.sym("C", n, 5)
-    outs = ca.substitute([g_all, g_int, *rows], [jet], [C @ basis])
-    return ca.Function("instant_jacobian", [C, T, s, d, V, P, J], outs)
+    g_all, g_int, _, _, _ = at.outputs
+    dz_dx = ca.mtimes(at.dz_dw, J)
+    rows = [ca.mtimes(ca.jacobian(g, at.z), dz_dx).T for g in (g_all, g_int)]
+    C, outs = at.in_coefficients([g_all, g_int, *rows])
+    return ca.Function("instant_jacobian", [C, at.T, at.s, at.d, at.V, at.P, J], outs)
 
 
 def _sole_kernel(sole: ca.Function, n: int, pattern: ca.Sparsity) -> ca.Function:
