@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch
 
-from armswing.gait.result import GaitResult
+from armswing.gait.results.result import GaitResult
 from armswing.model.biped import Biped
 from armswing.plots import (
     PART_COLORS,

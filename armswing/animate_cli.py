@@ -26,7 +26,7 @@ from armswing.cli_common import (
     positive_int,
     with_result_overrides,
 )
-from armswing.gait.result import load_result
+from armswing.gait.results.result import load_result
 from armswing.plots import trajectory_columns
 
 

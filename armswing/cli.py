@@ -97,9 +97,9 @@ def _folder_message(exc) -> str:
 def _solve_and_write(config, claim, plots: bool, quiet: bool, init=None):
     """Solve, then write the claimed folder (figures included) complete or not at all;
     ``init`` (a decision vector, optional) is tried as a seed start."""
-    from armswing.gait.problem import GaitProblem
-    from armswing.gait.search import generated_starts
-    from armswing.gait.solve import solve
+    from armswing.gait.nlp.problem import GaitProblem
+    from armswing.gait.search.presets import generated_starts
+    from armswing.gait.search.solve import solve
     from armswing.io import atomic_write_json, atomic_write_text
 
     def report(o) -> None:
@@ -117,11 +117,11 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool, init=None):
     def log(line: str) -> None:
         print(line, flush=True)
 
-    from armswing.gait.start_from import ORIGIN
+    from armswing.gait.search.start_from import ORIGIN
 
     seeds = [] if init is None else [(init, ORIGIN)]
     if config.paths.ladder:
-        from armswing.gait.ladder import solve_ladder
+        from armswing.gait.ladder.ladder import solve_ladder
 
         def rung(knots: int, r) -> None:
             if not quiet:
@@ -150,9 +150,9 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool, init=None):
 def _previous_params(folder: str, config) -> list[float]:
     """The decision vector of the result in ``folder``, checked against ``config``'s
     problem (ResultFileError otherwise), read before any folder is claimed."""
-    from armswing.gait.layout import DecisionLayout
-    from armswing.gait.paths import family_of
-    from armswing.gait.start_from import previous_params
+    from armswing.gait.nlp.layout import DecisionLayout
+    from armswing.gait.paths.families import family_of
+    from armswing.gait.search.start_from import previous_params
 
     n = config.n
     size = DecisionLayout(n, extra=family_of(config).extra).size

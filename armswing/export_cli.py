@@ -64,7 +64,7 @@ def export_text(result, fmt: str, steps: int | None = None) -> str:
     if fmt == "mjcf":
         return mjcf_text(trunk_tree(config))
     from armswing.export.gait import gait_table, step_samples
-    from armswing.gait.paths import family_of
+    from armswing.gait.paths.families import family_of
     from armswing.model.biped import Biped
     from armswing.verify.dense import dense_instants
     from armswing.verify.reference import reference_from_result
@@ -85,7 +85,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(PROG, f"{folder}: no result.json in the folder")
     if args.steps is not None and args.format != "csv":
         return fail(PROG, "--steps applies to --format csv only")
-    from armswing.gait.result import load_result
+    from armswing.gait.results.result import load_result
     from armswing.io import atomic_write_text
     from armswing.verify.reference import VerifyInputError
 

@@ -2,9 +2,9 @@
 
 Everything that depends on the arm mode reads its record here: the configuration's
 choices (``mode``), armswing-opt's mode option, the number of coordinates, the
-constraint families the optimizer adds (:mod:`armswing.gait.modes`) and the dense
+constraint families the optimizer adds (:mod:`armswing.gait.nlp.modes`) and the dense
 re-check judges (:mod:`armswing.verify.dense`), the starting gaits
-(:mod:`armswing.gait.guess`) and the figures' styles. The paper's three modes
+(:mod:`armswing.gait.search.starts`) and the figures' styles. The paper's three modes
 (section 6, docs/model.md):
 
 - ``swing``: 9 links, arms free within ``|qj - q3| ≤ θ_max`` (paper's (21));
@@ -91,7 +91,7 @@ ImpactRules = Callable[[Any, Any, Any, "Arms"], list[ModeRule]]
 
 @dataclass(frozen=True)
 class ArmGuess:
-    """How the starting gaits place the arms (:mod:`armswing.gait.guess`).
+    """How the starting gaits place the arms (:mod:`armswing.gait.search.starts`).
 
     A start spreads the arms to ``trunk ± a`` at ``T⁻`` (``spread_at="impact"``) or at
     mid-step (``"mid"``) and keeps them on the trunk at the other instant.

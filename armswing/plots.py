@@ -29,7 +29,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from armswing.gait.result import GaitResult
+from armswing.gait.results.result import GaitResult
 from armswing.model.biped import Biped
 from armswing.model.indices import ARM1, ARM2, N_ARMS, TRUNK
 from armswing.model.parameters import BipedParameters
@@ -131,7 +131,7 @@ def biped_for(result: GaitResult) -> Biped:
 def trajectory_columns(result: GaitResult) -> dict[str, np.ndarray]:
     """The trajectory table by name: ``t`` (N,), ``q``, ``dq``, ``ddq``, ``tau`` (N, n),
     ``R1x``, ``R1y``, ``zmp`` (N,), and every column of ``trajectory.csv`` by its own
-    name (``q1``, ``hip_y``, …; :mod:`armswing.gait.trajectory`).
+    name (``q1``, ``hip_y``, …; :mod:`armswing.trajectory`).
 
     Raises
     ------
@@ -542,8 +542,8 @@ def leg_angles_figure(result: GaitResult, biped: Biped | None = None) -> Figure:
 def criterion_joints_figure(result: GaitResult) -> Figure:
     """Each joint's share of the criterion, ``(1/d) ∫ Γᵢ² dt`` (N²·m·s), as bars
     labelled with their percentage of the total
-    (:func:`armswing.gait.criterion.criterion_shares`)."""
-    from armswing.gait.criterion import criterion_shares
+    (:func:`armswing.gait.results.criterion.criterion_shares`)."""
+    from armswing.gait.results.criterion import criterion_shares
 
     shares = criterion_shares(result)
     total = float(np.sum(shares))

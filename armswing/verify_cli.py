@@ -4,7 +4,7 @@ Prints a readable report and writes ``verify.json`` beside ``result.json`` (or t
 ``--json PATH``). Exit codes: 0 every check passed; 1 a check failed (named on
 stderr; an incomplete ``trajectory.csv`` fails the record check); 2 bad input
 (missing folder or ``result.json``, a malformed result file: one line naming the
-file and the key, from :mod:`armswing.gait.result_file`; a result that cannot be
+file and the key, from :mod:`armswing.gait.results.result_file`; a result that cannot be
 verified; ``--engine mujoco`` without mujoco installed); 130 interrupted.
 Feed-forward stability is reported, never pass/fail. ``--engine mujoco`` adds the
 replay in MuJoCo (:mod:`armswing.verify.engine`) to the report and the verdict.
@@ -293,8 +293,8 @@ def main(argv: list[str] | None = None) -> int:
             return fail(PROG, f"--engine mujoco: {exc}")
 
     from armswing.config import ConfigError
-    from armswing.gait.result import load_result
-    from armswing.gait.result_file import ResultFileError
+    from armswing.gait.results.result import load_result
+    from armswing.gait.results.result_file import ResultFileError
     from armswing.io import atomic_write_json
     from armswing.verify import VerifyInputError, verify
 

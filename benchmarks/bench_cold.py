@@ -61,7 +61,7 @@ def plain_sx(config: str) -> int:
     import casadi as ca
 
     from armswing import GaitProblem, load_config
-    from armswing.gait.guess import starting_points
+    from armswing.gait.search.starts import starting_points
 
     cfg = load_config(config, {"solver.build": "sx"})
     problem = GaitProblem(cfg)

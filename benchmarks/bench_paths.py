@@ -2,11 +2,11 @@
 
 For one mode and speed (swing 0.8 m/s by default): the quartic optimum (one start
 from the nominal guess, no screening), then for each K the B-spline family's NLP
-solved once from that optimum laid into it (:func:`armswing.gait.ladder.warm_start`;
+solved once from that optimum laid into it (:func:`armswing.gait.ladder.ladder.warm_start`;
 K = 4 is reached in one step, not up the ladder) with the IPOPT options of a warm
 start: ``--stage warm`` (the default) starts from the quartic's multipliers too, as
-the ladder does (:data:`armswing.gait.duals.WARM_OPTIONS`); ``refine`` from the point
-alone (:data:`armswing.gait.solve.REFINE_OPTIONS`, as a warm start without
+the ladder does (:data:`armswing.gait.nlp.duals.WARM_OPTIONS`); ``refine`` from the point
+alone (:data:`armswing.gait.search.solve.REFINE_OPTIONS`, as a warm start without
 multipliers); ``cold`` with IPOPT's defaults. Per K: the decision vector's
 size, the instants, the non-zeros of the constraint Jacobian and of the Lagrangian's
 Hessian (structural, from CasADi), the graph build time, the IPOPT wall time and
@@ -34,9 +34,9 @@ import numpy as np
 
 from armswing import GaitProblem, load_config
 from armswing.config import BUILDS
-from armswing.gait.guess import nominal_guess
-from armswing.gait.ladder import rung_config, warm_start
-from armswing.gait.solve import _ipopt, nlp_solver
+from armswing.gait.ladder.ladder import rung_config, warm_start
+from armswing.gait.search.solve import _ipopt, nlp_solver
+from armswing.gait.search.starts import nominal_guess
 
 
 def sparsity(solver) -> tuple[int, int, tuple[int, int]]:

@@ -24,7 +24,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 ROOT = Path(__file__).resolve().parents[1]
 
 from armswing.config import BUILDS, load_config  # noqa: E402
-from armswing.gait.problem import GaitProblem  # noqa: E402
+from armswing.gait.nlp.problem import GaitProblem  # noqa: E402
 
 #: (label, overrides) of the cases, beside every arm mode
 CASES = [

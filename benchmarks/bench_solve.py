@@ -45,10 +45,11 @@ import casadi as ca
 import numpy as np
 
 from armswing import GaitProblem, load_config
-from armswing.gait.guess import nominal_guess
-from armswing.gait.solve import nlp_solver
+from armswing.gait.search.solve import nlp_solver
+from armswing.gait.search.starts import nominal_guess
 
-SOLVE = importlib.import_module("armswing.gait.solve")  # the package also names a function so
+# the package also names a function so
+SOLVE = importlib.import_module("armswing.gait.search.solve")
 
 FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 

@@ -11,7 +11,7 @@
 paper sweep (``--sweep``, read only; or, with ``--quartic-from``, the quartic a
 study's data stored, from that sweep), polishes it on the paper's grid, and climbs
 the ladder of B-spline families K = 1, 3, 7, 15 on one problem
-(:func:`armswing.gait.ladder.climb_ladder`: every rung on the top rung's grid with
+(:func:`armswing.gait.ladder.ladder.climb_ladder`: every rung on the top rung's grid with
 the same constraint-only instants), each rung warm started from the previous
 optimum, until the criterion falls by less than :data:`CONVERGED_PCT` % in one
 refinement. Every reported gait is re-checked by ``armswing-verify`` without
@@ -188,7 +188,7 @@ class QuarticOrigins:
 
     def get(self, mode: str, v: float) -> tuple[np.ndarray, dict]:
         """The quartic's decision vector and the case's ``quartic_source`` record."""
-        from armswing.gait.result_file import read_result_folder
+        from armswing.gait.results.result_file import read_result_folder
 
         self.check(mode, v)
         if self.stored is not None:
@@ -216,13 +216,13 @@ def paper_quartic(rungs, mode: str, v: float, origins: QuarticOrigins) -> tuple[
     grid (even instants, as the rest of the toolkit has it): ``(result, problem,
     case)``, ``case`` a new case record with its ``paper`` and ``quartic`` entries."""
     from armswing.config import apply_overrides
-    from armswing.gait.solve import solve
+    from armswing.gait.search.solve import solve
 
     case: dict[str, Any] = {"mode": mode, "speed": v, "finished": False}
     clock = time.perf_counter()
     paper_problem = rungs.problem(0)
     if paper_problem.spacing != "even":
-        from armswing.gait.problem import GaitProblem
+        from armswing.gait.nlp.problem import GaitProblem
 
         paper_problem = GaitProblem(apply_overrides(paper_problem.config, {"grid.spacing": "even"}))
     params, case["quartic_source"] = origins.get(mode, v)
@@ -243,18 +243,18 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
 
     ``save`` is called with the unfinished case after each rung of the climb (its
     ``climb_so_far``: K, criterion, success, solve time; and ``climb_kept``, each rung
-    the climb kept, :func:`armswing.gait.ladder.saved_rung`), so that a run stopped on
+    the climb kept, :func:`armswing.gait.ladder.ladder.saved_rung`), so that a run stopped on
     the way keeps what it measured; and after each rung of the common phase (its
     ``common_kept``, the phase's rungs so far); and, while a rung of the climb is in
     its trust region, after each solve there (its ``climb_unfinished``,
-    :func:`armswing.gait.unfinished.saved_unfinished`); and, while a rung of the common
+    :func:`armswing.gait.ladder.unfinished.saved_unfinished`); and, while a rung of the common
     phase is being solved, after each of its starts and each solve of its rescue's
-    trust region (its ``common_unfinished``, :func:`armswing.gait.unfinished.saved_common`).
+    trust region (its ``common_unfinished``, :func:`armswing.gait.ladder.unfinished.saved_common`).
     ``unfinished``, such a case, is gone on with from its last kept rung (and that
     rung's trust region), and its common phase from the rungs it kept (and the starts
     of the rung it was stopped in)."""
     from armswing.config import apply_overrides
-    from armswing.gait.ladder import (
+    from armswing.gait.ladder.ladder import (
         CommonStop,
         climb_ladder,
         ladder_knots,
@@ -262,7 +262,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
         saved_rung,
         stale_climb,
     )
-    from armswing.gait.unfinished import (
+    from armswing.gait.ladder.unfinished import (
         restored_common,
         restored_unfinished,
         saved_common,
@@ -390,7 +390,7 @@ def solve_case(rungs, base, mode: str, v: float, max_knots: int, origins: Quarti
 def compute(args: argparse.Namespace) -> int:
     from armswing.cli_common import set_overrides
     from armswing.config import apply_overrides, load_config
-    from armswing.gait.ladder import ResumeError, Rungs
+    from armswing.gait.ladder.ladder import ResumeError, Rungs
 
     modes = args.modes.split(",")
     speeds = [float(v) for v in args.speeds.split(",")]
@@ -722,7 +722,7 @@ def edition_text(meta: dict) -> str:
 
 
 def _intro(meta: dict, cases: list[dict]) -> list[str]:
-    from armswing.gait.ladder import FIRST_RUNG_RISE, ladder_knots
+    from armswing.gait.ladder.ladder import FIRST_RUNG_RISE, ladder_knots
 
     family, spacing = edition(meta)
     top = int(meta["max_knots"])
@@ -796,7 +796,7 @@ INTRO = [
     "re-checked on the verification grid (20 times denser); where one is broken, "
     "the dense instants where the violation is above half the tolerance "
     "become constraint-only instants (every path rule, no quadrature "
-    "weight: `GaitProblem(constraint_instants=…)`, armswing/gait/between.py), the "
+    "weight: `GaitProblem(constraint_instants=…)`, armswing/gait/search/between.py), the "
     "worst first and each at least an eighth of its interval of the grid from the "
     "others and from the grid's instants, since neighbouring ones give nearly "
     "dependent rows (before commit `67fac91`, every such instant), and "
@@ -813,7 +813,7 @@ INTRO = [
 
 
 def report(args: argparse.Namespace) -> int:
-    from armswing.gait.ladder import ladder_knots
+    from armswing.gait.ladder.ladder import ladder_knots
 
     data = json.loads(Path(args.data).read_text(encoding="utf-8"))
     cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))

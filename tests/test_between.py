@@ -6,8 +6,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from armswing.gait.between import ADD_FRACTION, GAP, DenseCheck
-from armswing.gait.instants import instants
+from armswing.gait.paths.instants import instants
+from armswing.gait.search.between import ADD_FRACTION, GAP, DenseCheck
 
 
 def _check(excess: np.ndarray, grid: np.ndarray, factor: int) -> DenseCheck:

@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from armswing.gait import compiled
+from armswing.gait.backend import compiled
 
 pytestmark = pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")
 
@@ -160,7 +160,7 @@ def test_background_compile_solves_now_and_fills_the_cache(cache, monkeypatch):
 
 
 def test_a_background_compile_carries_the_given_derivatives(cache):
-    """The derivatives handed to the background compiler (as armswing.gait.solve hands
+    """The derivatives handed to the background compiler (as armswing.gait.search.solve hands
     the structured Hessian and Jacobian) are the library's: its ``nlp_hess_l`` has the
     given, densified pattern (CasADi's own Hessian of this NLP is diagonal), and the
     library solves the NLP."""

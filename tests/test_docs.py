@@ -22,7 +22,7 @@ import pytest
 
 from armswing.cli import opt_parser
 from armswing.config import Arms, Config, Grid, Limits, Output, Paths, Solver, Verify
-from armswing.gait.result import GaitResult, StartOutcome
+from armswing.gait.results.result import GaitResult, StartOutcome
 from armswing.model.parameters import BipedParameters
 
 ROOT = Path(__file__).resolve().parents[1]

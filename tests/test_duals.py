@@ -1,4 +1,4 @@
-"""Multipliers carried between problems (armswing.gait.duals): the row names name the
+"""Multipliers carried between problems (armswing.gait.nlp.duals): the row names name the
 same constraint in every problem, and the carried multipliers are a KKT point's."""
 
 from __future__ import annotations
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from armswing.config import apply_overrides
-from armswing.gait.duals import WARM_OPTIONS, Duals, WarmStart
-from armswing.gait.problem import GaitProblem
-from armswing.gait.solve import solve
+from armswing.gait.nlp.duals import WARM_OPTIONS, Duals, WarmStart
+from armswing.gait.nlp.problem import GaitProblem
+from armswing.gait.search.solve import solve
 
 
 @pytest.fixture(scope="module")

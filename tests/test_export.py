@@ -153,8 +153,8 @@ def test_mjcf_matches_the_floating_base_model(n, bipeds):
 def swing_gait(tmp_path_factory) -> Path:
     """A swing gait, solved once: one start on the default 51 instants (on 21 the
     gait lands too far from flat for the replay to track it within the tube)."""
-    from armswing.gait.problem import GaitProblem
-    from armswing.gait.solve import solve
+    from armswing.gait.nlp.problem import GaitProblem
+    from armswing.gait.search.solve import solve
 
     cfg = _config(8, solver={"starts": 1, "build": "sx"})
     result = solve(GaitProblem(cfg))
@@ -164,7 +164,7 @@ def swing_gait(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def swing_samples(swing_gait):
-    from armswing.gait.result import load_result
+    from armswing.gait.results.result import load_result
     from armswing.verify.reference import reference_from_result, result_config
 
     result = load_result(swing_gait)

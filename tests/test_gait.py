@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from armswing import Biped, GaitProblem, load_config, load_result
-from armswing.gait.criterion import criterion_shares
-from armswing.gait.instants import quadrature_weights
-from armswing.gait.layout import DecisionLayout
-from armswing.gait.polynomial import coefficients, evaluate
-from armswing.gait.trajectory import TrajectoryLayout
+from armswing.gait.nlp.layout import DecisionLayout
+from armswing.gait.paths.instants import quadrature_weights
+from armswing.gait.paths.polynomial import coefficients, evaluate
+from armswing.gait.results.criterion import criterion_shares
+from armswing.trajectory import TrajectoryLayout
 
 FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}
 RESULT_KEYS = {

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from armswing import ConfigError, GaitProblem, load_config
-from armswing.gait.criterion import criterion_shares
-from armswing.gait.duals import instant_key
-from armswing.gait.instants import instants, quadrature_weights, weights
+from armswing.gait.nlp.duals import instant_key
+from armswing.gait.paths.instants import instants, quadrature_weights, weights
+from armswing.gait.results.criterion import criterion_shares
 from armswing.verify.consistency import criterion_check
 from armswing.verify.reference import reference_from_result
 
@@ -93,7 +93,7 @@ def test_dense_check_is_denser_everywhere(graded_optimum):
     """Between any two optimized instants the re-check has ``dense_factor - 1`` more:
     on graded instants its grid is graded too, so the short end intervals are
     re-checked as finely as the middle ones."""
-    from armswing.gait.between import dense_check
+    from armswing.gait.search.between import dense_check
 
     problem, result = graded_optimum
     check = dense_check(problem, result.params, result.speed)

@@ -6,10 +6,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from armswing.gait.between import dense_check
-from armswing.gait.guess import nominal_guess
-from armswing.gait.ladder import climb_ladder, common_samples, rises
-from armswing.gait.problem import GaitProblem
+from armswing.gait.ladder.ladder import climb_ladder, common_samples, rises
+from armswing.gait.nlp.problem import GaitProblem
+from armswing.gait.search.between import dense_check
+from armswing.gait.search.starts import nominal_guess
 
 
 def _g(problem, x, V):
@@ -97,7 +97,7 @@ def test_an_instant_of_the_clearance_sub_grid_gets_every_rule(small):
 def test_the_climb_stops_at_a_small_drop_and_rises_are_named():
     from types import SimpleNamespace
 
-    from armswing.gait.ladder import CommonStop, Rung
+    from armswing.gait.ladder.ladder import CommonStop, Rung
 
     def rung(k, c, ok=True):
         return Rung(k, SimpleNamespace(criterion=c, success=ok), None)
@@ -117,8 +117,8 @@ def test_ladder_problems_perturb_the_constraint_block_but_the_quartic_does_not(s
     it), the configured quartic is left as the user wrote it, and a user's own
     setting of the same option wins."""
     from armswing.config import apply_overrides
-    from armswing.gait.ladder import LADDER_IPOPT, Rungs
-    from armswing.gait.solve import ipopt_options
+    from armswing.gait.ladder.ladder import LADDER_IPOPT, Rungs
+    from armswing.gait.search.solve import ipopt_options
 
     rungs = Rungs(small)
     assert rungs.problem(0).config.solver.ipopt == small.solver.ipopt
@@ -136,7 +136,7 @@ def test_a_rung_that_rose_gets_more_starts(monkeypatch):
     what each rung solved again gave."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
+    from armswing.gait.ladder import ladder
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -176,7 +176,7 @@ def test_a_first_rung_that_left_its_own_optimum_gets_more_starts(monkeypatch):
     cost) is left as it is."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
+    from armswing.gait.ladder import ladder
 
     def result(c, ok=True):
         return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)
@@ -226,7 +226,7 @@ def test_a_first_rung_that_left_its_own_optimum_gets_more_starts(monkeypatch):
 def _climbing(monkeypatch, warm):
     """A :class:`Rungs` whose warm start from the rung below gives ``warm`` and whose
     settling keeps every result as it is: ``(rungs, problem)``."""
-    from armswing.gait import ladder
+    from armswing.gait.ladder import ladder
 
     rungs = ladder.Rungs.__new__(ladder.Rungs)
     problem = object()
@@ -284,7 +284,7 @@ def test_a_rung_stopped_in_its_trust_region_goes_on_from_there(monkeypatch):
     lower of the warm start's and the trust region's optima as before."""
     from types import SimpleNamespace
 
-    from armswing.gait.ladder import Rung
+    from armswing.gait.ladder.ladder import Rung
 
     below = SimpleNamespace(success=True, criterion=10.0)
     rose = SimpleNamespace(success=True, criterion=12.0)
@@ -324,8 +324,8 @@ def test_a_resumed_ladder_goes_on_with_its_stored_unfinished_rung(monkeypatch):
     and climbs the rung afresh otherwise; the rungs after it are climbed afresh."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
-    from armswing.gait.unfinished import UnfinishedRung
+    from armswing.gait.ladder import ladder
+    from armswing.gait.ladder.unfinished import UnfinishedRung
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -361,8 +361,8 @@ def test_a_stored_rung_comes_back_as_it_was(small):
     import json
 
     from armswing.config import apply_overrides
-    from armswing.gait.ladder import ResumeError, Rung, Rungs, restored_rung, saved_rung
-    from armswing.gait.solve import solve
+    from armswing.gait.ladder.ladder import ResumeError, Rung, Rungs, restored_rung, saved_rung
+    from armswing.gait.search.solve import solve
 
     problem = Rungs(small).problem(0, None, [0.37])
     result = solve(problem, speed=0.8)
@@ -386,7 +386,11 @@ def test_a_stored_rung_comes_back_as_it_was(small):
         restored_rung(wrong, Rungs(small), 0.8)
     build = apply_overrides(small, {"solver.build": "map"})  # not the problem: restored
     assert restored_rung(data, Rungs(build), 0.8).result.criterion == result.criterion
-    from armswing.gait.unfinished import UnfinishedRung, restored_unfinished, saved_unfinished
+    from armswing.gait.ladder.unfinished import (
+        UnfinishedRung,
+        restored_unfinished,
+        saved_unfinished,
+    )
 
     stopped = UnfinishedRung(0, 123.5, Rung(0, result, problem), Rung(0, result, problem),
                              0.2, 3, 61.0)  # fmt: skip
@@ -400,7 +404,7 @@ def test_a_stored_rung_comes_back_as_it_was(small):
     assert restored_unfinished(bare, Rungs(small), 0.8).centre is None
     with pytest.raises(ResumeError, match="holds a solve of K = 0"):
         restored_unfinished({**data, "knots": 1}, Rungs(small), 0.8)
-    from armswing.gait.unfinished import UnfinishedCommonRung, restored_common, saved_common
+    from armswing.gait.ladder.unfinished import UnfinishedCommonRung, restored_common, saved_common
 
     common = UnfinishedCommonRung(0, 123.5, problem.samples, (0.37,),
                                   [("own optimum", Rung(0, result, problem))],
@@ -424,7 +428,7 @@ def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
     straight to the common phase."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
+    from armswing.gait.ladder import ladder
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -462,7 +466,7 @@ def test_a_stopped_common_phase_goes_on_from_the_rungs_it_kept():
     phase ends. Stored rungs of another problem are solved again."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
+    from armswing.gait.ladder import ladder
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -512,7 +516,7 @@ def test_a_common_rung_stopped_in_its_rescue_goes_on_from_there():
     stored rung from another rung below is solved afresh."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
+    from armswing.gait.ladder import ladder
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -592,7 +596,7 @@ def test_a_rescue_mended_with_more_instants_starts_the_phase_again_there(monkeyp
     feasible one, however low."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
+    from armswing.gait.ladder import ladder
 
     def result(c, ok=True):
         return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)
@@ -638,7 +642,7 @@ def test_a_quartic_that_left_its_basin_on_the_ladder_grid_gets_more_starts(monke
     again starts afresh, one they gave is gone on with."""
     from types import SimpleNamespace
 
-    from armswing.gait import ladder
+    from armswing.gait.ladder import ladder
 
     def result(c, ok=True):
         return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)

@@ -19,8 +19,8 @@ import pytest
 from armswing.cli import opt_parser
 from armswing.config import ConfigError, config_from_dict
 from armswing.gait import GaitProblem, solve
-from armswing.gait.guess import nominal_guess
-from armswing.gait.result import GaitResult, load_result
+from armswing.gait.results.result import GaitResult, load_result
+from armswing.gait.search.starts import nominal_guess
 from armswing.model.indices import (
     ARM1,
     LEG_JOINTS,

@@ -10,8 +10,8 @@ import pytest
 import yaml
 
 from armswing.cli import OPT_FILES, opt_main
-from armswing.gait.result_file import ResultFileError
-from armswing.gait.start_from import ORIGIN, previous_params
+from armswing.gait.results.result_file import ResultFileError
+from armswing.gait.search.start_from import ORIGIN, previous_params
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -92,7 +92,7 @@ def test_force_knows_every_figure_armswing_opt_draws(earlier, tmp_path):
     """``--force`` removes the files of OPT_FILES from an earlier result and keeps the
     rest (a user's verify.json): every figure drawn must be listed, or a later run
     without figures would keep a stale one as if a user had added it."""
-    from armswing.gait.result_file import read_result_folder
+    from armswing.gait.results.result_file import read_result_folder
     from armswing.plots import gait_figures
 
     _, a = earlier

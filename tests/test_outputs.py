@@ -80,7 +80,7 @@ def test_bad_output_paths_fail_before_solving(tmp_path, capsys, monkeypatch, cas
         pytest.skip("root may write anywhere")
     config = small_config(tmp_path)
     path, fragment = bad_paths(tmp_path)[case]
-    import armswing.gait.problem as problem
+    import armswing.gait.nlp.problem as problem
 
     def no_solving(*args, **kwargs):
         raise AssertionError("the problem was built before the output path was checked")
@@ -97,7 +97,7 @@ def test_force_never_replaces_a_foreign_folder(tmp_path, capsys, monkeypatch):
     data = tmp_path / "mydata"
     data.mkdir()
     (data / "thesis.tex").write_text("years of work")
-    import armswing.gait.problem as problem
+    import armswing.gait.nlp.problem as problem
 
     monkeypatch.setattr(problem, "GaitProblem", None)  # never reached
     code, _, err = run([config, "--out", data, "--force"], capsys)

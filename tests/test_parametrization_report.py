@@ -110,7 +110,7 @@ def test_a_stored_quartic_polished_again_is_the_stored_optimum(tmp_path):
 
     from armswing import load_config
     from armswing.config import apply_overrides
-    from armswing.gait.ladder import Rungs
+    from armswing.gait.ladder.ladder import Rungs
 
     mp = _load("make_parametrization")
     stored = Path(mp.DATA)

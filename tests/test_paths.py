@@ -14,12 +14,12 @@ from conftest import SHIPPED, SMALL
 
 from armswing.cli import opt_main
 from armswing.config import ConfigError, apply_overrides, load_config
-from armswing.gait.guess import nominal_guess
-from armswing.gait.ladder import ladder_knots, rung_config, warm_start
-from armswing.gait.layout import DecisionLayout
-from armswing.gait.paths import PathFamily, family_of, interior_knots
-from armswing.gait.problem import GaitProblem
-from armswing.gait.solve import solve
+from armswing.gait.ladder.ladder import ladder_knots, rung_config, warm_start
+from armswing.gait.nlp.layout import DecisionLayout
+from armswing.gait.nlp.problem import GaitProblem
+from armswing.gait.paths.families import PathFamily, family_of, interior_knots
+from armswing.gait.search.solve import solve
+from armswing.gait.search.starts import nominal_guess
 from armswing.verify_cli import main as verify_main
 
 
@@ -287,7 +287,7 @@ def test_a_registered_family_must_keep_the_boundary_values():
     from scipy.interpolate import PPoly
 
     from armswing.config import ConfigError, config_from_dict
-    from armswing.gait.paths import PathFamily, register_family, unregister_family
+    from armswing.gait.paths.families import PathFamily, register_family, unregister_family
 
     def bad(knots: int, degree: int) -> PPoly:  # s² (1 - s)²: 1/16 at s = 1/2
         c = np.array([1.0, -2.0, 1.0, 0.0, 0.0]).reshape(5, 1, 1)
@@ -310,7 +310,7 @@ def test_a_quartic_optimum_broken_between_graded_instants_is_mended(small):
     """The quartic on 21 graded instants (sparse mid-step) breaks the arm-swing rule
     between them: once solving every start again found no gait either, the least
     violating optimum is mended by constraint generation as a family's is."""
-    from armswing.gait.between import dense_check
+    from armswing.gait.search.between import dense_check
 
     problem = GaitProblem(apply_overrides(small, {"grid.spacing": "graded"}))
     assert problem.family.extra == 0
@@ -331,7 +331,7 @@ def test_a_searched_family_optimum_broken_between_the_instants_is_mended(small):
     is mended by constraint generation: the result is a gait on the dense grid of the
     problem as configured, its starts are the search's then the mend's, and the
     constraint-only instants it needed are recorded."""
-    from armswing.gait.between import dense_check
+    from armswing.gait.search.between import dense_check
 
     problem = GaitProblem(apply_overrides(small, {"paths.knots": 1}))
     result = solve(problem, starts=1)

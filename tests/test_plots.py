@@ -18,8 +18,8 @@ from PIL import Image
 
 from armswing.animate import animate, frame_times, main, still
 from armswing.config import config_from_dict
-from armswing.gait.criterion import criterion_shares
-from armswing.gait.result import GaitResult, StartOutcome, load_result
+from armswing.gait.results.criterion import criterion_shares
+from armswing.gait.results.result import GaitResult, StartOutcome, load_result
 from armswing.model.biped import Biped
 from armswing.plots import (
     biped_for,

@@ -8,10 +8,10 @@ import time
 from functools import partial
 
 from armswing import GaitProblem, load_config
-from armswing.gait.solve import nlp_solver
+from armswing.gait.search.solve import nlp_solver
 from armswing.heartbeat import heartbeat
 
-solve_module = importlib.import_module("armswing.gait.solve")
+solve_module = importlib.import_module("armswing.gait.search.solve")
 
 FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
 

@@ -17,12 +17,12 @@ from hypothesis import strategies as st
 
 from armswing import GaitProblem, load_config
 from armswing.animate import main as animate_main
-from armswing.gait.result import load_result
-from armswing.gait.result_file import ResultFileError, result_from_document
-from armswing.gait.trajectory import TrajectoryLayout
+from armswing.gait.results.result import load_result
+from armswing.gait.results.result_file import ResultFileError, result_from_document
 from armswing.plots_cli import main as plot_main
 from armswing.sweep import InlineExecutor, load_sweep, run_sweep
 from armswing.sweep_cli import main as sweep_main
+from armswing.trajectory import TrajectoryLayout
 from armswing.verify_cli import main as verify_main
 
 ROOT = Path(__file__).resolve().parents[1]

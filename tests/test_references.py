@@ -36,16 +36,16 @@ def cited_paths(text: str) -> list[str]:
 
 
 def exists(path: str, cited_in: Path) -> bool:
-    """From the repository root, the package (``gait/problem.py``) or the citing file."""
+    """From the repository root, the package (``gait/nlp/problem.py``) or the citing file."""
     return any((base / path).exists() for base in (ROOT, ROOT / "armswing", cited_in.parent))
 
 
 def test_the_patterns_find_citations():
-    text = "see docs/model.md and `gait/problem.py`, results/x/verify.json, usage.md"
-    assert cited_paths(text) == ["docs/model.md", "gait/problem.py"]
+    text = "see docs/model.md and `gait/nlp/problem.py`, results/x/verify.json, usage.md"
+    assert cited_paths(text) == ["docs/model.md", "gait/nlp/problem.py"]
     assert [m.group(1) for m in BARE.finditer(text)] == ["usage.md"]
     assert not exists("docs/MODEL.md", ROOT / "README.md")
-    assert exists("gait/problem.py", ROOT / "docs" / "architecture.md")
+    assert exists("gait/nlp/problem.py", ROOT / "docs" / "architecture.md")
 
 
 def test_every_cited_path_exists():

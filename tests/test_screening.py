@@ -15,8 +15,8 @@ import pytest
 
 from armswing import GaitProblem, load_config, load_result
 from armswing.config import ConfigError
-from armswing.gait.records import ScreenRecord
-from armswing.gait.solve import CONVERGED, refine_choice
+from armswing.gait.nlp.records import ScreenRecord
+from armswing.gait.search.solve import CONVERGED, refine_choice
 
 FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
 
@@ -97,7 +97,7 @@ def test_screening_record_survives_the_result_file(screened_and_direct, tmp_path
 
 def test_failed_refinements_fall_back_to_full_grid_solves(monkeypatch):
     # a refinement that may take no step cannot converge from a coarse optimum
-    solve_module = importlib.import_module("armswing.gait.solve")
+    solve_module = importlib.import_module("armswing.gait.search.solve")
     for options in ("REFINE_OPTIONS", "WARM_OPTIONS"):  # with and without multipliers
         monkeypatch.setattr(solve_module, options, {"ipopt.max_cpu_time": 1e-9})
     cfg = load_config("configs/bound_0.8.yaml", {**FAST, "solver.starts": 2})

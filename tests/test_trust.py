@@ -1,4 +1,4 @@
-"""The trust region: a solve confined to a box around its start (armswing.gait.trust)."""
+"""The trust region: a solve confined to a box around its start (armswing.gait.ladder.trust)."""
 
 from __future__ import annotations
 
@@ -9,16 +9,16 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from armswing.gait.duals import WarmStart
-from armswing.gait.guess import nominal_guess
-from armswing.gait.ladder import Rungs, laid_in
-from armswing.gait.trust import trust_region
+from armswing.gait.ladder.ladder import Rungs, laid_in
+from armswing.gait.ladder.trust import trust_region
+from armswing.gait.nlp.duals import WarmStart
+from armswing.gait.search.starts import nominal_guess
 
 V = 0.8
 
 
 def _solve(problem, x0):
-    solve = importlib.import_module("armswing.gait.solve").solve
+    solve = importlib.import_module("armswing.gait.search.solve").solve
     return solve(problem, speed=V, starts=0, initial_guesses=[x0])
 
 
@@ -69,7 +69,7 @@ def test_constraint_generation_re_solves_through_the_given_trust_region(small):
     ``resolve`` a trust region, each re-solve of constraint generation is one (its
     problem has the added constraint-only instants), and the mended optimum keeps every
     rule on the dense grid."""
-    from armswing.gait.between import dense_check, enforce_between
+    from armswing.gait.search.between import dense_check, enforce_between
 
     rungs = Rungs(small)
     p0, p1 = rungs.problem(0), rungs.problem(1, 21)
@@ -117,9 +117,9 @@ def test_a_box_solve_stops_at_its_iteration_cap_and_is_not_kept(k1, monkeypatch)
     optimum laid in stops after at most 2 iterations, unconverged and not kept, so the
     box halves down to its narrowest; an unboxed solve of the same problem is not
     capped and converges."""
-    from armswing.gait.trust import MIN_RADIUS, RADIUS
+    from armswing.gait.ladder.trust import MIN_RADIUS, RADIUS
 
-    solve_module = importlib.import_module("armswing.gait.solve")
+    solve_module = importlib.import_module("armswing.gait.search.solve")
     monkeypatch.setattr(solve_module, "BOX_MAX_ITER", 2)
     out = trust_region(k1.p1, V, k1.x0)
     steps = out.search["trust_region"]
@@ -150,8 +150,8 @@ def test_the_ladders_re_solves_start_from_the_optimum_they_mend_with_its_multipl
     from the rung below's point has no multipliers (another problem's optimum); each
     re-solve of constraint generation that follows starts from the optimum it mends
     and that optimum's multipliers, and the mended gait keeps every rule."""
-    from armswing.gait import trust
-    from armswing.gait.between import dense_check
+    from armswing.gait.ladder import trust
+    from armswing.gait.search.between import dense_check
 
     rungs = Rungs(small)
     p0, p1 = rungs.problem(0), rungs.problem(1, 21)

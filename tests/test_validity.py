@@ -10,17 +10,17 @@ import numpy as np
 import pytest
 
 from armswing import GaitProblem, load_config
-from armswing.gait.guess import GaitFeatures, feature_starts, gait_from_features
-from armswing.gait.layout import DecisionLayout
-from armswing.gait.result import StartOutcome
-from armswing.gait.search import (
+from armswing.gait.nlp.layout import DecisionLayout
+from armswing.gait.results.result import StartOutcome
+from armswing.gait.search.presets import (
     best_share,
     convert_params,
     distinct_optima,
     generated_starts,
     refinements,
 )
-from armswing.gait.validity import assess, clearance_tolerance, verification_instants
+from armswing.gait.search.starts import GaitFeatures, feature_starts, gait_from_features
+from armswing.gait.search.validity import assess, clearance_tolerance, verification_instants
 
 FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}
 

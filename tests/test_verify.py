@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 from armswing.config import config_from_dict
-from armswing.gait.problem import GaitProblem
-from armswing.gait.result import load_result
-from armswing.gait.solve import solve
+from armswing.gait.nlp.problem import GaitProblem
+from armswing.gait.results.result import load_result
+from armswing.gait.search.solve import solve
 from armswing.model.biped import Biped
 from armswing.verify import (
     HybridSimulator,

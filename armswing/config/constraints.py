@@ -10,7 +10,7 @@ A list of entries such as::
         upper: null
         unit: m
 
-They enter the NLP through :mod:`armswing.gait.user_constraints`. Errors name the
+They enter the NLP through :mod:`armswing.gait.nlp.user_constraints`. Errors name the
 entry and the key, e.g. ``constraints[0].expr``.
 """
 
@@ -42,7 +42,7 @@ class ConstraintSpec:
     kind : str
         ``"path"`` (at every constraint instant) or ``"impact"`` (once, at ``T⁻``).
     expr : str
-        The expression (:mod:`armswing.gait.expression`) over the named samples.
+        The expression (:mod:`armswing.expression`) over the named samples.
     lower, upper : float or None
         Bounds; ``None`` (YAML null) for none; at least one is given.
     unit : str
@@ -103,8 +103,8 @@ def check_constraint_names(specs: tuple[ConstraintSpec, ...], n: int, key: str) 
     if not specs:
         return
 
-    from armswing.gait.expression import ExpressionError
-    from armswing.gait.user_constraints import compile_spec
+    from armswing.expression import ExpressionError
+    from armswing.gait.nlp.user_constraints import compile_spec
 
     for i, spec in enumerate(specs):
         try:
@@ -145,7 +145,7 @@ def _entry(entry: object, key: str) -> ConstraintSpec:
     if not isinstance(expr, str):
         raise ConfigError("<init>", f"{key}.expr", "an expression as a string, such as "
                           "'hip_y - 0.75'", _describe(expr))  # fmt: skip
-    from armswing.gait.expression import ExpressionError, parse
+    from armswing.expression import ExpressionError, parse
 
     try:
         parse(expr)

@@ -33,7 +33,7 @@ QUADRATURES: tuple[str, ...] = ("simpson", "trapezoid")
 SPACINGS: tuple[str, ...] = ("even", "graded")
 BUILDS: tuple[str, ...] = ("sx", "map", "jit", "compiled")
 LinearSolver = Literal["arrowhead", "mumps"]
-LINEAR_SOLVERS: tuple[str, ...] = ("arrowhead", "mumps")  # armswing.gait.arrowhead
+LINEAR_SOLVERS: tuple[str, ...] = ("arrowhead", "mumps")  # armswing.gait.backend.arrowhead
 SEARCHES: tuple[str, ...] = ("quick", "thorough")
 
 #: largest grid (instants per step) and count (starts, refinements, simulated steps):
@@ -145,7 +145,7 @@ class Grid(_Section):
     """Where the instants lie: ``"even"`` (evenly spaced, the paper's) or ``"graded"``
     (``t / T = (1 - cos πu) / 2`` for evenly spaced ``u``: clustered toward both ends
     of the step; the quadrature rule is applied in ``u``). See
-    :mod:`armswing.gait.instants`."""
+    :mod:`armswing.gait.paths.instants`."""
     clearance_factor: int | None = None
     """The swing sole's clearance is also constrained at ``clearance_factor - 1``
     instants inside every interval (positions only, cheap); >= 1 (1: only at the
@@ -215,7 +215,7 @@ class Solver(_Section):
     fastest per solve; falls back to ``"sx"`` with a warning without a C compiler)."""
     linear_solver: LinearSolver = "arrowhead"
     """IPOPT's linear solver: ``"arrowhead"`` (armswing's own, for matrices whose
-    few decision values couple with every row; :mod:`armswing.gait.arrowhead`;
+    few decision values couple with every row; :mod:`armswing.gait.backend.arrowhead`;
     MUMPS with a warning without a C compiler) or ``"mumps"`` (IPOPT's default). A
     ``linear_solver`` among the raw ``ipopt`` options takes precedence."""
     ipopt: IpoptOptions = field(default_factory=IpoptOptions)
@@ -245,14 +245,14 @@ class Solver(_Section):
 
 def _family_names() -> tuple[str, ...]:
     """The path families known to this process (shipped and registered)."""
-    from armswing.gait.paths import family_names  # the registry lives with the families
+    from armswing.gait.paths.families import family_names  # the registry lives with the families
 
     return family_names()
 
 
 @dataclass(frozen=True, kw_only=True)
 class Paths(_Section):
-    """The family of joint paths (docs/parametrization.md, :mod:`armswing.gait.paths`)."""
+    """The family of joint paths (docs/parametrization.md, :mod:`armswing.gait.paths.families`)."""
 
     family: str | None = None
     """``"quartic"`` (the paper's 4th-order polynomials), ``"bspline"`` (the

@@ -101,7 +101,7 @@ class SweepRun:
     # ---------------------------------------------------------------- resume
     def load_existing(self) -> None:
         """Take every case whose folder holds a ``result.json`` as solved."""
-        from armswing.gait.result_file import (
+        from armswing.gait.results.result_file import (
             ResultFileError,
             read_result_document,
             result_from_document,

@@ -38,13 +38,13 @@ def problem_key(config: Config) -> str:
 
 
 def cached_problem(config: Config) -> Any:
-    """The :class:`~armswing.gait.problem.GaitProblem` of ``config``, built once per process."""
+    """The :class:`~armswing.gait.nlp.problem.GaitProblem` of ``config``, built once per process."""
     key = problem_key(config)
     if key in _PROBLEMS:
         _PROBLEMS.move_to_end(key)
         return _PROBLEMS[key]
     limit_openmp_threads()  # before casadi loads MUMPS
-    from armswing.gait.problem import GaitProblem
+    from armswing.gait.nlp.problem import GaitProblem
 
     problem = GaitProblem(config)
     _PROBLEMS[key] = problem
@@ -70,8 +70,8 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
     dict
         The summary row, plus ``params``: the case's decision vector (or None).
     """
-    from armswing.gait.result import load_result
-    from armswing.gait.solve import solve
+    from armswing.gait.results.result import load_result
+    from armswing.gait.search.solve import solve
 
     config = config_from_dict(spec["config"], f"<case {spec['case_id']}>")
     problem = cached_problem(config)
@@ -105,7 +105,7 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
             meta["improved_by_continuation"] = True
             meta["improved_from"] = sources[0] if sources else None
     elif spec["action"] == "cross":
-        from armswing.gait.search import convert_params
+        from armswing.gait.search.presets import convert_params
 
         old = load_result(folder)
         meta = read_case_meta(folder, spec["case_id"], spec["values"])
@@ -220,7 +220,7 @@ _META_TYPES: dict[str, tuple[type, ...]] = {
 
 def _checked_meta(path: Path) -> dict[str, Any]:
     """``case.json`` read and checked (ResultFileError, a ValueError, when malformed)."""
-    from armswing.gait.result_file import ResultFileError, describe, read_result_document
+    from armswing.gait.results.result_file import ResultFileError, describe, read_result_document
 
     meta = read_result_document(path)
     if "case_id" not in meta:

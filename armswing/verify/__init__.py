@@ -44,7 +44,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-from armswing.gait.result import GaitResult
+from armswing.gait.results.result import GaitResult
 from armswing.model.biped import Biped
 from armswing.verify.consistency import (
     EXACT_TOL,
@@ -158,7 +158,7 @@ def verify(
     VerifyInputError
         When the result cannot be verified at all.
     """
-    from armswing.gait.paths import family_of
+    from armswing.gait.paths.families import family_of
 
     say = progress or (lambda _msg: None)
     config = result_config(result)

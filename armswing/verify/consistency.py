@@ -12,9 +12,9 @@ import math
 import numpy as np
 from scipy.integrate import quad
 
-from armswing.gait.result import GaitResult
-from armswing.gait.trajectory import TrajectoryLayout
+from armswing.gait.results.result import GaitResult
 from armswing.model.biped import Biped
+from armswing.trajectory import TrajectoryLayout
 from armswing.verify.dense import impact_quantities
 from armswing.verify.reference import Reference, stored_vector
 from armswing.verify.report import INF, Agreement, CriterionCheck

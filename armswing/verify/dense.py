@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from armswing.config import Config
-from armswing.gait.instants import instants
-from armswing.gait.validity import clearance_tolerance, verification_instants
+from armswing.gait.paths.instants import instants
+from armswing.gait.search.validity import clearance_tolerance, verification_instants
 from armswing.model.biped import Biped
 from armswing.model.indices import LEG_JOINTS, SWING_FOOT, extended_coordinates
 from armswing.modes import arm_mode

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from armswing.config import Config, ConfigError, config_from_dict
-from armswing.gait.layout import DecisionLayout
-from armswing.gait.paths import QUARTIC, PathFamily, family_of
-from armswing.gait.result import GaitResult
+from armswing.gait.nlp.layout import DecisionLayout
+from armswing.gait.paths.families import QUARTIC, PathFamily, family_of
+from armswing.gait.results.result import GaitResult
 from armswing.model.biped import Biped
 
 

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from armswing.config import Config
-from armswing.gait.result import GaitResult
+from armswing.gait.results.result import GaitResult
 from armswing.verify.reference import Reference
 
 INF = math.inf

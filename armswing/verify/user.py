@@ -2,7 +2,7 @@
 
 Each entry's expression is evaluated from numeric model calls on the dense grid
 (path constraints) or at ``T⁻`` (impact constraints), over the same named samples
-the optimizer used (:mod:`armswing.gait.user_constraints`); one margin per entry.
+the optimizer used (:mod:`armswing.gait.nlp.user_constraints`); one margin per entry.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from armswing.config import Config
-from armswing.gait.user_constraints import (
+from armswing.gait.nlp.user_constraints import (
     compile_spec,
     impact_values_numeric,
     path_values_numeric,

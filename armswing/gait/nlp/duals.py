@@ -97,12 +97,12 @@ class Duals:
 @dataclass(frozen=True)
 class WarmStart:
     """A starting point with the multipliers of the solve it came from (an entry of
-    ``initial_guesses`` of :func:`armswing.gait.solve.solve`; a plain array is a
+    ``initial_guesses`` of :func:`armswing.gait.search.solve.solve`; a plain array is a
     starting point without them).
 
     ``radius`` (optional) confines the solve to a box: every decision variable stays
     within ``radius`` of its value in ``params`` (and within the problem's own bounds),
-    a trust region (:mod:`armswing.gait.trust`).
+    a trust region (:mod:`armswing.gait.ladder.trust`).
     """
 
     params: Sequence[float]

@@ -1,9 +1,9 @@
 """A rung of the ladder stopped on the way, kept so that a run can go on from there:
-a climb's rung in its trust region (:meth:`armswing.gait.ladder.Rungs.climb`), and a
-common phase's rung among its starts (:func:`armswing.gait.ladder.common_phase`).
+a climb's rung in its trust region (:meth:`armswing.gait.ladder.ladder.Rungs.climb`), and a
+common phase's rung among its starts (:func:`armswing.gait.ladder.ladder.common_phase`).
 
 A climb's rung whose warm start fails, or comes out above the rung below, is solved
-again in boxes around the rung below's point (:mod:`armswing.gait.trust`); on the
+again in boxes around the rung below's point (:mod:`armswing.gait.ladder.trust`); on the
 ladder's fine grids that takes tens of minutes. After the warm start and after each
 box solve the climb hands out an :class:`UnfinishedRung`; given one back, it does
 not solve the warm start again and goes on with the box that would have come next,
@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from armswing.gait.ladder import ResumeError, Rung, Rungs, restored_rung, saved_rung
+from armswing.gait.ladder.ladder import ResumeError, Rung, Rungs, restored_rung, saved_rung
 
 
 @dataclass
@@ -69,7 +69,7 @@ def restored_unfinished(data: dict, rungs: Rungs, V: float) -> UnfinishedRung:
     ------
     ResumeError
         When a stored solve is not one of this ladder's problems
-        (:func:`armswing.gait.ladder.restored_rung`).
+        (:func:`armswing.gait.ladder.ladder.restored_rung`).
     """
     knots = int(data["knots"])
     warm = restored_rung(data["warm"], rungs, V)
@@ -106,7 +106,7 @@ def _of_rung(knots: int, solves: list, what: str) -> None:
 @dataclass
 class UnfinishedCommonRung:
     """Rung ``knots`` of the common phase, stopped among its starts
-    (:func:`armswing.gait.ladder.common_phase`).
+    (:func:`armswing.gait.ladder.ladder.common_phase`).
 
     Attributes
     ----------
@@ -177,7 +177,7 @@ class CommonStarts:
 
     def made(self, name: str, solve: Callable, problem, *args):
         """The result of start ``name``: ``solve(problem, *args)``, a solve of
-        ``problem`` (e.g. :meth:`armswing.gait.ladder.Rungs.from_rung`)."""
+        ``problem`` (e.g. :meth:`armswing.gait.ladder.ladder.Rungs.from_rung`)."""
         stored = self._stored(name)
         if stored is not None:
             return stored.result
@@ -188,7 +188,7 @@ class CommonStarts:
     def boxed(self, name: str, solve: Callable, problem, *args) -> tuple[object, object]:
         """``(result, problem it solves)`` of the trust region ``name``:
         ``solve(problem, *args, made=…, resumed=…)``, with
-        :meth:`armswing.gait.ladder.Rungs.boxed`'s ``made`` and ``resumed``."""
+        :meth:`armswing.gait.ladder.ladder.Rungs.boxed`'s ``made`` and ``resumed``."""
         stored = self._stored(name)
         if stored is not None:
             return stored.result, stored.problem

@@ -1,9 +1,9 @@
 """Constraints declared in the configuration (``constraints:``), as data.
 
-Each one is an expression (:mod:`armswing.gait.expression`) over named samples:
+Each one is an expression (:mod:`armswing.expression`) over named samples:
 
 - ``path`` constraints, at every constraint instant: the columns of the trajectory
-  row (:mod:`armswing.gait.trajectory`: ``q1``…, ``dq1``…, ``ddq1``…, ``tau1``…,
+  row (:mod:`armswing.trajectory`: ``q1``…, ``dq1``…, ``ddq1``…, ``tau1``…,
   ``R1x``, ``R1y``, ``zmp``, ``hip_x``, ``hip_y``, ``com_x``, ``com_y``,
   ``swing_heel_x``, ``swing_heel_y``, ``swing_toe_x``, ``swing_toe_y``) and ``t``,
   ``d``, ``T``, ``V``;
@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from armswing.gait.expression import Expression, parse
-from armswing.gait.trajectory import CARTESIAN_PARTS, TrajectoryLayout
+from armswing.expression import Expression, parse
+from armswing.trajectory import CARTESIAN_PARTS, TrajectoryLayout
 
 #: the step's scalars every constraint may use
 STEP_NAMES: tuple[str, ...] = ("d", "T", "V")
@@ -60,7 +60,7 @@ def compile_spec(spec: Any, n: int) -> Expression:
 
 
 def path_values(sample: Any, n: int) -> dict[str, Any]:
-    """The named samples of a :class:`~armswing.gait.samples.PathSample`."""
+    """The named samples of a :class:`~armswing.gait.nlp.samples.PathSample`."""
     layout = TrajectoryLayout(n)
     row = layout.pack({
         "q": sample.q, "dq": sample.dq, "ddq": sample.ddq, "tau": sample.tau,
@@ -82,7 +82,7 @@ def _impact(q, dq, points: dict, com, impulse, d, T, V, n: int) -> dict[str, Any
 
 
 def impact_values(sample: Any, biped: Any) -> dict[str, Any]:
-    """The named samples of an :class:`~armswing.gait.samples.ImpactSample`."""
+    """The named samples of an :class:`~armswing.gait.nlp.samples.ImpactSample`."""
     fns = biped.functions
     points = dict(zip(biped.point_names, fns["positions"](sample.q_minus), strict=True))
     com = fns["com"](sample.q_minus)

@@ -1,11 +1,11 @@
 """A previous result's gait as a start of a new search (armswing-opt's seed from an earlier run).
 
 The decision vector of an earlier ``result.json``, read with the checked reader
-(:mod:`armswing.gait.result_file`), is handed to :func:`armswing.gait.solve.solve`
+(:mod:`armswing.gait.results.result_file`), is handed to :func:`armswing.gait.search.solve.solve`
 as a seed: it is solved first, like a cross-mode seed, next to the configured
 multi-start. Only a gait of the same arm mode, model size and decision layout can
 start the search; anything else is refused before any work, as one
-:class:`~armswing.gait.result_file.ResultFileError` line naming the file and key.
+:class:`~armswing.gait.results.result_file.ResultFileError` line naming the file and key.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from armswing.gait.result_file import (
+from armswing.gait.results.result_file import (
     ResultFileError,
     read_result_document,
     result_from_document,

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from armswing.gait.trajectory import TrajectoryLayout
+from armswing.trajectory import TrajectoryLayout
 from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
 
 
@@ -81,7 +81,7 @@ class GaitResult:
     config: dict[str, Any]
     optima: list[dict[str, Any]] = field(default_factory=list)
     """The distinct optima the search reached on the full grid, best first
-    (:func:`armswing.gait.search.distinct_optima`); empty in older result files."""
+    (:func:`armswing.gait.search.presets.distinct_optima`); empty in older result files."""
     search: dict[str, Any] = field(default_factory=dict)
     """How the search was made: ``preset``, ``generated`` starts, cross-mode
     ``seeds``, ``warm`` starts, ``distinct_optima``, ``best_share`` (share of the
@@ -89,11 +89,11 @@ class GaitResult:
     paths: dict[str, Any] = field(default_factory=dict)
     """The path family (``family``, ``knots``, ``degree``, ``extra`` corrections per
     joint) and ``coefficients``, the ``(n, 5 + extra)`` path coefficients in
-    ``s = t / T`` (:mod:`armswing.gait.paths`); empty in older result files."""
+    ``s = t / T`` (:mod:`armswing.gait.paths.families`); empty in older result files."""
     trajectory: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 0)))
     trajectory_t: np.ndarray = field(repr=False, default_factory=lambda: np.empty(0))
     duals: Any = field(default=None, repr=False, compare=False)
-    """The multipliers IPOPT ended with (:class:`armswing.gait.duals.Duals`), for a
+    """The multipliers IPOPT ended with (:class:`armswing.gait.nlp.duals.Duals`), for a
     warm start of the next solve; not written to ``result.json``, None when loaded."""
 
     def to_dict(self) -> dict[str, Any]:
@@ -112,15 +112,15 @@ class GaitResult:
         ------
         ResultFileError
             (a ``ValueError``) naming ``source`` and the key at fault, for any
-            malformed document (:mod:`armswing.gait.result_file`).
+            malformed document (:mod:`armswing.gait.results.result_file`).
         """
-        from armswing.gait.result_file import result_from_document
+        from armswing.gait.results.result_file import result_from_document
 
         return result_from_document(data, source)
 
     @property
     def trajectory_layout(self) -> TrajectoryLayout:
-        """The columns of :attr:`trajectory` (:mod:`armswing.gait.trajectory`): the
+        """The columns of :attr:`trajectory` (:mod:`armswing.trajectory`): the
         current ones, or those of a result written before the Cartesian columns.
 
         Raises
@@ -241,9 +241,9 @@ def load_result(folder: str | Path) -> GaitResult:
     ------
     ResultFileError
         (a ``ValueError``) with a one-line message naming the file and the key, for
-        a missing or malformed file (:mod:`armswing.gait.result_file`).
+        a missing or malformed file (:mod:`armswing.gait.results.result_file`).
     """
-    from armswing.gait.result_file import read_result_folder
+    from armswing.gait.results.result_file import read_result_folder
 
     return read_result_folder(folder)
 

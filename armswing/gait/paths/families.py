@@ -6,7 +6,7 @@ Every family keeps the paper's five boundary values per joint, ``q(0)``, ``q̇(0
     q(s) = Σₖ cₖ sᵏ (k = 0 … 4)  +  Σⱼ aⱼ φⱼ(s) (j = 1 … E)
 
 where the first sum is the quartic through the five values
-(:mod:`armswing.gait.polynomial`) and the ``φⱼ`` are *corrections* that vanish
+(:mod:`armswing.gait.paths.polynomial`) and the ``φⱼ`` are *corrections* that vanish
 with their first derivative at ``s = 0`` and ``s = 1`` and vanish at ``s = 1/2``,
 so the boundary values are those of the quartic whatever the ``aⱼ``.
 
@@ -39,8 +39,8 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import BSpline, PPoly
 
-from armswing.gait import polynomial
-from armswing.gait.instants import cosine_map
+from armswing.gait.paths import polynomial
+from armswing.gait.paths.instants import cosine_map
 
 #: the families this package ships
 FAMILIES = ("quartic", "bspline", "graded")

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import casadi as ca
 
-from armswing.gait.constraints import Group
-from armswing.gait.samples import ImpactSample, PathSample
+from armswing.gait.nlp.constraints import Group
+from armswing.gait.nlp.samples import ImpactSample, PathSample
 from armswing.model.indices import extended_coordinates
 from armswing.modes import BUILTIN_MODES, ModeRule, arm_mode
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from armswing.gait.instants import weights
-from armswing.gait.result import GaitResult
+from armswing.gait.paths.instants import weights
+from armswing.gait.results.result import GaitResult
 
 
 def joint_shares(
@@ -22,7 +22,7 @@ def joint_shares(
     ----------
     tau : (N, n) array
         Joint torques at the ``N`` instants of a grid from 0 to ``T`` (N·m), spaced
-        by ``spacing`` (``grid.spacing``, :mod:`armswing.gait.instants`).
+        by ``spacing`` (``grid.spacing``, :mod:`armswing.gait.paths.instants`).
     period, step : float
         ``T`` (s) and ``d`` (m).
     rule : str

@@ -7,7 +7,7 @@ rule at the instants and break one in between (a richer path family bends more
 between them). Rather than refining the whole grid (which changes the criterion's
 quadrature, so the optimum), :func:`enforce_between` adds the dense instants where
 a rule is broken as constraint-only instants
-(:attr:`armswing.gait.problem.GaitProblem.constraint_instants`: every path
+(:attr:`armswing.gait.nlp.problem.GaitProblem.constraint_instants`: every path
 constraint, no quadrature weight) and solves again from the optimum, until the
 dense re-check passes.
 """
@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from armswing.gait.constraints import violation
-from armswing.gait.duals import WarmStart
-from armswing.gait.validity import CONVERGED, clearance_tolerance, verification_instants
+from armswing.gait.nlp.constraints import violation
+from armswing.gait.nlp.duals import WarmStart
+from armswing.gait.search.validity import CONVERGED, clearance_tolerance, verification_instants
 
 #: rounds of constraint generation at most
 ROUNDS = 4
@@ -102,7 +102,7 @@ class DenseCheck:
 def dense_check(problem, x, V: float, count: int | None = None) -> DenseCheck:
     """The path constraints of ``problem`` at decision vector ``x``, speed ``V``, on
     ``count`` instants spaced as the problem's (by default the verification grid,
-    :func:`armswing.gait.validity.verification_instants`, the finer of the two
+    :func:`armswing.gait.search.validity.verification_instants`, the finer of the two
     re-checks)."""
     cfg = problem.config
     count = verification_instants(cfg) if count is None else int(count)
@@ -150,9 +150,9 @@ def enforce_between(
 
     Returns ``(result, problem)``: unchanged when the optimum already passes the
     dense check (or IPOPT did not converge there); otherwise the last re-solve and
-    its problem (:meth:`~armswing.gait.problem.GaitProblem.with_constraint_instants`).
+    its problem (:meth:`~armswing.gait.nlp.problem.GaitProblem.with_constraint_instants`).
     """
-    from armswing.gait.solve import solve
+    from armswing.gait.search.solve import solve
 
     for _ in range(rounds):
         if not repairable(result):

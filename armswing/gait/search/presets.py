@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from armswing.gait.layout import DecisionLayout
-from armswing.gait.modes import MODES, coordinates
+from armswing.gait.nlp.layout import DecisionLayout
+from armswing.gait.nlp.modes import MODES, coordinates
 
 
 @dataclass(frozen=True)
@@ -117,8 +117,8 @@ def cross_mode_seeds(
 
     Modes whose search found no finite optimum give no seed.
     """
-    from armswing.gait.problem import GaitProblem
-    from armswing.gait.solve import solve
+    from armswing.gait.nlp.problem import GaitProblem
+    from armswing.gait.search.solve import solve
 
     cfg = problem.config
     seeds = []

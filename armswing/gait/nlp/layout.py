@@ -17,7 +17,7 @@ n E     ``extra`` (E > 0 only)      the path family's corrections, joint by join
 ======  ==========================  =====================================================
 
 ``E`` is the number of correction coefficients per joint of the path family
-(:mod:`armswing.gait.paths`): 0 for the paper's quartic, so its vectors (and every
+(:mod:`armswing.gait.paths.families`): 0 for the paper's quartic, so its vectors (and every
 result file written before path families existed) keep their ``3 n - 2`` entries.
 
 The legs' angles just before impact follow from ``d`` and ``hip`` by inverse

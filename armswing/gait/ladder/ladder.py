@@ -1,13 +1,13 @@
 """Warm starts up the ladder of path families: quartic, then K = 1, 3, 7, … knots.
 
 Each rung starts from the previous rung's optimum, laid into the richer family
-exactly (:meth:`armswing.gait.paths.PathFamily.fit`: the five boundary values are
+exactly (:meth:`armswing.gait.paths.families.PathFamily.fit`: the five boundary values are
 shared and the knot sets nest, ``K → 2 K + 1``), so its first iterate is the
 previous optimum and IPOPT can only go down from there, *on the same constraints*.
 
 The climb does not keep them the same: the grid grows with K
 (``paths.span_intervals``) and a rung whose optimum breaks a rule between the
-instants gets constraint-only instants there (:mod:`armswing.gait.between`), or
+instants gets constraint-only instants there (:mod:`armswing.gait.search.between`), or
 as a last resort a grid twice as fine. Criteria of different grids are not
 comparable (a finer grid's optimum may be higher), so :func:`solve_ladder` then
 solves every rung again on the climb's last problem (its grid ``N*`` and its
@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from armswing.gait.duals import WarmStart
-from armswing.gait.paths import PathFamily, sampled_config
+from armswing.gait.nlp.duals import WarmStart
+from armswing.gait.paths.families import PathFamily, sampled_config
 
 
 def ladder_knots(knots: int) -> list[int]:
@@ -118,7 +118,7 @@ class Rungs:
         """The problem of rung ``knots`` (on at least ``samples`` instants, with the
         constraint-only ``instants``)."""
         from armswing.config import apply_overrides
-        from armswing.gait.problem import GaitProblem
+        from armswing.gait.nlp.problem import GaitProblem
 
         cfg = rung_config(self.config, knots)
         if samples is not None and samples > cfg.grid.samples:
@@ -150,10 +150,10 @@ class Rungs:
     def settle(self, problem, V: float, result, progress=None, log=None, resolve=None):
         """``result`` of ``problem`` made feasible between the instants: constraint
         generation (each re-solve by ``resolve``, see
-        :func:`armswing.gait.between.enforce_between`), then (as a last resort) a grid
+        :func:`armswing.gait.search.between.enforce_between`), then (as a last resort) a grid
         twice as fine, :data:`REFINEMENTS` times at most. Returns ``(result, problem)``."""
-        from armswing.gait.between import enforce_between, repairable
-        from armswing.gait.solve import solve
+        from armswing.gait.search.between import enforce_between, repairable
+        from armswing.gait.search.solve import solve
 
         for attempt in range(REFINEMENTS + 1):
             result, problem = enforce_between(problem, result, V, progress=progress, log=log,
@@ -181,7 +181,7 @@ class Rungs:
         previous point (:meth:`boxed`); the lower feasible one is kept.
 
         ``stopped``, when given, is called with an
-        :class:`armswing.gait.unfinished.UnfinishedRung` after the warm start that needs
+        :class:`armswing.gait.ladder.unfinished.UnfinishedRung` after the warm start that needs
         the trust region and after each of its box solves once one is kept;
         ``resumed``, such a rung, goes on from there (the warm start is not solved
         again).
@@ -222,7 +222,7 @@ class Rungs:
         """One warm start of ``problem`` from ``prev_result`` of ``prev_problem`` (its
         path laid into ``problem``'s family, :func:`warm_start`, and its multipliers:
         the rungs of a ladder share their constraint rows)."""
-        from armswing.gait.solve import solve
+        from armswing.gait.search.solve import solve
 
         start = WarmStart(laid_in(prev_result, prev_problem, problem, V), prev_result.duals)
         return solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
@@ -231,7 +231,7 @@ class Rungs:
     def from_point(self, problem, V: float, prev_result, prev_problem, progress=None, log=None):
         """One start of ``problem`` from ``prev_result``'s point laid in (as
         :meth:`from_rung`) without its multipliers: IPOPT's own barrier path from there."""
-        from armswing.gait.solve import solve
+        from armswing.gait.search.solve import solve
 
         x0 = laid_in(prev_result, prev_problem, problem, V)
         return solve(problem, speed=V, starts=0, initial_guesses=[x0], progress=progress,
@@ -241,8 +241,8 @@ class Rungs:
                 made: Callable | None = None):  # fmt: skip
         """``problem`` solved from ``prev_result``'s point laid in (as :meth:`from_point`)
         in boxes around it, moved and widened while the optimum lies on them
-        (:func:`armswing.gait.trust.trust_region`). ``made``: see :meth:`boxed`."""
-        from armswing.gait.trust import trust_region
+        (:func:`armswing.gait.ladder.trust.trust_region`). ``made``: see :meth:`boxed`."""
+        from armswing.gait.ladder.trust import trust_region
 
         x0 = laid_in(prev_result, prev_problem, problem, V)
         return trust_region(problem, V, x0, progress, log, solve_made=_on(made, problem))
@@ -262,11 +262,11 @@ class Rungs:
 
         ``made``, when given, is called after each box solve that has a kept solve with
         ``(kept solve, its problem, next half-width or None, solves made)``;
-        ``resumed`` (:class:`armswing.gait.unfinished.UnfinishedRung`) goes on from the
+        ``resumed`` (:class:`armswing.gait.ladder.unfinished.UnfinishedRung`) goes on from the
         last such call of a run stopped on the way: its trust region from its kept
         solve, then the constraint generation.
         """
-        from armswing.gait.trust import trust_region
+        from armswing.gait.ladder.trust import trust_region
 
         def resolve(p, r):
             return trust_region(p, V, r.params, progress, log, duals=getattr(r, "duals", None),
@@ -286,8 +286,8 @@ class Rungs:
 def _handing(stopped: Callable, knots: int, below: float, warm: Rung) -> Callable:
     """:meth:`Rungs.boxed`'s ``made`` for rung ``knots`` of a climb (from a rung below of
     criterion ``below``, its warm start's optimum ``warm``): each call handed to
-    ``stopped`` as an :class:`armswing.gait.unfinished.UnfinishedRung`."""
-    from armswing.gait.unfinished import UnfinishedRung
+    ``stopped`` as an :class:`armswing.gait.ladder.unfinished.UnfinishedRung`."""
+    from armswing.gait.ladder.unfinished import UnfinishedRung
 
     def made(box, problem, radius, solved) -> None:
         centre = None if box is None else Rung(knots, box, problem)
@@ -392,8 +392,8 @@ def restored_rung(data: dict, rungs: Rungs, V: float) -> Rung:
         in :data:`NOT_THE_PROBLEM`), or its point does not give its criterion there
         again (another version of the problem).
     """
-    from armswing.gait.duals import Duals
-    from armswing.gait.result import GaitResult
+    from armswing.gait.nlp.duals import Duals
+    from armswing.gait.results.result import GaitResult
 
     knots = int(data["knots"])
     problem = rungs.problem(knots, int(data["samples"]), data["constraint_instants"])
@@ -484,13 +484,13 @@ def common_phase(rungs: Rungs, climb: list[Rung], V: float, progress=None, log=N
     are where they lie on this phase's problem (the phase starts on theirs), but for a
     first rung these rules would have rescued, which is solved again (:func:`_kept`).
     ``unfinished`` is called, while a rung is being solved, with its starts so far
-    (:class:`armswing.gait.unfinished.UnfinishedCommonRung`, after each start and each
+    (:class:`armswing.gait.ladder.unfinished.UnfinishedCommonRung`, after each start and each
     kept box solve of its rescue's trust region); ``resumed``, such a rung of a phase
     stopped on the way, is gone on with when it is the first rung this phase solves, on
     its problem and from the same rung below (the phase starts on its problem when the
     stored rungs lie on another: it is of a pass started again since).
     """
-    from armswing.gait.unfinished import CommonStarts
+    from armswing.gait.ladder.unfinished import CommonStarts
 
     done = list(done or [])
     top = rungs.like(climb[-1].knots, done[0].problem) if done else climb[-1].problem
@@ -597,7 +597,7 @@ def rescue_tries(rungs: Rungs, problem, V: float, below: Rung, climb: list[Rung]
     squares), when there is one. For the common phase's first rung ``below`` is ``own``
     (its own climb optimum stands in for the rung below). Returns ``(name, result,
     problem it solves)``. Each start goes through ``starts``, the rung's
-    :class:`armswing.gait.unfinished.CommonStarts` (which keeps it and goes on with a
+    :class:`armswing.gait.ladder.unfinished.CommonStarts` (which keeps it and goes on with a
     stopped one)."""
     anchor = "own optimum" if below is own else "previous rung"
     if log is not None:
@@ -704,7 +704,7 @@ def rises(sequence: list[Rung]) -> list[int]:
 
 def common_samples(config, knots: list[int]) -> int:
     """Instants of the ladder's grid: those the top rung's family needs
-    (:func:`armswing.gait.paths.sampled_config`), at least the configuration's."""
+    (:func:`armswing.gait.paths.families.sampled_config`), at least the configuration's."""
     top = max(knots, default=0)
     return int(sampled_config(rung_config(config, top)).grid.samples)
 
@@ -756,7 +756,7 @@ def climb_ladder(
     """
     import time
 
-    from armswing.gait.solve import solve
+    from armswing.gait.search.solve import solve
 
     rungs = Rungs(config) if rungs is None else rungs
     V = float(config.speed)
@@ -855,7 +855,7 @@ def solve_ladder(
     config : Config
         Its ``paths.knots`` is the top rung (``paths.degree`` is kept).
     progress, log : callable, optional
-        Passed to :func:`armswing.gait.solve.solve`.
+        Passed to :func:`armswing.gait.search.solve.solve`.
     rung : callable, optional
         Called with ``(knots, result)`` after each rung of the climb.
     start : GaitResult, optional

@@ -2,7 +2,7 @@
 
 :class:`Evaluation` is what :meth:`GaitProblem.evaluate` returns;
 :class:`IpoptRun`, :class:`ScreenRecord` and :class:`Candidate` are what
-:mod:`armswing.gait.solve` passes between its steps.
+:mod:`armswing.gait.search.solve` passes between its steps.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from armswing.gait.duals import Duals
+from armswing.gait.nlp.duals import Duals
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ def keep_worst(
     ``name``, ``lower``, ``upper``, ``unit``), unless one of that name is worse (user
     families of one name merge); ``offset``: index of the first instant of
     ``values``' last axis, ``None`` for an impact family."""
-    from armswing.gait.constraints import violation
+    from armswing.gait.nlp.constraints import violation
 
     v = violation(values, family.lower, family.upper)
     if v.size == 0:
@@ -64,7 +64,7 @@ class BoundaryValues:
     """The boundary quantities of a decision vector (numeric ``boundary_function``).
 
     ``coeffs`` ``(n, 5)`` are the path coefficients; ``g_impact`` the impact
-    constraint values; the others as in :class:`~armswing.gait.samples.ImpactSample`.
+    constraint values; the others as in :class:`~armswing.gait.nlp.samples.ImpactSample`.
     """
 
     coeffs: np.ndarray
@@ -89,7 +89,7 @@ class Evaluation:
     t : (N,) array
         Instants (s).
     rows : (N, width) array
-        The trajectory rows (:mod:`armswing.gait.trajectory`).
+        The trajectory rows (:mod:`armswing.trajectory`).
     criterion, criterion_arms : float
         ``(1/d) ∫ ΓᵀΓ dt`` and its shoulders' part by the problem's quadrature on
         this grid (N²·m·s).
@@ -169,7 +169,7 @@ class Candidate:
     its evaluations on the optimized grid and on the ten times denser one."""
 
     x: np.ndarray
-    outcome: Any  # StartOutcome (armswing.gait.result)
+    outcome: Any  # StartOutcome (armswing.gait.results.result)
     grid: Evaluation
     dense: Evaluation
     duals: Duals | None = field(default=None, repr=False, compare=False)

@@ -4,8 +4,8 @@ The mapped NLP (one per-instant kernel looped over the instants, see
 :meth:`GaitProblem.transcription`) is small enough for the C compiler, unlike
 the unrolled SX graph. CasADi writes the NLP's functions (objective, constraints,
 their gradient, Jacobian and Lagrangian Hessian, or for the quartic the Jacobian and
-Hessian assembled instant by instant, :mod:`armswing.gait.jacobian` and
-:mod:`armswing.gait.hessian`) to C; ``cc -O1`` turns them into a shared library,
+Hessian assembled instant by instant, :mod:`armswing.gait.backend.jacobian` and
+:mod:`armswing.gait.backend.hessian`) to C; ``cc -O1`` turns them into a shared library,
 which IPOPT then calls directly.
 
 The library is cached under a hash of the serialized NLP, the CasADi version, the
@@ -23,7 +23,7 @@ modules that assemble them, in
   a second lock lets one compiler run at a time per cache.
 
 A problem whose library is not cached yet is, by default, solved without it (the
-``sx`` build) while a detached process (``python -m armswing.gait.compiled``)
+``sx`` build) while a detached process (``python -m armswing.gait.backend.compiled``)
 compiles the library for the next run; ``ARMSWING_BACKGROUND_COMPILE=0`` compiles
 in the foreground instead, and waits (the test suite does so, so that no compiler
 outlives it).
@@ -163,8 +163,8 @@ Given = dict[str, ca.Function]
 
 def library_key(nlp: dict | ca.Function, structured: bool = False) -> str:
     """Hash of everything that decides the compiled code (``structured``: the library
-    carries the derivatives of :mod:`armswing.gait.hessian` and
-    :mod:`armswing.gait.jacobian`, whose code then counts too)."""
+    carries the derivatives of :mod:`armswing.gait.backend.hessian` and
+    :mod:`armswing.gait.backend.jacobian`, whose code then counts too)."""
     fn = nlp if isinstance(nlp, ca.Function) else nlp_function(nlp)
     digest = hashlib.sha256()
     digest.update(fn.serialize().encode())
@@ -190,7 +190,7 @@ def entry_paths(folder: Path, key: str, kind: str = "nlp") -> dict[str, Path]:
     """The files of one cache entry: library, record, lock, failure note, and the
     note of a compile refused for memory (the size of its C code). ``kind`` names the
     entry's files: ``nlp`` (an NLP's library) or ``kkt``
-    (:mod:`armswing.gait.arrowhead`)."""
+    (:mod:`armswing.gait.backend.arrowhead`)."""
     stem = folder / f"{kind}_{key}"
     return {
         "library": stem.with_suffix(".so"),
@@ -495,7 +495,8 @@ def start_background(
             os.close(fd)
             jobs.append(job)
             what.save(job)
-        cmd = [sys.executable, "-m", "armswing.gait.compiled", jobs[0], key, compiler, *jobs[1:]]
+        module = "armswing.gait.backend.compiled"
+        cmd = [sys.executable, "-m", module, jobs[0], key, compiler, *jobs[1:]]
         env = limit_openmp_threads(dict(os.environ), force=True)
         return subprocess.Popen(
             cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
@@ -521,7 +522,7 @@ def _remove_stale(folder: Path) -> None:
 
 
 def _background_main(argv: list[str]) -> int:
-    """``python -m armswing.gait.compiled JOB KEY COMPILER [DERIVATIVE_JOB …]``: build,
+    """``python -m armswing.gait.backend.compiled JOB KEY COMPILER [DERIVATIVE_JOB …]``: build,
     then remove the job files (a derivative's option follows from its name,
     :data:`OPTION_OF`)."""
     job, key, compiler, *rest = argv

@@ -6,7 +6,7 @@ resumed sweep, :mod:`armswing.sweep.merge`) goes through
 one :class:`ResultFileError` naming the file, the key and what was expected, its
 message bounded in length, never a ``TypeError`` from deep inside.
 
-The checks follow :class:`~armswing.gait.result.GaitResult`'s fields and their
+The checks follow :class:`~armswing.gait.results.result.GaitResult`'s fields and their
 types: numbers may be ``null`` (the format writes non-finite numbers as ``null``;
 they are read back as NaN where the field is a plain float), fields with defaults
 may be missing, unknown keys are ignored (newer files read by older code). The
@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from armswing.gait.result import GaitResult, StartOutcome
-from armswing.gait.trajectory import TrajectoryLayout
+from armswing.gait.results.result import GaitResult, StartOutcome
+from armswing.trajectory import TrajectoryLayout
 from armswing.modes import arm_mode, mode_names
 
 __all__ = ["MAX_FILE_BYTES", "ResultFileError", "read_result_folder", "result_from_document"]

@@ -16,9 +16,9 @@ the plain warm start ended infeasible after 1000 iterations): 571.106 with r = 0
 (on the box), 567.606 with r = 0.1 around it (on the box), 566.572 with r = 0.2
 (inside: an optimum of the K = 3 problem).
 
-The box is a bound of the IPOPT call (:class:`armswing.gait.duals.WarmStart`
+The box is a bound of the IPOPT call (:class:`armswing.gait.nlp.duals.WarmStart`
 ``radius``), not of the NLP: no graph is rebuilt. A box solve makes at most
-:data:`armswing.gait.solve.BOX_MAX_ITER` iterations.
+:data:`armswing.gait.search.solve.BOX_MAX_ITER` iterations.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from armswing.gait.duals import Duals, WarmStart
+from armswing.gait.nlp.duals import Duals, WarmStart
 
 #: half-width of the first box, in the decision vector's own units (rad, rad/s, m, s).
 #: Held 0.8 m/s, K = 3 on 257 graded instants from K = 1: a first box of 0.1 ended at
@@ -55,7 +55,7 @@ def trust_region(
 ):
     """Solve ``problem`` at speed ``V`` from ``x0`` in boxes around the current point.
 
-    ``duals`` (optional, :class:`armswing.gait.duals.Duals`): the multipliers ``x0``
+    ``duals`` (optional, :class:`armswing.gait.nlp.duals.Duals`): the multipliers ``x0``
     ended with, for the solves from ``x0`` itself (a point moved by a kept solve
     has the box's own multipliers, so the boxes around it start from the point
     alone).
@@ -71,20 +71,20 @@ def trust_region(
 
     A solve is kept when IPOPT converged (on the problem's instants) to a lower
     criterion than the last kept; whether it keeps the rules between the instants is
-    its ``success``, which the caller mends (:meth:`armswing.gait.ladder.Rungs.settle`).
+    its ``success``, which the caller mends (:meth:`armswing.gait.ladder.ladder.Rungs.settle`).
 
     Returns
     -------
     GaitResult
         The last kept solve, else the first; its ``search["trust_region"]`` lists each
         solve's ``radius``, ``criterion``, ``success``, ``converged``, ``kept``,
-        ``iterations`` (at most :data:`armswing.gait.solve.BOX_MAX_ITER`), ``time_s``
+        ``iterations`` (at most :data:`armswing.gait.search.solve.BOX_MAX_ITER`), ``time_s``
         (its starts' solve time) and ``on_box`` (the optimum on the box: an optimum of
         the box only, its criterion an upper bound of the basin's), and
         ``search["trust_region_inside"]`` whether the kept one lies inside its box.
     """
-    from armswing.gait.between import repairable
-    from armswing.gait.solve import solve
+    from armswing.gait.search.between import repairable
+    from armswing.gait.search.solve import solve
 
     x = np.asarray(x0, dtype=float)
     kept, first, steps = best, None, []

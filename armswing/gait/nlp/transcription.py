@@ -27,7 +27,8 @@ class GroupInfo:
 class RowLayout:
     """Where each block of the NLP's constraint rows starts, as
     :meth:`GaitProblem.transcription` lays them out (what the structured derivatives,
-    :mod:`armswing.gait.hessian` and :mod:`armswing.gait.jacobian`, need to know)."""
+    :mod:`armswing.gait.backend.hessian` and :mod:`armswing.gait.backend.jacobian`, need to
+    know)."""
 
     grid: np.ndarray
     """Normalized instants of the grid (every path family there)."""
@@ -59,7 +60,7 @@ class Transcription:
 
     ``p`` is the parameter vector ``(V, *PARAMETERS)``; ``p_fixed`` holds the values
     of :data:`PARAMETERS` from the problem's configuration; ``rows`` names each row of
-    ``g`` (:data:`armswing.gait.duals.RowKey`), so that multipliers can be carried
+    ``g`` (:data:`armswing.gait.nlp.duals.RowKey`), so that multipliers can be carried
     from one problem to another; ``row_layout`` says where each block of rows starts.
     """
 

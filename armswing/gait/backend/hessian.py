@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from armswing.gait.paths import QUARTIC
-from armswing.gait.transcription import RowLayout
+from armswing.gait.nlp.transcription import RowLayout
+from armswing.gait.paths.families import QUARTIC
 
 
 def jet_map(s: ca.SX, n: int) -> tuple[ca.SX, ca.SX]:

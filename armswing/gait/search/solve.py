@@ -1,7 +1,7 @@
 """IPOPT driver: one solver per problem, deterministic multi-start, warm starts.
 
 Every start is judged by the model, not by IPOPT's word alone
-(:func:`armswing.gait.validity.assess`): a start succeeds when IPOPT converged,
+(:func:`armswing.gait.search.validity.assess`): a start succeeds when IPOPT converged,
 the largest constraint violation, re-evaluated on a grid ten times denser than
 the optimized one, is within ``solver.feasibility_tol``, and the swing foot stays
 clear of the ground inside the step. The best successful start (lowest criterion)
@@ -20,17 +20,18 @@ import casadi as ca
 import numpy as np
 
 from armswing import interrupts
-from armswing.gait import arrowhead, search
-from armswing.gait.compiled import lookup, ready_library
-from armswing.gait.duals import WARM_OPTIONS, Duals, WarmStart
-from armswing.gait.guess import starting_points
-from armswing.gait.hessian import lagrangian_hessian
-from armswing.gait.jacobian import constraint_jacobian
-from armswing.gait.records import Candidate, Evaluation, IpoptRun, ScreenRecord
-from armswing.gait.result import GaitResult, StartOutcome
-from armswing.gait.trajectory import TrajectoryLayout
-from armswing.gait.validity import CONVERGED, assess
+from armswing.gait.backend import arrowhead
+from armswing.gait.backend.compiled import lookup, ready_library
+from armswing.gait.backend.hessian import lagrangian_hessian
+from armswing.gait.backend.jacobian import constraint_jacobian
+from armswing.gait.nlp.duals import WARM_OPTIONS, Duals, WarmStart
+from armswing.gait.nlp.records import Candidate, Evaluation, IpoptRun, ScreenRecord
+from armswing.gait.results.result import GaitResult, StartOutcome
+from armswing.gait.search import presets as search
+from armswing.gait.search.starts import starting_points
+from armswing.gait.search.validity import CONVERGED, assess
 from armswing.heartbeat import heartbeat
+from armswing.trajectory import TrajectoryLayout
 
 
 def ipopt_options(solver_cfg) -> dict:
@@ -65,12 +66,12 @@ REFINE_OPTIONS = {"ipopt.mu_init": 1e-4}
 SCREEN_OPTIONS: dict = {"ipopt.mu_init": 1e-4}
 
 #: start a refinement from the screening's multipliers, and a warm start that carries
-#: multipliers (:class:`~armswing.gait.duals.WarmStart`) from them
-#: (:data:`~armswing.gait.duals.WARM_OPTIONS`); False: from the point alone, with
+#: multipliers (:class:`~armswing.gait.nlp.duals.WarmStart`) from them
+#: (:data:`~armswing.gait.nlp.duals.WARM_OPTIONS`); False: from the point alone, with
 #: :data:`REFINE_OPTIONS` (benchmarks/bench_solve.py compares both)
 CARRY_MULTIPLIERS = True
 
-#: iterations of a solve confined to a box (:mod:`armswing.gait.trust`) at most: a
+#: iterations of a solve confined to a box (:mod:`armswing.gait.ladder.trust`) at most: a
 #: box solve that does not converge is not kept and the box is halved, so one that
 #: ran on to IPOPT's wall-time limit only delayed that (on the study's 257-instant
 #: problems, widened boxes that failed ran into the 600 s limit; the box solves the
@@ -93,7 +94,7 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
     """The IPOPT solver of ``problem`` (created once and cached on the problem).
 
     ``solver.build``: ``sx`` and ``map`` hand CasADi's graph to IPOPT; ``compiled``
-    hands it the compiled C library of the mapped graph (:mod:`armswing.gait.compiled`)
+    hands it the compiled C library of the mapped graph (:mod:`armswing.gait.backend.compiled`)
     when it is cached, and otherwise uses ``sx`` while the library compiles in the
     background for the next run (or in the foreground, with
     ``ARMSWING_BACKGROUND_COMPILE=0``); ``sx`` with a warning when no C compiler is
@@ -102,7 +103,7 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
     ``"screen"`` (a generated start on the screening grid, :data:`SCREEN_OPTIONS`; a
     looser tolerance there saved under 2 % of their iterations), ``"refine"`` (a
     start at an optimum, :data:`REFINE_OPTIONS`) or ``"warm"`` (a start at an
-    optimum with its multipliers, :data:`armswing.gait.duals.WARM_OPTIONS`), each
+    optimum with its multipliers, :data:`armswing.gait.nlp.duals.WARM_OPTIONS`), each
     under the user's raw IPOPT options, and with ``boxed`` (a solve in a trust
     region's box) at most :data:`BOX_MAX_ITER` iterations; all share the compiled
     library. A process
@@ -160,8 +161,8 @@ STRUCTURED_DERIVATIVES = True
 
 def _derivatives_of(problem, tr):
     """A builder of the NLP's structured derivatives, by nlpsol option: the Lagrangian
-    Hessian (:mod:`armswing.gait.hessian`) and the constraint Jacobian
-    (:mod:`armswing.gait.jacobian`), built once per problem; or None where CasADi's
+    Hessian (:mod:`armswing.gait.backend.hessian`) and the constraint Jacobian
+    (:mod:`armswing.gait.backend.jacobian`), built once per problem; or None where CasADi's
     own are used (path families)."""
     if tr.row_layout is None or not STRUCTURED_DERIVATIVES:
         return None
@@ -269,12 +270,12 @@ def solve(
         Walking speed (m/s); the config's by default.
     starts, seed : int, optional
         Number of generated starts and their seed; by default the config's seed
-        and the number ``solver.search`` gives (:mod:`armswing.gait.search`).
+        and the number ``solver.search`` gives (:mod:`armswing.gait.search.presets`).
         ``starts = 0`` uses only ``initial_guesses`` and ``seeds``.
     initial_guesses : sequence of arrays or WarmStart
         Extra starting points (warm starts), e.g. the decision vector of an
         earlier result (``GaitResult.params``); they are tried first. A
-        :class:`~armswing.gait.duals.WarmStart` also carries the multipliers of the
+        :class:`~armswing.gait.nlp.duals.WarmStart` also carries the multipliers of the
         solve it came from (e.g. ``GaitResult.duals``), which IPOPT starts from, and may confine
         the solve to a box around its point (``radius``, a trust region).
     progress : callable, optional
@@ -287,7 +288,7 @@ def solve(
         like warm starts.
     cross_mode : bool, optional
         Also start from the other arm modes' optima at this speed
-        (:func:`armswing.gait.search.cross_mode_seeds`); by default as
+        (:func:`armswing.gait.search.presets.cross_mode_seeds`); by default as
         ``solver.search`` says (``thorough``: yes).
     """
     cfg = problem.config
@@ -361,7 +362,7 @@ def solve(
 def mended_between(problem, V: float, result: GaitResult, progress=None, log=None) -> GaitResult:
     """A search's reported optimum (none being a gait: the least violating) that breaks
     a rule between the instants (a converged optimum the dense check fails), mended by
-    constraint generation (:func:`armswing.gait.between.enforce_between`: the dense
+    constraint generation (:func:`armswing.gait.search.between.enforce_between`: the dense
     instants where it breaks one are added as constraint-only instants and it is
     solved again from its point and multipliers), as the ladder mends each rung.
 
@@ -376,7 +377,7 @@ def mended_between(problem, V: float, result: GaitResult, progress=None, log=Non
     ``optima`` it stands for the optimum it was mended from, with that optimum's
     starts), or ``result`` when it cannot be mended.
     """
-    from armswing.gait.between import enforce_between, repairable
+    from armswing.gait.search.between import enforce_between, repairable
 
     if not repairable(result):
         return result

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from armswing.gait.samples import ImpactSample, PathSample
+from armswing.gait.nlp.samples import ImpactSample, PathSample
 
 INF = math.inf
 

@@ -2,7 +2,7 @@
 
 A :class:`GaitProblem` turns a :class:`~armswing.config.Config` into an NLP:
 
-- decision vector: :mod:`armswing.gait.layout` (``3 n - 2`` entries);
+- decision vector: :mod:`armswing.gait.nlp.layout` (``3 n - 2`` entries);
 - the speed ``V`` and the limits that enter constraint *expressions* (the friction
   coefficient, the reach at which the inverse geometry saturates, from κ_min) are
   NLP parameters, so one built (and compiled) problem serves every value of them;
@@ -10,7 +10,7 @@ A :class:`GaitProblem` turns a :class:`~armswing.config.Config` into an NLP:
 - ``q⁻`` by inverse geometry, ``Ẋ⁺, I2`` by the impact map, ``q_ini, q̇_ini`` by
   relabelling, all symbolic inside the NLP;
 - paths through ``q_ini, q̇_ini, q_mid, q⁻, q̇⁻``: the paper's 4th-order
-  polynomials, or a richer family of the ``paths`` section (:mod:`armswing.gait.paths`:
+  polynomials, or a richer family of the ``paths`` section (:mod:`armswing.gait.paths.families`:
   the instants then receive the path's values and derivatives, a sparse linear
   function of the coefficients);
 - criterion ``(1/d) ∫ ΓᵀΓ dt`` by the configured quadrature on the instants;
@@ -30,25 +30,25 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
-from armswing.gait import instants as grids
-from armswing.gait import polynomial
-from armswing.gait.constraints import (
+from armswing.gait.nlp.constraints import (
     Group,
     UserConstraint,
     impact_groups,
     path_groups,
 )
-from armswing.gait.duals import instant_key
-from armswing.gait.layout import DecisionLayout
-from armswing.gait.modes import coordinates, mode_impact_groups, mode_path_groups
-from armswing.gait.paths import QUARTIC, family_of, sampled_config
-from armswing.gait.records import BoundaryValues, Evaluation, Violation, keep_worst
-from armswing.gait.samples import ImpactSample, PathSample
-from armswing.gait.trajectory import TrajectoryLayout
-from armswing.gait.transcription import PARAMETERS, GroupInfo, RowLayout, Transcription
-from armswing.gait.user_constraints import apply_to
+from armswing.gait.nlp.duals import instant_key
+from armswing.gait.nlp.layout import DecisionLayout
+from armswing.gait.nlp.modes import coordinates, mode_impact_groups, mode_path_groups
+from armswing.gait.nlp.records import BoundaryValues, Evaluation, Violation, keep_worst
+from armswing.gait.nlp.samples import ImpactSample, PathSample
+from armswing.gait.nlp.transcription import PARAMETERS, GroupInfo, RowLayout, Transcription
+from armswing.gait.nlp.user_constraints import apply_to
+from armswing.gait.paths import instants as grids
+from armswing.gait.paths import polynomial
+from armswing.gait.paths.families import QUARTIC, family_of, sampled_config
 from armswing.model.biped import Biped
 from armswing.model.geometry import max_reach
+from armswing.trajectory import TrajectoryLayout
 
 #: with ``grid.clearance_factor`` None: grids of at least FINE_ENOUGH intervals get
 #: FINE_FACTOR - 1 extra clearance instants per interval, coarser ones enough for
@@ -72,13 +72,13 @@ class GaitProblem:
         A model to reuse; built from ``config`` by default.
     scale_samples : bool
         Raise ``grid.samples`` to ``paths.span_intervals`` intervals per knot span
-        (:func:`armswing.gait.paths.sampled_config`; ``self.config`` then says so).
+        (:func:`armswing.gait.paths.families.sampled_config`; ``self.config`` then says so).
     constraint_instants : sequence of float
         Normalized instants strictly inside ``(0, 1)`` where every path constraint is
         also enforced, without quadrature weight (none by default: the NLP is then
         exactly the one without this argument). Constraint generation adds the
         instants of the dense re-check where an optimum broke a rule between the
-        instants (:func:`armswing.gait.between.enforce_between`).
+        instants (:func:`armswing.gait.search.between.enforce_between`).
     """
 
     def __init__(
@@ -201,7 +201,7 @@ class GaitProblem:
     ) -> None:
         """Add ``lower ≤ fn(sample) ≤ upper`` at every constraint instant.
 
-        ``fn`` receives a :class:`~armswing.gait.samples.PathSample` of CasADi
+        ``fn`` receives a :class:`~armswing.gait.nlp.samples.PathSample` of CasADi
         expressions (t, q, dq, ddq, tau, grf, zmp, points, joints, com, hip, heel,
         toe …) and returns a scalar or vector expression. ``interior=True`` skips
         the first and last instants; ``unit`` labels its values in reports.
@@ -218,7 +218,7 @@ class GaitProblem:
     ) -> None:
         """Add ``lower ≤ fn(impact) ≤ upper`` once, at the impact.
 
-        ``fn`` receives an :class:`~armswing.gait.samples.ImpactSample` (q_minus,
+        ``fn`` receives an :class:`~armswing.gait.nlp.samples.ImpactSample` (q_minus,
         dq_minus, dX_plus, impulse, takeoff, q_ini, dq_ini, d, T, V, hip).
         """
         self._user_impact.append(self._user(fn, lower, upper, name, "impact", False, unit))
@@ -322,7 +322,7 @@ class GaitProblem:
         with the configuration's parameters.
 
         ``row`` is the trajectory row without its Cartesian columns
-        (:class:`~armswing.gait.trajectory.TrajectoryLayout` with
+        (:class:`~armswing.trajectory.TrajectoryLayout` with
         ``.base(n)``: q, dq, ddq, tau, R1, zmp); ``cost`` is
         ``ΓᵀΓ`` and ``cost_arms`` the shoulders' part of it.
         """
@@ -448,7 +448,7 @@ class GaitProblem:
     def cartesian_function(self) -> ca.Function:
         """``q → (hip, com, heel, toe)``: the hip, the whole-body centre of mass and
         the swing heel and toe (each ``(2,)``, m), the Cartesian columns of the
-        trajectory row (:mod:`armswing.gait.trajectory`)."""
+        trajectory row (:mod:`armswing.trajectory`)."""
         if self._cartesian is None:
             q = ca.SX.sym("q", self.n)
             pts = dict(zip(self.biped.point_names, self.biped.functions["positions"](q),
@@ -544,8 +544,9 @@ class GaitProblem:
         ``sx`` inlines every instant into one SX graph; ``map``, ``jit`` and
         ``compiled`` call the per-instant function through ``Function.map`` in an MX
         graph (``jit`` with the function compiled just in time,
-        :mod:`armswing.gait.jit`; ``compiled`` then hands the NLP's functions to the C
-        compiler, see :mod:`armswing.gait.compiled`). The parameter vector is ``(V, *PARAMETERS)``
+        :mod:`armswing.gait.backend.jit`; ``compiled`` then hands the NLP's functions to the C
+        compiler, see :mod:`armswing.gait.backend.compiled`). The parameter vector is
+        ``(V, *PARAMETERS)``
         (:meth:`Transcription.parameters`): the graph, and so the compiled library,
         does not depend on their values.
         """
@@ -554,7 +555,7 @@ class GaitProblem:
             return self._transcriptions[build]
         boundary, instant = self._boundary_parametric(), self._instant_parametric()
         if build == "jit":
-            from armswing.gait.jit import jit_kernel
+            from armswing.gait.backend.jit import jit_kernel
 
             instant = jit_kernel(instant)
         sym = ca.SX if build == "sx" else ca.MX
@@ -585,7 +586,7 @@ class GaitProblem:
             return np.tile(lo, len(at)), np.tile(hi, len(at)), names
 
         # each block of rows with its bounds and its rows' names
-        # (:data:`armswing.gait.duals.RowKey`), in the NLP's order
+        # (:data:`armswing.gait.nlp.duals.RowKey`), in the NLP's order
         impact = self._impact_infos
         blocks = [(b["g_impact"], *bounds(impact), [("impact", *e) for e in entries(impact)])]
         grid = s_row.ravel()
@@ -662,8 +663,8 @@ class GaitProblem:
         return lower, upper
 
     def solve(self, **kwargs):
-        """Optimize from several starts; see :func:`armswing.gait.solve.solve`."""
-        from armswing.gait.solve import solve
+        """Optimize from several starts; see :func:`armswing.gait.search.solve.solve`."""
+        from armswing.gait.search.solve import solve
 
         return solve(self, **kwargs)
 
@@ -671,7 +672,7 @@ class GaitProblem:
     def evaluate(self, x: Sequence[float], V: float, samples: int | None = None) -> Evaluation:
         """Numeric gait of decision vector ``x`` at speed ``V`` on ``samples`` instants.
 
-        Returns an :class:`~armswing.gait.records.Evaluation`: the instants, the
+        Returns an :class:`~armswing.gait.nlp.records.Evaluation`: the instants, the
         trajectory rows, ``criterion``/``criterion_arms`` by the problem's quadrature on
         that grid, the boundary quantities, and ``violations``: per constraint family,
         the largest violation and where (``instant`` index or ``None`` for the impact).

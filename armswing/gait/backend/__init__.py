@@ -1,0 +1,1 @@
+"""Derivatives, builds, the KKT solver."""

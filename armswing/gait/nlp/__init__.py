@@ -1,0 +1,1 @@
+"""The problem statement and its transcription."""

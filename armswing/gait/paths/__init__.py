@@ -1,0 +1,1 @@
+"""Path families: the quartic, B-splines, the instants."""
