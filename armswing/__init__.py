@@ -1,21 +1,26 @@
-"""armswing: optimal walking gaits of a planar biped with and without arm swing."""
+"""armswing: optimal walking gaits of a planar biped with and without arm swing.
 
+The public names load on first use (``armswing.gait`` says why)."""
+
+from __future__ import annotations
+
+from armswing.lazy import lazy_names
 from armswing.threads import limit_openmp_threads
 
 limit_openmp_threads()  # before casadi loads MUMPS (armswing.threads says why)
 
-from armswing.config import Config, ConfigError, load_config  # noqa: E402
-from armswing.gait import GaitProblem, GaitResult, load_result, solve  # noqa: E402
-from armswing.model import Biped, BipedParameters  # noqa: E402
+#: public name -> the module that owns it
+PUBLIC = {
+    "Biped": "armswing.model",
+    "BipedParameters": "armswing.model",
+    "Config": "armswing.config",
+    "ConfigError": "armswing.config",
+    "GaitProblem": "armswing.gait",
+    "GaitResult": "armswing.gait",
+    "load_config": "armswing.config",
+    "load_result": "armswing.gait",
+    "solve": "armswing.gait",
+}
 
-__all__ = [
-    "Biped",
-    "BipedParameters",
-    "Config",
-    "ConfigError",
-    "GaitProblem",
-    "GaitResult",
-    "load_config",
-    "load_result",
-    "solve",
-]
+__all__ = sorted(PUBLIC)
+__getattr__ = lazy_names(__name__, PUBLIC)

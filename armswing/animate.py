@@ -12,7 +12,6 @@ The command ``armswing-animate`` is :mod:`armswing.animate_cli`.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -23,9 +22,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch
 
-from armswing.gait.results.result import GaitResult
-from armswing.model.biped import Biped
-from armswing.plots import (
+from armswing.drawing import (
     PART_COLORS,
     SEGMENT_PART,
     biped_for,
@@ -34,8 +31,10 @@ from armswing.plots import (
     title_of,
     trajectory_columns,
 )
+from armswing.gait.results.result import GaitResult
+from armswing.model.biped import Biped
 
-__all__ = ["FORCE_SCALE", "animate", "frame_times", "main", "still"]
+__all__ = ["FORCE_SCALE", "animate", "frame_times", "still"]
 
 PROG = "armswing-animate"
 #: Length of the ground-reaction arrow, m per N (1 m per 1000 N).
@@ -274,10 +273,3 @@ def still(result: GaitResult, out: str | Path = "gait.png") -> Path:
 
 
 _write_still = still  # `animate` has a parameter named `still`
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """The ``armswing-animate`` command (:func:`armswing.animate_cli.main`)."""
-    from armswing.animate_cli import main as cli_main
-
-    return cli_main(argv)

@@ -26,8 +26,8 @@ from armswing.cli_common import (
     positive_int,
     with_result_overrides,
 )
-from armswing.gait.results.result import load_result
-from armswing.plots import trajectory_columns
+from armswing.drawing import trajectory_columns
+from armswing.gait.results.result_file import load_result
 
 
 def parser() -> argparse.ArgumentParser:

@@ -26,6 +26,7 @@ from armswing.cli_common import (
     set_overrides,
 )
 from armswing.modes import mode_names
+from armswing.presets import PRESETS
 from armswing.threads import limit_openmp_threads
 
 PROG = "armswing"  # the prefix of armswing-opt's own error lines
@@ -45,7 +46,7 @@ def opt_parser() -> argparse.ArgumentParser:
     ap.add_argument("--mode", choices=mode_names(), help="arm mode, overrides")
     ap.add_argument("--starts", type=positive_int, help="number of starts, overrides")
     ap.add_argument("--seed", type=nonnegative_int, help="seed of the starts, overrides")
-    ap.add_argument("--search", choices=["quick", "thorough"],
+    ap.add_argument("--search", choices=list(PRESETS),
                     help="search preset (solver.search), overrides")  # fmt: skip
     ap.add_argument("--plots", action=argparse.BooleanOptionalAction, default=None,
                     help="draw the gait figures (default: output.plots)")  # fmt: skip
@@ -98,9 +99,9 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool, init=None):
     """Solve, then write the claimed folder (figures included) complete or not at all;
     ``init`` (a decision vector, optional) is tried as a seed start."""
     from armswing.gait.nlp.problem import GaitProblem
-    from armswing.gait.search.presets import generated_starts
     from armswing.gait.search.solve import solve
     from armswing.io import atomic_write_json, atomic_write_text
+    from armswing.presets import generated_starts
 
     def report(o) -> None:
         if not quiet:

@@ -85,7 +85,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(PROG, f"{folder}: no result.json in the folder")
     if args.steps is not None and args.format != "csv":
         return fail(PROG, "--steps applies to --format csv only")
-    from armswing.gait.results.result import load_result
+    from armswing.gait.results.result_file import load_result
     from armswing.io import atomic_write_text
     from armswing.verify.reference import VerifyInputError
 

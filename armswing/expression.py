@@ -176,13 +176,6 @@ class _Parser:
     def peek(self) -> tuple[str, str, int] | None:
         return self.tokens[self.i] if self.i < len(self.tokens) else None
 
-    def take(self) -> tuple[str, str, int]:
-        token = self.peek()
-        if token is None:
-            self.fail("more of the expression")
-        self.i += 1
-        return token  # type: ignore[return-value]
-
     def fail(self, expected: str) -> None:
         token = self.peek()
         got = "the end" if token is None else f"{token[1]!r} at character {token[2] + 1}"

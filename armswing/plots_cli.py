@@ -71,7 +71,7 @@ def _sweep(folder: Path, out: str | None, cases: bool) -> list[Path]:
 
 
 def _result(folder: Path, out: Path | None = None) -> list[Path]:
-    from armswing.gait.results.result import load_result
+    from armswing.gait.results.result_file import load_result
     from armswing.plots import gait_figures
 
     return gait_figures(load_result(folder), out or folder)

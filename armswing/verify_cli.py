@@ -293,8 +293,7 @@ def main(argv: list[str] | None = None) -> int:
             return fail(PROG, f"--engine mujoco: {exc}")
 
     from armswing.config import ConfigError
-    from armswing.gait.results.result import load_result
-    from armswing.gait.results.result_file import ResultFileError
+    from armswing.gait.results.result_file import ResultFileError, load_result
     from armswing.io import atomic_write_json
     from armswing.verify import VerifyInputError, verify
 

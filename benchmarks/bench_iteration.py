@@ -24,8 +24,8 @@ os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")
 
 from armswing import load_config
 from armswing.config import apply_overrides
-from armswing.gait.ladder.ladder import Rungs
-from armswing.gait.search.solve import _ipopt, nlp_solver
+from armswing.gait.backend.ipopt import ipopt_run, nlp_solver
+from armswing.gait.ladder.rungs import Rungs
 from armswing.gait.search.starts import nominal_guess
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -38,7 +38,7 @@ def measure(rungs: Rungs, knots: int, samples: int, speed: float) -> dict:
     solver = nlp_solver(problem, None, "refine")
     build_s = time.perf_counter() - tic
     tr = problem.solvers["transcription"]
-    run = _ipopt(solver, tr, nominal_guess(problem, speed), speed)
+    run = ipopt_run(solver, tr, nominal_guess(problem, speed), speed)
     stats = solver.stats()
     timers = {k.removeprefix("t_wall_nlp_"): v for k, v in stats.items() if "t_wall_nlp_" in k}
     return {

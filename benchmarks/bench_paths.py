@@ -5,8 +5,8 @@ from the nominal guess, no screening), then for each K the B-spline family's NLP
 solved once from that optimum laid into it (:func:`armswing.gait.ladder.ladder.warm_start`;
 K = 4 is reached in one step, not up the ladder) with the IPOPT options of a warm
 start: ``--stage warm`` (the default) starts from the quartic's multipliers too, as
-the ladder does (:data:`armswing.gait.nlp.duals.WARM_OPTIONS`); ``refine`` from the point
-alone (:data:`armswing.gait.search.solve.REFINE_OPTIONS`, as a warm start without
+the ladder does (:data:`armswing.gait.backend.ipopt.WARM_OPTIONS`); ``refine`` from the point
+alone (:data:`armswing.gait.backend.ipopt.REFINE_OPTIONS`, as a warm start without
 multipliers); ``cold`` with IPOPT's defaults. Per K: the decision vector's
 size, the instants, the non-zeros of the constraint Jacobian and of the Lagrangian's
 Hessian (structural, from CasADi), the graph build time, the IPOPT wall time and
@@ -34,8 +34,8 @@ import numpy as np
 
 from armswing import GaitProblem, load_config
 from armswing.config import BUILDS
-from armswing.gait.ladder.ladder import rung_config, warm_start
-from armswing.gait.search.solve import _ipopt, nlp_solver
+from armswing.gait.backend.ipopt import ipopt_run, nlp_solver
+from armswing.gait.ladder.rungs import rung_config, warm_start
 from armswing.gait.search.starts import nominal_guess
 
 
@@ -59,7 +59,7 @@ def run_one(
     tr = problem.solvers["transcription"]
     times, its, crit = [], [], None
     for _ in range(runs):
-        run = _ipopt(solver, tr, x0, V, duals if stage == "warm" else None)
+        run = ipopt_run(solver, tr, x0, V, duals if stage == "warm" else None)
         times.append(run.time_s)
         its.append(run.iterations)
         crit, status, x = run.objective, run.status, run.x

@@ -25,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 from armswing.config import BUILDS, load_config  # noqa: E402
 from armswing.gait.nlp.problem import GaitProblem  # noqa: E402
+from armswing.presets import PRESETS  # noqa: E402
 
 #: (label, overrides) of the cases, beside every arm mode
 CASES = [
@@ -36,7 +37,6 @@ CASES = [
     ("V=0.55", {"speed": 0.55}),
     ("V=0.85", {"speed": 0.85}),
 ]
-PRESETS = ("quick", "thorough")
 #: a search "reaches" the reference when within this relative gap
 WITHIN = 0.005
 

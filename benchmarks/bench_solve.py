@@ -29,7 +29,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import math
 import os
@@ -44,12 +43,10 @@ os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")  # the compiled rows n
 import casadi as ca
 import numpy as np
 
-from armswing import GaitProblem, load_config
-from armswing.gait.search.solve import nlp_solver
+from armswing import GaitProblem, load_config, solve
+from armswing.gait.backend import ipopt
+from armswing.gait.backend.ipopt import nlp_solver
 from armswing.gait.search.starts import nominal_guess
-
-# the package also names a function so
-SOLVE = importlib.import_module("armswing.gait.search.solve")
 
 FUNCTIONS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
@@ -66,11 +63,7 @@ def one_run(mode: str, build: str, speed: float) -> dict:
                       {"solver.build": build, "solver.linear_solver": "mumps"})  # fmt: skip
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
-    saved, SOLVE.STRUCTURED_DERIVATIVES = SOLVE.STRUCTURED_DERIVATIVES, False
-    try:
-        solver = nlp_solver(problem)
-    finally:
-        SOLVE.STRUCTURED_DERIVATIVES = saved
+    solver = nlp_solver(problem, structured=False)
     build_s = time.perf_counter() - tic
     tr = problem.transcription(build)
     x0 = nominal_guess(problem, speed)
@@ -101,30 +94,31 @@ def one_run_screened(
 ) -> dict:
     """The default path of ``armswing-opt`` for one start: compiled build, the start
     screened on the coarse grid, then refined on the full grid (``screen_options``:
-    IPOPT options of the screening solve in place of ``SCREEN_OPTIONS``; ``carry``:
-    the refinement starts from the screening's multipliers, ``CARRY_MULTIPLIERS``;
-    ``overrides``: configuration keys, e.g. ``solver.linear_solver``; ``structured``:
-    the structured Lagrangian Hessian and constraint Jacobian, ``STRUCTURED_DERIVATIVES``)."""
-    saved = SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS, SOLVE.STRUCTURED_DERIVATIVES
-    SOLVE.STRUCTURED_DERIVATIVES = structured
+    IPOPT options of the screening solve in place of ``ipopt.SCREEN_OPTIONS``;
+    ``carry``: the refinement starts from the screening's multipliers; ``overrides``:
+    configuration keys, e.g. ``solver.linear_solver``; ``structured``: the structured
+    Lagrangian Hessian and constraint Jacobian; ``solve``'s arguments of those names)."""
+    saved = dict(ipopt.STAGE_OPTIONS)
     if screen_options is not None:
-        SOLVE.SCREEN_OPTIONS = screen_options
-    SOLVE.CARRY_MULTIPLIERS = carry
+        ipopt.STAGE_OPTIONS["screen"] = screen_options
     try:
-        return _one_run_screened(mode, speed, overrides or {})
+        return _one_run_screened(mode, speed, overrides or {}, carry, structured)
     finally:
-        SOLVE.SCREEN_OPTIONS, SOLVE.CARRY_MULTIPLIERS, SOLVE.STRUCTURED_DERIVATIVES = saved
+        ipopt.STAGE_OPTIONS.update(saved)
 
 
-def _one_run_screened(mode: str, speed: float, overrides: dict) -> dict:
+def _one_run_screened(
+    mode: str, speed: float, overrides: dict, carry: bool, structured: bool
+) -> dict:
     cfg = load_config(f"configs/{mode}_0.8.yaml", {"solver.build": "compiled", **overrides})
     tic = time.perf_counter()
     problem = GaitProblem(cfg)
-    nlp_solver(problem.screening_problem())
-    nlp_solver(problem, stage="refine")
+    nlp_solver(problem.screening_problem(), structured=structured)
+    nlp_solver(problem, stage="refine", structured=structured)
     build_s = time.perf_counter() - tic
     tic = time.perf_counter()
-    result = problem.solve(speed=speed, starts=1)
+    result = solve(problem, speed=speed, starts=1, carry_multipliers=carry,
+                   structured_derivatives=structured)  # fmt: skip
     wall_s = time.perf_counter() - tic
     start = result.starts[0]
     screen = start.screen

@@ -31,6 +31,7 @@ from pathlib import Path
 os.environ.setdefault("ARMSWING_BACKGROUND_COMPILE", "0")
 
 from armswing.config import BUILDS
+from armswing.presets import PRESETS
 from armswing.sweep import load_summary, load_sweep, run_sweep
 
 
@@ -59,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--build", choices=BUILDS)
     ap.add_argument(
         "--search",
-        choices=["quick", "thorough"],
+        choices=list(PRESETS),
         help="the search preset (default: the config's); quick also turns the "
         "cross-mode pass off, thorough turns it on",
     )

@@ -39,6 +39,7 @@ try:
 except ImportError:  # run from a checkout without installing the package
     sys.path.insert(0, str(ROOT))
 
+from armswing.presets import PRESETS  # noqa: E402
 from armswing.sweep import SweepError, load_summary  # noqa: E402
 from armswing.sweep_plots import (  # noqa: E402
     HUMAN_RELATIVE,
@@ -367,8 +368,8 @@ def provenance(sweep: Sweep) -> str:
     solver = config.get("solver", {})
     search = solver.get("search", "quick")
     starts = solver.get("starts", "?")
-    if search == "thorough" and isinstance(starts, int):
-        starts = 4 * starts
+    if search in PRESETS and isinstance(starts, int):
+        starts *= PRESETS[search].starts_factor
     build = solver.get("build", "?")
     ran = s.get("cross_mode", any("improved_by_cross_mode" in r for r in sweep.rows))
     crossed = ran and len({r.get("mode") for r in sweep.rows}) > 1

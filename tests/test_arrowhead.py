@@ -12,7 +12,7 @@ import pytest
 
 from armswing import GaitProblem, load_config
 from armswing.gait.backend import arrowhead, compiled
-from armswing.gait.search.solve import ipopt_options, nlp_solver
+from armswing.gait.backend.ipopt import nlp_solver, solver_options
 from armswing.gait.search.starts import nominal_guess
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
@@ -210,13 +210,13 @@ def test_without_a_compiler_ipopt_uses_mumps_and_says_so(monkeypatch, tmp_path):
     monkeypatch.setattr(arrowhead, "_warned", set())
     cfg = load_config(CONFIGS / "bound_0.8.yaml")
     with pytest.warns(RuntimeWarning, match="KKT solver is not available.*uses MUMPS"):
-        opts = ipopt_options(cfg.solver)
+        opts = solver_options(cfg.solver)
     assert "ipopt.linear_solver" not in opts and "ipopt.hsllib" not in opts
 
 
 def test_a_damaged_solver_library_is_rebuilt_not_loaded(monkeypatch, tmp_path):
     """The solver's cache entry is checked against its record as the NLP libraries'
-    are (armswing.gait.backend.compiled.verified_library)."""
+    are (armswing.gait.backend.cache.verified_library)."""
     monkeypatch.setenv("ARMSWING_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(arrowhead, "_ready", {})
     first = arrowhead.library()
@@ -230,5 +230,5 @@ def test_a_damaged_solver_library_is_rebuilt_not_loaded(monkeypatch, tmp_path):
 
 def test_a_linear_solver_among_the_raw_options_takes_precedence():
     cfg = load_config(CONFIGS / "bound_0.8.yaml", {"solver.ipopt": {"linear_solver": "mumps"}})
-    opts = ipopt_options(cfg.solver)
+    opts = solver_options(cfg.solver)
     assert opts["ipopt.linear_solver"] == "mumps" and "ipopt.hsllib" not in opts

@@ -13,7 +13,7 @@ import pytest
 
 from armswing import GaitProblem, load_config
 from armswing.gait.backend import compiled
-from armswing.gait.search.solve import nlp_solver
+from armswing.gait.backend.ipopt import nlp_solver
 from armswing.gait.search.starts import nominal_guess
 
 SMALL = {"grid.samples": 11, "solver.starts": 1}
@@ -202,7 +202,7 @@ def test_a_library_compiled_in_the_background_is_picked_up(monkeypatch, tmp_path
     is in the cache, e.g. a sweep worker; until then it keeps sx and looks again."""
     import importlib
 
-    solve_module = importlib.import_module("armswing.gait.search.solve")
+    solve_module = importlib.import_module("armswing.gait.backend.ipopt")
     monkeypatch.setenv("ARMSWING_CACHE_DIR", str(tmp_path))
     monkeypatch.setenv(compiled.BACKGROUND_ENV, "1")
     monkeypatch.setattr(compiled, "start_background", lambda *args: None)  # compiling elsewhere

@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from armswing.gait.backend import cache as cache_module
 from armswing.gait.backend import compiled
 
 pytestmark = pytest.mark.skipif(compiled.c_compiler() is None, reason="no C compiler")
@@ -59,7 +60,7 @@ def test_the_cache_folder_is_created_private(cache):
     assert stat.S_IMODE(cache.stat().st_mode) == 0o700
     record = json.loads((cache / f"nlp_{key}.json").read_text())
     assert record["key"] == key
-    assert record["sha256"] == compiled.file_digest(library)
+    assert record["sha256"] == cache_module.file_digest(library)
     np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
     assert leftovers(cache) == []
 
@@ -68,7 +69,7 @@ def test_a_folder_others_can_write_is_refused_and_sx_is_used(cache):
     cache.mkdir(mode=0o700)
     os.chmod(cache, 0o777)
     with pytest.warns(RuntimeWarning, match="writable by group or others.*falling back"):
-        assert compiled.compiled_or_none(tiny_nlp()) is None
+        assert compiled.lookup(tiny_nlp())[0] is None
     assert list(cache.iterdir()) == []  # nothing written, nothing compiled
 
 
@@ -76,13 +77,13 @@ def test_a_folder_of_another_user_is_refused(cache, monkeypatch):
     cache.mkdir(mode=0o700)
     monkeypatch.setattr(compiled.os, "getuid", lambda: os.stat(cache).st_uid + 1)
     with pytest.warns(RuntimeWarning, match="owned by another user"):
-        assert compiled.compiled_or_none(tiny_nlp()) is None
+        assert compiled.lookup(tiny_nlp())[0] is None
 
 
 @pytest.mark.parametrize("damage", ["truncated", "random", "empty", "no record", "bad record"])
 def test_a_damaged_library_is_rebuilt_not_loaded(cache, damage):
     library, key = build(tiny_nlp())
-    good = compiled.file_digest(library)
+    good = cache_module.file_digest(library)
     data = library.read_bytes()
     record = cache / f"nlp_{key}.json"
     if damage == "truncated":
@@ -99,8 +100,8 @@ def test_a_damaged_library_is_rebuilt_not_loaded(cache, damage):
     with pytest.warns(RuntimeWarning, match="does not match the record"):
         assert compiled.verified_library(cache, key) is None
     assert not library.exists()
-    rebuilt = compiled.compiled_or_none(tiny_nlp())
-    assert rebuilt == library and compiled.file_digest(rebuilt) == good
+    rebuilt = compiled.lookup(tiny_nlp())[0]
+    assert rebuilt == library and cache_module.file_digest(rebuilt) == good
     np.testing.assert_allclose(solve_with(rebuilt), [0.5, -0.5], atol=1e-7)
 
 
@@ -113,7 +114,7 @@ def test_a_library_of_another_problem_is_not_loaded(cache, with_record):
     if with_record:
         (cache / f"nlp_{key}.json").write_bytes((cache / f"nlp_{other_key}.json").read_bytes())
     with pytest.warns(RuntimeWarning, match="does not match"):
-        rebuilt = compiled.compiled_or_none(tiny_nlp())
+        rebuilt = compiled.lookup(tiny_nlp())[0]
     np.testing.assert_allclose(solve_with(rebuilt), [0.5, -0.5], atol=1e-7)
 
 
@@ -121,9 +122,9 @@ def test_a_full_disk_leaves_no_temporary_file_and_says_so(cache, monkeypatch):
     def full(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(compiled.shutil, "copyfile", full)
+    monkeypatch.setattr(cache_module.shutil, "copyfile", full)
     with pytest.warns(RuntimeWarning, match="no space left") as caught:
-        assert compiled.compiled_or_none(tiny_nlp()) is None
+        assert compiled.lookup(tiny_nlp())[0] is None
     assert "compiler" not in str(caught[0].message).split("but", 1)[1]  # not blamed
     assert leftovers(cache) == [] and not list(cache.glob("*.so"))
 
@@ -131,7 +132,7 @@ def test_a_full_disk_leaves_no_temporary_file_and_says_so(cache, monkeypatch):
 def test_a_failing_compiler_is_named(cache, monkeypatch):
     monkeypatch.setenv("CC", "false")
     with pytest.warns(RuntimeWarning, match="the C compiler failed"):
-        assert compiled.compiled_or_none(tiny_nlp()) is None
+        assert compiled.lookup(tiny_nlp())[0] is None
     assert leftovers(cache) == []
 
 
@@ -146,14 +147,14 @@ def test_background_compile_solves_now_and_fills_the_cache(cache, monkeypatch):
         return proc
 
     monkeypatch.setattr(compiled, "start_background", recorded)
-    assert compiled.compiled_or_none(tiny_nlp(), lines.append) is None  # sx for now
+    assert compiled.lookup(tiny_nlp(), lines.append)[0] is None  # sx for now
     assert len(started) == 1 and "in the background" in lines[0]
     try:
         assert started[0].wait(timeout=120) == 0
     finally:
         if started[0].poll() is None:
             started[0].kill()
-    library = compiled.compiled_or_none(tiny_nlp(), lines.append)  # the next run
+    library = compiled.lookup(tiny_nlp(), lines.append)[0]  # the next run
     assert library is not None and len(started) == 1
     np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
     assert leftovers(cache) == []  # the serialized job is gone
@@ -202,7 +203,7 @@ def test_a_failed_background_compile_is_reported_next_time(cache, monkeypatch):
     assert "the C compiler failed" in note
     monkeypatch.setenv(compiled.BACKGROUND_ENV, "0")
     monkeypatch.delenv("CC")
-    library = compiled.compiled_or_none(tiny_nlp())  # a working compiler: built, note gone
+    library = compiled.lookup(tiny_nlp())[0]  # a working compiler: built, note gone
     assert library is not None and not (cache / f"nlp_{key}.failed").exists()
 
 
@@ -230,14 +231,14 @@ def test_a_compile_that_would_exhaust_the_memory_is_not_started(cache, monkeypat
     monkeypatch.setattr(compiled, "run_compiler", lambda *a: (ran.append(a), real(*a)))
     monkeypatch.setattr(compiled, "_build", lambda *a: (built.append(a), real_build(*a)))
     with pytest.warns(RuntimeWarning, match=r"would take about .* GB of memory"):
-        assert compiled.compiled_or_none(tiny_nlp()) is None
+        assert compiled.lookup(tiny_nlp())[0] is None
     key = compiled.library_key(compiled.nlp_function(tiny_nlp()))
     assert ran == [] and leftovers(cache) == [f"nlp_{key}.refused"] and len(built) == 1
     with pytest.warns(RuntimeWarning, match=r"GB of memory.*as an earlier run found"):
-        assert compiled.compiled_or_none(tiny_nlp()) is None
+        assert compiled.lookup(tiny_nlp())[0] is None
     assert len(built) == 1  # the C code was not written again
     monkeypatch.setattr(compiled, "available_memory", lambda: None)  # unknown: compile
-    assert compiled.compiled_or_none(tiny_nlp()) is not None
+    assert compiled.lookup(tiny_nlp())[0] is not None
     assert len(ran) == 1 and leftovers(cache) == []
 
 
@@ -271,7 +272,7 @@ def test_a_terminated_background_compile_leaves_nothing_behind(cache, tmp_path, 
         os.kill(compiler_pid, 0)
     assert list(temp.iterdir()) == []  # the code-generation folder is gone
     assert leftovers(cache) == []  # no job file, no failure note
-    library = compiled.compiled_or_none(tiny_nlp())  # locks free: compiled now
+    library = compiled.lookup(tiny_nlp())[0]  # locks free: compiled now
     np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
 
 

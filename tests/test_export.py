@@ -164,7 +164,7 @@ def swing_gait(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def swing_samples(swing_gait):
-    from armswing.gait.results.result import load_result
+    from armswing.gait.results.result_file import load_result
     from armswing.verify.reference import reference_from_result, result_config
 
     result = load_result(swing_gait)

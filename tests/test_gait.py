@@ -180,7 +180,7 @@ def test_criterion_by_joint_sums_to_the_criterion(solved):
     assert np.sum(shares[6:]) == pytest.approx(result.criterion_arms, rel=1e-9, abs=1e-12)
     parts = DecisionLayout(result.n).unpack(np.array(result.params))
     coeffs = coefficients(
-        np.array(result.q_ini), np.array(result.dq_ini), np.asarray(parts.q_mid),
+        np.array(result.q_ini), np.array(result.dq_ini), np.asarray(parts.q_int),
         np.array(result.q_minus), np.array(result.dq_minus), result.period,
     )  # fmt: skip
     T = result.period
@@ -196,7 +196,7 @@ def test_polynomial_reconstruction_matches_csv(solved):
     problem, result, _ = solved
     parts = DecisionLayout(result.n).unpack(np.array(result.params))
     coeffs = coefficients(
-        np.array(result.q_ini), np.array(result.dq_ini), np.asarray(parts.q_mid),
+        np.array(result.q_ini), np.array(result.dq_ini), np.asarray(parts.q_int),
         np.array(result.q_minus), np.array(result.dq_minus), result.period,
     )  # fmt: skip
     q, dq, ddq = evaluate(coeffs, result.period, result.trajectory_t)

@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 import pytest
 
-from armswing.gait.ladder.ladder import climb_ladder, common_samples, rises
+from armswing.gait.ladder.common import rises
+from armswing.gait.ladder.ladder import climb_ladder, common_samples
+from armswing.gait.ladder.records import Resume
 from armswing.gait.nlp.problem import GaitProblem
 from armswing.gait.search.between import dense_check
 from armswing.gait.search.starts import nominal_guess
+
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 
 
 def _g(problem, x, V):
@@ -97,7 +103,8 @@ def test_an_instant_of_the_clearance_sub_grid_gets_every_rule(small):
 def test_the_climb_stops_at_a_small_drop_and_rises_are_named():
     from types import SimpleNamespace
 
-    from armswing.gait.ladder.ladder import CommonStop, Rung
+    from armswing.gait.ladder.ladder import CommonStop
+    from armswing.gait.ladder.records import Rung
 
     def rung(k, c, ok=True):
         return Rung(k, SimpleNamespace(criterion=c, success=ok), None)
@@ -113,20 +120,20 @@ def test_the_climb_stops_at_a_small_drop_and_rises_are_named():
 
 def test_ladder_problems_perturb_the_constraint_block_but_the_quartic_does_not(small):
     """Every problem of the ladder above the configured quartic carries
-    :data:`LADDER_IPOPT` into its IPOPT options (IPOPT's own option table accepts
+    :data:`LADDER_OPTIONS` into its IPOPT options (IPOPT's own option table accepts
     it), the configured quartic is left as the user wrote it, and a user's own
     setting of the same option wins."""
     from armswing.config import apply_overrides
-    from armswing.gait.ladder.ladder import LADDER_IPOPT, Rungs
-    from armswing.gait.search.solve import ipopt_options
+    from armswing.gait.backend.ipopt import LADDER_OPTIONS, solver_options
+    from armswing.gait.ladder.rungs import Rungs
 
     rungs = Rungs(small)
     assert rungs.problem(0).config.solver.ipopt == small.solver.ipopt
     for problem in (rungs.problem(1), rungs.problem(0, 41), rungs.problem(0, None, [0.3])):
-        opts = ipopt_options(problem.config.solver)
-        assert opts["ipopt.perturb_always_cd"] == LADDER_IPOPT["perturb_always_cd"] == "yes"
+        opts = solver_options(problem.config.solver)
+        assert opts["ipopt.perturb_always_cd"] == LADDER_OPTIONS["perturb_always_cd"] == "yes"
     mine = Rungs(apply_overrides(small, {"solver.ipopt.perturb_always_cd": "no"}))
-    assert ipopt_options(mine.problem(3).config.solver)["ipopt.perturb_always_cd"] == "no"
+    assert solver_options(mine.problem(3).config.solver)["ipopt.perturb_always_cd"] == "no"
 
 
 def test_a_rung_that_rose_gets_more_starts(monkeypatch):
@@ -136,7 +143,7 @@ def test_a_rung_that_rose_gets_more_starts(monkeypatch):
     what each rung solved again gave."""
     from types import SimpleNamespace
 
-    from armswing.gait.ladder import ladder
+    from armswing.gait.ladder import common as ladder
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -176,7 +183,7 @@ def test_a_first_rung_that_left_its_own_optimum_gets_more_starts(monkeypatch):
     cost) is left as it is."""
     from types import SimpleNamespace
 
-    from armswing.gait.ladder import ladder
+    from armswing.gait.ladder import common as ladder
 
     def result(c, ok=True):
         return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)
@@ -226,7 +233,7 @@ def test_a_first_rung_that_left_its_own_optimum_gets_more_starts(monkeypatch):
 def _climbing(monkeypatch, warm):
     """A :class:`Rungs` whose warm start from the rung below gives ``warm`` and whose
     settling keeps every result as it is: ``(rungs, problem)``."""
-    from armswing.gait.ladder import ladder
+    from armswing.gait.ladder import common as ladder
 
     rungs = ladder.Rungs.__new__(ladder.Rungs)
     problem = object()
@@ -284,7 +291,7 @@ def test_a_rung_stopped_in_its_trust_region_goes_on_from_there(monkeypatch):
     lower of the warm start's and the trust region's optima as before."""
     from types import SimpleNamespace
 
-    from armswing.gait.ladder.ladder import Rung
+    from armswing.gait.ladder.records import Rung
 
     below = SimpleNamespace(success=True, criterion=10.0)
     rose = SimpleNamespace(success=True, criterion=12.0)
@@ -325,7 +332,7 @@ def test_a_resumed_ladder_goes_on_with_its_stored_unfinished_rung(monkeypatch):
     from types import SimpleNamespace
 
     from armswing.gait.ladder import ladder
-    from armswing.gait.ladder.unfinished import UnfinishedRung
+    from armswing.gait.ladder.records import UnfinishedRung
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -345,14 +352,18 @@ def test_a_resumed_ladder_goes_on_with_its_stored_unfinished_rung(monkeypatch):
     for below, want in ((110.0, True), (111.0, False)):
         stored = UnfinishedRung(3, below, warm, None, None, 0, time_s=600.0)
         given.clear()
-        out = ladder.climb_ladder(config, [1, 3, 7], start=result(130.0), rungs=rungs,
-                                  resume=kept, unfinished=lambda u: None,
-                                  resume_rung=stored)  # fmt: skip
+        out = ladder.climb_ladder(
+            config,
+            [1, 3, 7],
+            start=result(130.0),
+            rungs=rungs,
+            resume=Resume(kept, stored, unfinished=lambda u: None),
+        )
         assert given == [(3, stored if want else None), (7, None)]
         assert (out.climb[2].time_s >= 600.0) is want
 
 
-def test_a_stored_rung_comes_back_as_it_was(small):
+def test_a_stored_rung_comes_back_as_it_was(small, monkeypatch):
     """A rung stored as JSON (:func:`saved_rung`) and made again on a fresh ladder's
     problems (:func:`restored_rung`) has the same problem key, point, criterion,
     trajectory and multipliers; on another speed's or friction's problem, or with a
@@ -361,7 +372,19 @@ def test_a_stored_rung_comes_back_as_it_was(small):
     import json
 
     from armswing.config import apply_overrides
-    from armswing.gait.ladder.ladder import ResumeError, Rung, Rungs, restored_rung, saved_rung
+    from armswing.gait.ladder.records import ResumeError, Rung, UnfinishedCommonRung, UnfinishedRung
+    from armswing.gait.ladder.rungs import Rungs
+
+    monkeypatch.syspath_prepend(str(SCRIPTS))  # the resume belongs to the study script
+    from ladder_resume import (
+        restored_common,
+        restored_rung,
+        restored_unfinished,
+        saved_common,
+        saved_rung,
+        saved_unfinished,
+    )
+
     from armswing.gait.search.solve import solve
 
     problem = Rungs(small).problem(0, None, [0.37])
@@ -386,11 +409,6 @@ def test_a_stored_rung_comes_back_as_it_was(small):
         restored_rung(wrong, Rungs(small), 0.8)
     build = apply_overrides(small, {"solver.build": "map"})  # not the problem: restored
     assert restored_rung(data, Rungs(build), 0.8).result.criterion == result.criterion
-    from armswing.gait.ladder.unfinished import (
-        UnfinishedRung,
-        restored_unfinished,
-        saved_unfinished,
-    )
 
     stopped = UnfinishedRung(0, 123.5, Rung(0, result, problem), Rung(0, result, problem),
                              0.2, 3, 61.0)  # fmt: skip
@@ -404,7 +422,6 @@ def test_a_stored_rung_comes_back_as_it_was(small):
     assert restored_unfinished(bare, Rungs(small), 0.8).centre is None
     with pytest.raises(ResumeError, match="holds a solve of K = 0"):
         restored_unfinished({**data, "knots": 1}, Rungs(small), 0.8)
-    from armswing.gait.ladder.unfinished import UnfinishedCommonRung, restored_common, saved_common
 
     common = UnfinishedCommonRung(0, 123.5, problem.samples, (0.37,),
                                   [("own optimum", Rung(0, result, problem))],
@@ -444,20 +461,27 @@ def test_a_resumed_climb_goes_on_from_its_last_kept_rung(monkeypatch):
     monkeypatch.setattr(ladder, "common_samples", lambda *a: 33)
     kept = [ladder.Rung(k, result(c), problem) for k, c in ((0, 120.0), (1, 110.0), (3, 104.0))]
     told: list[int] = []
-    out = ladder.climb_ladder(config, [1, 3, 7, 15], start=result(130.0), rungs=rungs,
-                              climbed=lambda r: told.append(r.knots), resume=kept)  # fmt: skip
+    out = ladder.climb_ladder(
+        config,
+        [1, 3, 7, 15],
+        start=result(130.0),
+        rungs=rungs,
+        resume=Resume(kept, climbed=lambda r: told.append(r.knots)),
+    )
     assert solved == [7, 15] and told == [7, 15]
     assert [r.knots for r in out.rungs] == [0, 1, 3, 7, 15] and out.rungs[2] is kept[2]
     solved.clear()
     stop = ladder.CommonStop(5.0)  # 110 → 104 is 5.5 %, 104 → 103.9 is 0.1 %: converged
     done = [*kept, ladder.Rung(7, result(103.9), problem)]
-    out = ladder.climb_ladder(config, [1, 3, 7, 15], start=result(130.0), rungs=rungs,
-                              stop=stop, resume=done)  # fmt: skip
+    out = ladder.climb_ladder(
+        config, [1, 3, 7, 15], start=result(130.0), rungs=rungs, stop=stop, resume=Resume(done)
+    )
     assert solved == [] and [r.knots for r in out.rungs] == [0, 1, 3, 7]
     monkeypatch.setattr(ladder, "common_samples", lambda *a: 65)  # a finer grid now
     with pytest.raises(ladder.ResumeError, match="on 33 instants; this ladder's rungs need 65"):
-        ladder.climb_ladder(config, [1, 3, 7, 15, 31], start=result(130.0), rungs=rungs,
-                            resume=kept)  # fmt: skip
+        ladder.climb_ladder(
+            config, [1, 3, 7, 15, 31], start=result(130.0), rungs=rungs, resume=Resume(kept)
+        )
 
 
 def test_a_stopped_common_phase_goes_on_from_the_rungs_it_kept():
@@ -466,7 +490,7 @@ def test_a_stopped_common_phase_goes_on_from_the_rungs_it_kept():
     phase ends. Stored rungs of another problem are solved again."""
     from types import SimpleNamespace
 
-    from armswing.gait.ladder import ladder
+    from armswing.gait.ladder import common as ladder
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -516,7 +540,7 @@ def test_a_common_rung_stopped_in_its_rescue_goes_on_from_there():
     stored rung from another rung below is solved afresh."""
     from types import SimpleNamespace
 
-    from armswing.gait.ladder import ladder
+    from armswing.gait.ladder import common as ladder
 
     def result(c):
         return SimpleNamespace(criterion=c, success=True, max_violation=0.0)
@@ -596,7 +620,7 @@ def test_a_rescue_mended_with_more_instants_starts_the_phase_again_there(monkeyp
     feasible one, however low."""
     from types import SimpleNamespace
 
-    from armswing.gait.ladder import ladder
+    from armswing.gait.ladder import common as ladder
 
     def result(c, ok=True):
         return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)
@@ -643,6 +667,7 @@ def test_a_quartic_that_left_its_basin_on_the_ladder_grid_gets_more_starts(monke
     from types import SimpleNamespace
 
     from armswing.gait.ladder import ladder
+    from armswing.gait.ladder.common import FIRST_RUNG_RISE
 
     def result(c, ok=True):
         return SimpleNamespace(criterion=c, success=ok, max_violation=0.0 if ok else 1.0)
@@ -662,7 +687,7 @@ def test_a_quartic_that_left_its_basin_on_the_ladder_grid_gets_more_starts(monke
     monkeypatch.setattr(ladder, "common_phase", lambda r, climb, *a, **k: list(climb))
     monkeypatch.setattr(ladder, "common_samples", lambda *a: 257)
     config, paper = SimpleNamespace(speed=0.9), result(850.724)
-    rise = 1.0 + ladder.FIRST_RUNG_RISE
+    rise = 1.0 + FIRST_RUNG_RISE
     for first, rescued in ((result(1373.99), True), (result(700.0, ok=False), True),
                            (result(850.724 * rise * 0.9999), False)):  # fmt: skip
         asked.clear()
@@ -688,8 +713,9 @@ def test_a_quartic_that_left_its_basin_on_the_ladder_grid_gets_more_starts(monke
         kept = [ladder.Rung(0, result(1373.99), common, start),
                 ladder.Rung(1, result(1176.32), common)]  # fmt: skip
         assert ladder.stale_climb(kept, paper) is afresh
-        out = ladder.climb_ladder(config, [1, 3], start=paper, rungs=rungs, resume=kept,
-                                  common_done=kept[:1])  # fmt: skip
+        out = ladder.climb_ladder(
+            config, [1, 3], start=paper, rungs=rungs, resume=Resume(kept, common=kept[:1])
+        )
         assert asked == (["alone", "boxed"] if afresh else [])
         assert (out.climb[1] is kept[1]) is not afresh
         assert [r.knots for r in out.climb] == [0, 1, 3]

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import ast
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "armswing"
@@ -59,3 +62,160 @@ def test_limit_openmp_threads_keeps_a_users_count_unless_forced():
     assert limit_openmp_threads({})["OMP_NUM_THREADS"] == "1"
     assert limit_openmp_threads({"OMP_NUM_THREADS": "4"})["OMP_NUM_THREADS"] == "4"
     assert limit_openmp_threads({"OMP_NUM_THREADS": "4"}, force=True)["OMP_NUM_THREADS"] == "1"
+
+
+#: armswing's layers, lowest first: a module imports only from its own layer or below
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("armswing.threads", "armswing.io", "armswing.interrupts", "armswing.heartbeat",
+     "armswing.expression", "armswing.families", "armswing.presets", "armswing.trajectory",
+     "armswing.lazy",
+     "armswing.ipopt_options"),
+    ("armswing.model",),
+    ("armswing.modes",),
+    ("armswing.config",),
+    ("armswing.gait.backend.cache", "armswing.gait.backend.compiled", "armswing.gait.backend.jit",
+     "armswing.gait.backend.arrowhead"),
+    ("armswing.gait.paths",),
+    ("armswing.gait.nlp",),
+    ("armswing.gait.results",),
+    ("armswing.gait.backend",),
+    ("armswing.gait.search",),
+    ("armswing.gait.ladder",),
+    ("armswing.gait",),
+    ("armswing.export", "armswing.verify"),
+    ("armswing.sweep",),
+    ("armswing.drawing",),
+    ("armswing.plots", "armswing.sweep_plots", "armswing.animate"),
+    ("armswing.cli_common",),
+    ("armswing.cli", "armswing.sweep_cli", "armswing.plots_cli", "armswing.verify_cli",
+     "armswing.animate_cli", "armswing.export_cli", "armswing.merge_cli"),
+    ("armswing",),
+)  # fmt: skip
+
+#: the one import against the layers: ``GaitProblem.solve``, the entry point docs/api.md
+#: and the README document, delegates to the search at call time
+DELEGATES = {("armswing.gait.nlp.problem", "armswing.gait.search.solve")}
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _type_only(node: ast.AST) -> bool:
+    test = getattr(node, "test", None)
+    return isinstance(node, ast.If) and isinstance(test, ast.Name) and test.id == "TYPE_CHECKING"
+
+
+def imports() -> dict[str, set[str]]:
+    """Every armswing module -> the armswing modules it imports, at the top or inside a
+    function (imports under ``if TYPE_CHECKING:`` left out: they never run)."""
+    modules = {module_name(p): p for p in PACKAGE.rglob("*.py")}
+    graph: dict[str, set[str]] = {}
+    for name, path in modules.items():
+        found: set[str] = set()
+        pending = list(ast.parse(path.read_text("utf-8")).body)
+        while pending:
+            node = pending.pop()
+            if _type_only(node):
+                continue
+            pending.extend(ast.iter_child_nodes(node))
+            if isinstance(node, ast.Import):
+                found |= {a.name for a in node.names if a.name.startswith("armswing")}
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("armswing"):
+                subs = {f"{node.module}.{a.name}" for a in node.names} & modules.keys()
+                found |= subs or {node.module}
+        graph[name] = found - {name}
+    return graph
+
+
+def layer(module: str) -> int:
+    """Index in :data:`LAYERS` of the longest entry ``module`` falls under."""
+    best, length = None, -1
+    for i, entries in enumerate(LAYERS):
+        for entry in entries:
+            inside = module == entry or module.startswith(entry + ".")
+            if inside and len(entry) > length:
+                best, length = i, len(entry)
+    assert best is not None, f"{module} is in no layer of LAYERS"
+    return best
+
+
+def test_every_module_imports_only_its_layer_or_below():
+    upward = [
+        f"{a} ({LAYERS[layer(a)][0]}) imports {b} ({LAYERS[layer(b)][0]})"
+        for a, targets in sorted(imports().items())
+        for b in sorted(targets)
+        if layer(b) > layer(a) and (a, b) not in DELEGATES
+    ]
+    assert not upward, "upward imports:\n" + "\n".join(upward)
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    found: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = stack[stack.index(v) :]
+            del stack[stack.index(v) :]
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_cycles_are_found():
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_import_cycle_anywhere_in_armswing():
+    graph = {a: {b for b in targets if (a, b) not in DELEGATES} for a, targets in imports().items()}
+    assert not cycles(graph), f"import cycles: {cycles(graph)}"
+
+
+def test_the_configuration_imports_nothing_of_the_optimizer():
+    graph = imports()
+    reached, todo = set(), ["armswing.config"]
+    while todo:
+        m = todo.pop()
+        if m not in reached:
+            reached.add(m)
+            todo.extend(b for b in graph.get(m, ()) if b in graph)
+    assert not {m for m in reached if m.startswith("armswing.gait")}
+
+
+def test_a_low_layer_loads_without_the_optimizer():
+    """``armswing`` and ``armswing.gait`` load their public names on first use."""
+    code = (
+        "import sys, armswing.gait.nlp.layout, armswing.gait.paths.families;"
+        "print(sorted(m for m in sys.modules if m.startswith('armswing.gait')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    loaded = eval(out.stdout)
+    assert "armswing.gait.nlp.layout" in loaded
+    above = ("search", "backend", "ladder", "results")
+    assert not [m for m in loaded if m.split(".")[2:3] and m.split(".")[2] in above]
+    from armswing import GaitProblem, solve
+    from armswing.gait import load_result
+
+    assert (GaitProblem.__module__, solve.__module__, load_result.__module__) == (
+        "armswing.gait.nlp.problem",
+        "armswing.gait.search.solve",
+        "armswing.gait.results.result_file",
+    )

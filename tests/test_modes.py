@@ -18,8 +18,10 @@ import pytest
 
 from armswing.cli import opt_parser
 from armswing.config import ConfigError, config_from_dict
+from armswing.drawing import trajectory_columns
 from armswing.gait import GaitProblem, solve
-from armswing.gait.results.result import GaitResult, load_result
+from armswing.gait.results.result import GaitResult
+from armswing.gait.results.result_file import load_result
 from armswing.gait.search.starts import nominal_guess
 from armswing.model.indices import (
     ARM1,
@@ -41,7 +43,7 @@ from armswing.modes import (
     register_mode,
     unregister_mode,
 )
-from armswing.plots import gait_figures, trajectory_columns, trunk_arms_figure
+from armswing.plots import gait_figures, trunk_arms_figure
 from armswing.sweep_plots import criterion_figure, relative_figure
 from armswing.verify.dense import BY_CONSTRUCTION, dense_check
 from armswing.verify.reference import Reference
@@ -98,7 +100,7 @@ def start_reference(problem: GaitProblem) -> tuple[Reference, dict]:
     parts = problem.layout.unpack(x)
     ref = Reference(
         problem.n, float(b["d"][0]), SPEED, float(b["T"][0]), b["coeffs"].reshape(problem.n, 5),
-        b["q_ini"], b["dq_ini"], b["q_minus"], b["dq_minus"], np.asarray(parts.q_mid),
+        b["q_ini"], b["dq_ini"], b["q_minus"], b["dq_minus"], np.asarray(parts.q_int),
     )  # fmt: skip
     return ref, b
 

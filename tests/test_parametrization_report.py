@@ -1,4 +1,5 @@
-"""scripts/make_parametrization.py: the study's report, and where its cases start."""
+"""scripts/make_parametrization.py (parametrization_compute.py, parametrization_report.py):
+the study's report, and where its cases start."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ def _load(name: str):
 
 
 def test_a_case_whose_lower_rung_lies_below_its_last_is_an_upper_bound():
-    mp = _load("make_parametrization")
+    mp = _load("parametrization_report")
 
     def case(criteria, stopped):
         rungs = [{"knots": k, "criterion": c, "success": True} for k, c in criteria]
@@ -37,7 +38,7 @@ def test_an_unfinished_case_is_kept_on_disk_in_place_of_its_earlier_record(tmp_p
     says how far its climb had come."""
     import json
 
-    mp = _load("make_parametrization")
+    mp = _load("parametrization_compute")
     path = tmp_path / "study.json"
     other = {"mode": "swing", "speed": 0.8, "finished": True, "stopped": "converged"}
     old = {"mode": "held", "speed": 1.2, "finished": True, "stopped": "rose"}
@@ -58,7 +59,7 @@ def test_an_unfinished_case_is_kept_on_disk_in_place_of_its_earlier_record(tmp_p
 
 
 def test_cases_computed_again_are_named_with_their_commit_and_other_build():
-    mp = _load("make_parametrization")
+    mp = _load("parametrization_report")
     meta = {"commit": "aaa", "build": "map"}
     cases = [
         {"mode": "swing", "speed": 0.4},
@@ -77,7 +78,7 @@ def test_this_editions_sweep_comes_first_and_the_previous_one_says_so(tmp_path):
     introduced as such, and names the one above as this family's."""
     import json
 
-    mp = _load("make_parametrization")
+    mp = _load("parametrization_report")
     graded = {"paths.family": "graded", "grid.spacing": "graded"}
 
     def sweep(name, settings, speeds):
@@ -110,9 +111,9 @@ def test_a_stored_quartic_polished_again_is_the_stored_optimum(tmp_path):
 
     from armswing import load_config
     from armswing.config import apply_overrides
-    from armswing.gait.ladder.ladder import Rungs
+    from armswing.gait.ladder.rungs import Rungs
 
-    mp = _load("make_parametrization")
+    mp = _load("parametrization_compute")
     stored = Path(mp.DATA)
     origins = mp.QuarticOrigins(tmp_path / "sweep", stored)
     params, where = origins.get("held", 0.8)

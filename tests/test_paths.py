@@ -14,7 +14,7 @@ from conftest import SHIPPED, SMALL
 
 from armswing.cli import opt_main
 from armswing.config import ConfigError, apply_overrides, load_config
-from armswing.gait.ladder.ladder import ladder_knots, rung_config, warm_start
+from armswing.gait.ladder.rungs import ladder_knots, rung_config, warm_start
 from armswing.gait.nlp.layout import DecisionLayout
 from armswing.gait.nlp.problem import GaitProblem
 from armswing.gait.paths.families import PathFamily, family_of, interior_knots
@@ -287,7 +287,8 @@ def test_a_registered_family_must_keep_the_boundary_values():
     from scipy.interpolate import PPoly
 
     from armswing.config import ConfigError, config_from_dict
-    from armswing.gait.paths.families import PathFamily, register_family, unregister_family
+    from armswing.families import register_family, unregister_family
+    from armswing.gait.paths.families import PathFamily
 
     def bad(knots: int, degree: int) -> PPoly:  # s² (1 - s)²: 1/16 at s = 1/2
         c = np.array([1.0, -2.0, 1.0, 0.0, 0.0]).reshape(5, 1, 1)

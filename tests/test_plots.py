@@ -16,19 +16,15 @@ import pytest
 from matplotlib.figure import Figure
 from PIL import Image
 
-from armswing.animate import animate, frame_times, main, still
+from armswing.animate import animate, frame_times, still
+from armswing.animate_cli import main
 from armswing.config import config_from_dict
+from armswing.drawing import biped_for, draw_biped, stick_diagram
 from armswing.gait.results.criterion import criterion_shares
-from armswing.gait.results.result import GaitResult, StartOutcome, load_result
+from armswing.gait.results.result import GaitResult, StartOutcome
+from armswing.gait.results.result_file import load_result
 from armswing.model.biped import Biped
-from armswing.plots import (
-    biped_for,
-    criterion_joints_figure,
-    draw_biped,
-    gait_figures,
-    leg_angles_figure,
-    stick_diagram,
-)
+from armswing.plots import criterion_joints_figure, gait_figures, leg_angles_figure
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -8,10 +8,10 @@ import time
 from functools import partial
 
 from armswing import GaitProblem, load_config
-from armswing.gait.search.solve import nlp_solver
+from armswing.gait.backend.ipopt import nlp_solver
 from armswing.heartbeat import heartbeat
 
-solve_module = importlib.import_module("armswing.gait.search.solve")
+ipopt_module = importlib.import_module("armswing.gait.backend.ipopt")
 
 FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
 
@@ -61,7 +61,7 @@ def test_heartbeat_reports_while_its_body_runs_and_stops_after():
 
 def test_the_graph_build_is_not_silent(monkeypatch):
     """CasADi's derivative build runs without Python's lock: the lines come during it."""
-    monkeypatch.setattr(solve_module, "heartbeat", partial(heartbeat, every=0.1))
+    monkeypatch.setattr(ipopt_module, "heartbeat", partial(heartbeat, every=0.1))
     # 121 instants: with the structured derivatives, 21 instants' graph took 0.4 s
     problem = GaitProblem(load_config("configs/bound_0.8.yaml", {**FAST, "grid.samples": 121}))
     lines: list[str] = []

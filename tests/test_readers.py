@@ -16,9 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from armswing import GaitProblem, load_config
-from armswing.animate import main as animate_main
-from armswing.gait.results.result import load_result
-from armswing.gait.results.result_file import ResultFileError, result_from_document
+from armswing.animate_cli import main as animate_main
+from armswing.gait.results.result_file import ResultFileError, load_result, result_from_document
 from armswing.plots_cli import main as plot_main
 from armswing.sweep import InlineExecutor, load_sweep, run_sweep
 from armswing.sweep_cli import main as sweep_main

@@ -7,7 +7,6 @@ refinements fail the solver must fall back to full-grid solves.
 
 from __future__ import annotations
 
-import importlib
 import math
 
 import numpy as np
@@ -15,7 +14,8 @@ import pytest
 
 from armswing import GaitProblem, load_config, load_result
 from armswing.config import ConfigError
-from armswing.gait.nlp.records import ScreenRecord
+from armswing.gait.backend import ipopt
+from armswing.gait.results.records import ScreenRecord
 from armswing.gait.search.solve import CONVERGED, refine_choice
 
 FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
@@ -97,9 +97,8 @@ def test_screening_record_survives_the_result_file(screened_and_direct, tmp_path
 
 def test_failed_refinements_fall_back_to_full_grid_solves(monkeypatch):
     # a refinement that may take no step cannot converge from a coarse optimum
-    solve_module = importlib.import_module("armswing.gait.search.solve")
-    for options in ("REFINE_OPTIONS", "WARM_OPTIONS"):  # with and without multipliers
-        monkeypatch.setattr(solve_module, options, {"ipopt.max_cpu_time": 1e-9})
+    for stage in ("refine", "warm"):  # with and without multipliers
+        monkeypatch.setitem(ipopt.STAGE_OPTIONS, stage, {"ipopt.max_cpu_time": 1e-9})
     cfg = load_config("configs/bound_0.8.yaml", {**FAST, "solver.starts": 2})
     result = GaitProblem(cfg).solve()
     assert result.success, result.summary()

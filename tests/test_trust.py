@@ -9,7 +9,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from armswing.gait.ladder.ladder import Rungs, laid_in
+from armswing.gait.backend import ipopt
+from armswing.gait.ladder import rungs as rungs_module
+from armswing.gait.ladder.rungs import Rungs, laid_in
 from armswing.gait.ladder.trust import trust_region
 from armswing.gait.nlp.duals import WarmStart
 from armswing.gait.search.starts import nominal_guess
@@ -119,8 +121,7 @@ def test_a_box_solve_stops_at_its_iteration_cap_and_is_not_kept(k1, monkeypatch)
     capped and converges."""
     from armswing.gait.ladder.trust import MIN_RADIUS, RADIUS
 
-    solve_module = importlib.import_module("armswing.gait.search.solve")
-    monkeypatch.setattr(solve_module, "BOX_MAX_ITER", 2)
+    monkeypatch.setattr(ipopt, "BOX_MAX_ITER", 2)
     out = trust_region(k1.p1, V, k1.x0)
     steps = out.search["trust_region"]
     assert [s["radius"] for s in steps] == [RADIUS, RADIUS / 2, MIN_RADIUS]
@@ -163,7 +164,7 @@ def test_the_ladders_re_solves_start_from_the_optimum_they_mend_with_its_multipl
         return real(problem, V, x0, progress, log, radius, duals, **kw)
 
     real = trust.trust_region
-    monkeypatch.setattr(trust, "trust_region", spy)
+    monkeypatch.setattr(rungs_module, "trust_region", spy)
     mended, problem = rungs.boxed(p1, V, quartic, p0)
     assert len(given) >= 2 and given[0] is None
     assert all(d is not None for d in given[1:])

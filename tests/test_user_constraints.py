@@ -15,9 +15,9 @@ import yaml
 from armswing import GaitProblem, load_config
 from armswing.cli import opt_main
 from armswing.config import ConfigError
+from armswing.config.constraints import impact_names, path_names
 from armswing.expression import ExpressionError, parse
-from armswing.gait.nlp.user_constraints import impact_names, path_names
-from armswing.gait.results.result import load_result
+from armswing.gait.results.result_file import load_result
 from armswing.verify_cli import main as verify_main
 
 ROOT = Path(__file__).resolve().parents[1]

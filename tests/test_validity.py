@@ -12,15 +12,10 @@ import pytest
 from armswing import GaitProblem, load_config
 from armswing.gait.nlp.layout import DecisionLayout
 from armswing.gait.results.result import StartOutcome
-from armswing.gait.search.presets import (
-    best_share,
-    convert_params,
-    distinct_optima,
-    generated_starts,
-    refinements,
-)
+from armswing.gait.search.optima import best_share, convert_params, distinct_optima
 from armswing.gait.search.starts import GaitFeatures, feature_starts, gait_from_features
 from armswing.gait.search.validity import assess, clearance_tolerance, verification_instants
+from armswing.presets import generated_starts, refinements
 
 FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}
 
@@ -126,7 +121,7 @@ def test_convert_params_round_trips_and_locks_the_arms():
     x8 = convert_params(x6, "bound", "held")
     p8 = DecisionLayout(8).unpack(x8)
     assert np.allclose(p8.arms, [p8.trunk, p8.trunk])
-    assert np.allclose(p8.dq_minus[6:], p8.dq_minus[2]) and np.allclose(p8.q_mid[6:], p8.q_mid[2])
+    assert np.allclose(p8.dq_minus[6:], p8.dq_minus[2]) and np.allclose(p8.q_int[6:], p8.q_int[2])
     assert np.array_equal(convert_params(x8, "swing", "bound"), x6)
     assert np.array_equal(convert_params(x8, "held", "swing"), x8)
     with pytest.raises(ValueError, match="22 entries"):

@@ -18,7 +18,7 @@ import pytest
 
 from armswing.config import config_from_dict
 from armswing.gait.nlp.problem import GaitProblem
-from armswing.gait.results.result import load_result
+from armswing.gait.results.result_file import load_result
 from armswing.gait.search.solve import solve
 from armswing.model.biped import Biped
 from armswing.verify import (

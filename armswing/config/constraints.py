@@ -10,8 +10,10 @@ A list of entries such as::
         upper: null
         unit: m
 
-They enter the NLP through :mod:`armswing.gait.nlp.user_constraints`. Errors name the
-entry and the key, e.g. ``constraints[0].expr``.
+They enter the NLP through :mod:`armswing.gait.nlp.user_constraints`; the names an
+expression may use (:func:`path_names`, :func:`impact_names`) are written down here,
+so that a configuration is checked without the optimizer. Errors name the entry and
+the key, e.g. ``constraints[0].expr``.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ from typing import Any, Literal
 from armswing.config.checks import _finite
 from armswing.config.errors import ConfigError
 from armswing.config.errors import _describe as describe
+from armswing.expression import Expression, ExpressionError, parse
+from armswing.trajectory import CARTESIAN_PARTS, TrajectoryLayout
 
 #: a constraint's name: a word (it names a family in reports and in result.json)
 _NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
@@ -103,9 +107,6 @@ def check_constraint_names(specs: tuple[ConstraintSpec, ...], n: int, key: str) 
     if not specs:
         return
 
-    from armswing.expression import ExpressionError
-    from armswing.gait.nlp.user_constraints import compile_spec
-
     for i, spec in enumerate(specs):
         try:
             compile_spec(spec, n)
@@ -145,8 +146,6 @@ def _entry(entry: object, key: str) -> ConstraintSpec:
     if not isinstance(expr, str):
         raise ConfigError("<init>", f"{key}.expr", "an expression as a string, such as "
                           "'hip_y - 0.75'", _describe(expr))  # fmt: skip
-    from armswing.expression import ExpressionError, parse
-
     try:
         parse(expr)
     except ExpressionError as err:
@@ -186,3 +185,35 @@ def _bound(value: object, key: str) -> float | None:
 def _describe(value: object) -> str:
 
     return describe(value)
+
+
+#: the step's scalars every constraint may use
+STEP_NAMES: tuple[str, ...] = ("d", "T", "V")
+
+
+#: the impulse at the new stance ankle (N·s, N·s, N·m·s)
+IMPULSE_NAMES: tuple[str, ...] = ("I2x", "I2y", "I2m")
+
+
+def path_names(n: int) -> list[str]:
+    """Names a path constraint may use."""
+    return [*TrajectoryLayout(n).names(), "t", *STEP_NAMES]
+
+
+def impact_names(n: int) -> list[str]:
+    """Names an impact constraint may use."""
+    layout = TrajectoryLayout(n)
+    names = layout.part_names("q") + layout.part_names("dq")
+    for part in CARTESIAN_PARTS:
+        names += layout.part_names(part)
+    return [*names, *IMPULSE_NAMES, *STEP_NAMES]
+
+
+def names_for(kind: str, n: int) -> list[str]:
+    """:func:`path_names` or :func:`impact_names`."""
+    return path_names(n) if kind == "path" else impact_names(n)
+
+
+def compile_spec(spec: Any, n: int) -> Expression:
+    """The parsed expression of a configuration entry (``kind``, ``expr``)."""
+    return parse(spec.expr, names_for(spec.kind, n))

@@ -22,6 +22,8 @@ from armswing.config.checks import (
     _positive,
 )
 from armswing.config.errors import _INIT, ConfigError
+from armswing.families import family_names
+from armswing.presets import PRESETS
 
 __all__ = ["Arms", "Grid", "Limits", "Output", "Solver", "Verify"]
 
@@ -34,7 +36,7 @@ SPACINGS: tuple[str, ...] = ("even", "graded")
 BUILDS: tuple[str, ...] = ("sx", "map", "jit", "compiled")
 LinearSolver = Literal["arrowhead", "mumps"]
 LINEAR_SOLVERS: tuple[str, ...] = ("arrowhead", "mumps")  # armswing.gait.backend.arrowhead
-SEARCHES: tuple[str, ...] = ("quick", "thorough")
+SEARCHES: tuple[str, ...] = tuple(PRESETS)  # armswing.presets
 
 #: largest grid (instants per step) and count (starts, refinements, simulated steps):
 #: far beyond any use, small enough that nothing is built before the check
@@ -243,13 +245,6 @@ class Solver(_Section):
     }
 
 
-def _family_names() -> tuple[str, ...]:
-    """The path families known to this process (shipped and registered)."""
-    from armswing.gait.paths.families import family_names  # the registry lives with the families
-
-    return family_names()
-
-
 @dataclass(frozen=True, kw_only=True)
 class Paths(_Section):
     """The family of joint paths (docs/parametrization.md, :mod:`armswing.gait.paths.families`)."""
@@ -275,7 +270,7 @@ class Paths(_Section):
 
     _KEY: ClassVar[str] = "paths"
     _CHECKS: ClassVar[dict[str, Check]] = {
-        "family": lambda v, k: None if v is None else _choice(_family_names())(v, k),
+        "family": lambda v, k: None if v is None else _choice(family_names())(v, k),
         "knots": _integer(0, 63),
         "degree": _integer(4, 7),
         "span_intervals": _integer(1, 100),

@@ -1,8 +1,24 @@
-"""The gait optimization: decision layout, paths, constraints, modes, solver, results."""
+"""The gait optimization, in layers that import only downward: ``paths`` (path
+families, instants), ``nlp`` (the problem and its transcription), ``results`` (results
+and their files), ``backend`` (derivatives, builds, IPOPT), ``search`` (the multi-start
+search) and ``ladder`` (the path-family ladder); docs/architecture.md draws them.
 
-from armswing.gait.nlp.problem import GaitProblem
-from armswing.gait.nlp.samples import ImpactSample, PathSample
-from armswing.gait.results.result import GaitResult, load_result
-from armswing.gait.search.solve import solve
+The public names load on first use, so that importing one layer loads only the
+layers below it."""
 
-__all__ = ["GaitProblem", "GaitResult", "ImpactSample", "PathSample", "load_result", "solve"]
+from __future__ import annotations
+
+from armswing.lazy import lazy_names
+
+#: public name -> the module that owns it
+PUBLIC = {
+    "GaitProblem": "armswing.gait.nlp.problem",
+    "GaitResult": "armswing.gait.results.result",
+    "ImpactSample": "armswing.gait.nlp.samples",
+    "PathSample": "armswing.gait.nlp.samples",
+    "load_result": "armswing.gait.results.result_file",
+    "solve": "armswing.gait.search.solve",
+}
+
+__all__ = sorted(PUBLIC)
+__getattr__ = lazy_names(__name__, PUBLIC)

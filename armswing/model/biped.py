@@ -12,8 +12,6 @@ them numerically and return numpy arrays.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import casadi as ca
 import numpy as np
 
@@ -151,14 +149,6 @@ class Biped:
         dq_ini = ca.vertcat(*[dXp[i] for i in perm])
         F("relabel", [q, dXp], [q_ini, dq_ini], ["q_minus", "dX_plus"], ["q_ini", "dq_ini"])
 
-    def inverse_geometry_function(self, reach_limit: float | None = None) -> ca.Function:
-        """``(d, hip, trunk, arms) → q⁻``, saturated above ``reach_limit`` (see
-        :func:`~armswing.model.geometry.leg_angles`); built once per limit."""
-        if reach_limit not in self._saturated_geometry:
-            self._build_geometry("inverse_geometry_saturated", reach_limit)
-            self._saturated_geometry[reach_limit] = self.functions.pop("inverse_geometry_saturated")
-        return self._saturated_geometry[reach_limit]
-
     def reach_limited_geometry_function(self) -> ca.Function:
         """``(d, hip, trunk, arms, reach) → q⁻``, saturated above the input ``reach``
         (so that the limit can be an NLP parameter); built once."""
@@ -198,9 +188,6 @@ class Biped:
         out = self.functions[name](*[np.asarray(a, dtype=float) for a in args])
         out = out if isinstance(out, tuple | list) else [out]
         return [_np(o) for o in out]
-
-    def _one(self, name: str) -> Callable[..., np.ndarray]:
-        return lambda *args: self._call(name, *args)[0]
 
     def positions(self, q: ArrayLike) -> dict[str, np.ndarray]:
         """Every named point (joints, hands, heels, toes) in single support, ``(2,)`` each."""

@@ -17,7 +17,7 @@ origin ``"warm"``); once the chain is through, a backward pass starts each case 
 its faster neighbour's final optimum and keeps that solution when it is better.
 When the sweep has more than one arm mode, a *cross-mode pass* follows: each case
 starts again from the other modes' optima at the same speed and other values
-(mapped by :func:`armswing.gait.search.presets.convert_params`) and keeps the better
+(mapped by :func:`armswing.gait.search.optima.convert_params`) and keeps the better
 gait, and the summary's ``nesting`` column checks that swing is no dearer than
 held wherever held's arms stay within ``θ_max`` of the trunk.
 Chains run in parallel on any :class:`concurrent.futures.Executor`; every input of a

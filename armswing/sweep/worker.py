@@ -70,7 +70,7 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
     dict
         The summary row, plus ``params``: the case's decision vector (or None).
     """
-    from armswing.gait.results.result import load_result
+    from armswing.gait.results.result_file import load_result
     from armswing.gait.search.solve import solve
 
     config = config_from_dict(spec["config"], f"<case {spec['case_id']}>")
@@ -105,7 +105,7 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
             meta["improved_by_continuation"] = True
             meta["improved_from"] = sources[0] if sources else None
     elif spec["action"] == "cross":
-        from armswing.gait.search.presets import convert_params
+        from armswing.gait.search.optima import convert_params
 
         old = load_result(folder)
         meta = read_case_meta(folder, spec["case_id"], spec["values"])

@@ -60,7 +60,7 @@ def record_check(ref: Reference, result: GaitResult, biped: Biped) -> list[Agree
         )
     stored = [
         ("dq_minus", result.dq_minus, ref.dq_minus, "rad/s"),
-        ("q_int", result.q_int, ref.q_mid, "rad"),
+        ("q_int", result.q_int, ref.q_int, "rad"),
     ]
     for name, a, b, unit in stored:
         err = float(np.max(np.abs(stored_vector(a, n, name) - b)))

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from armswing.config import Config
+from armswing.config.constraints import compile_spec
+from armswing.gait.nlp.user_constraints import impact_values_numeric, path_values_numeric
 from armswing.gait.paths.instants import instants
 from armswing.gait.search.validity import clearance_tolerance, verification_instants
 from armswing.model.biped import Biped
@@ -313,6 +315,46 @@ def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]
     return out
 
 
+def user_margins(ref: Reference, samples, config: Config, biped: Biped) -> list[Margin]:
+    """The worst margin of every user constraint.
+
+    Parameters
+    ----------
+    ref : Reference
+        The gait's polynomials and boundary values.
+    samples : armswing.verify.dense.DenseSamples
+        The model along the dense grid.
+    """
+    if not config.constraints:
+        return []
+    tol = config.solver.feasibility_tol
+    path = path_values_numeric(
+        samples.t, samples.q, samples.dq, samples.ddq, samples.tau, samples.R1, samples.zmp,
+        biped, ref.d, ref.T, config.speed,
+    )  # fmt: skip
+    impulse = impact_quantities(biped, ref.q_minus, ref.dq_minus).impulse
+    impact = impact_values_numeric(
+        ref.q_minus, ref.dq_minus, impulse, biped, ref.d, ref.T, config.speed
+    )
+    out = []
+    for spec in config.constraints:
+        expr = compile_spec(spec, biped.n)
+        lower = -math.inf if spec.lower is None else spec.lower
+        upper = math.inf if spec.upper is None else spec.upper
+        if spec.kind == "path":
+            values = np.broadcast_to(expr.evaluate(path, "numpy"), samples.t.shape)
+            t = samples.t
+            if spec.interior:
+                values, t = values[1:-1], t[1:-1]
+            out.append(worst_margin(spec.name, values, lower, upper, spec.unit, tol, t))
+            out[-1].component = "user constraint"
+        else:
+            value = float(expr.evaluate(impact, "numpy"))
+            out.append(worst_margin(spec.name, value, lower, upper, spec.unit, tol))
+            out[-1].time, out[-1].component = ref.T, "user constraint"
+    return out
+
+
 # ----------------------------------------------------------------- the whole re-check
 
 
@@ -322,8 +364,6 @@ def dense_check(ref: Reference, config: Config, biped: Biped) -> tuple[list[Marg
 
     Returns the margins and the number of instants.
     """
-    from armswing.verify.user import user_margins
-
     count = dense_instants(config)
     samples = dense_samples(ref, biped, count, config.grid.spacing)
     margins = path_margins(samples, config, biped) + impact_margins(ref, config, biped)

@@ -42,7 +42,7 @@ from armswing.export.mjcf import (
 from armswing.export.tree import trunk_tree
 from armswing.model.biped import Biped
 from armswing.verify.dense import dense_instants
-from armswing.verify.engine_report import LOADED, EngineReplay, EngineStep, render
+from armswing.verify.engine_report import FPS, LOADED, EngineReplay, EngineStep, render
 from armswing.verify.reference import Reference
 from armswing.verify.simulation import TOUCHDOWN_AFTER, TOUCHDOWN_BEFORE
 
@@ -52,8 +52,6 @@ ANKLE_SOLE = 0.9
 #: the soft impact lasts this many contact time constants after a touchdown; the
 #: friction ratio and the CoP are measured in single support, after it
 IMPACT_TIMECONSTS = 5.0
-#: frames per second recorded for a video
-FPS = 30.0
 
 
 class EngineUnavailableError(RuntimeError):
@@ -330,7 +328,8 @@ def replay(
     feedback : bool
         False: feed-forward torques alone (``kp = kd = 0``).
     record : bool
-        Keep ``qpos`` at :data:`FPS` frames per second (:attr:`EngineReplay.frames`).
+        Keep ``qpos`` at :data:`~armswing.verify.engine_report.FPS` frames per second
+        (:attr:`EngineReplay.frames`).
     timestep, timeconst, integrator
         MuJoCo's step (s), the contact's time constant (s) and the integrator.
 

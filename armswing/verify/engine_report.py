@@ -25,6 +25,10 @@ ROTATION_TOL = 0.02
 LOADED = 0.1
 
 
+#: frames per second recorded for a video
+FPS = 30.0
+
+
 @dataclass
 class EngineStep:
     """One replayed step (times since its start, s; lengths m; angles rad)."""

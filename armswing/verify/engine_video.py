@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from armswing.verify.engine import FPS
+from armswing.verify.engine_report import FPS
 
 #: pixels
 WIDTH, HEIGHT = 480, 320
@@ -47,7 +47,7 @@ def render_frames(model, frames: list[np.ndarray]) -> list[np.ndarray]:
 
 
 def write_gif(model, frames: list[np.ndarray], path: str | Path) -> Path:
-    """Write the replay's frames as a GIF at :data:`~armswing.verify.engine.FPS`."""
+    """Write the replay's frames as a GIF at :data:`~armswing.verify.engine_report.FPS`."""
     from PIL import Image
 
     images = [Image.fromarray(a) for a in render_frames(model, frames)]

@@ -40,7 +40,7 @@ class Reference:
         The stored start of the step (rad, rad/s).
     q_minus, dq_minus : (n,) arrays
         The state just before impact, from the decision vector (inverse geometry).
-    q_mid : (n,) array
+    q_int : (n,) array
         Mid-step configuration (rad).
     geometry_error : str or None
         Why the inverse geometry failed (the stored ``q_minus`` is used then).
@@ -57,7 +57,7 @@ class Reference:
     dq_ini: np.ndarray
     q_minus: np.ndarray
     dq_minus: np.ndarray
-    q_mid: np.ndarray
+    q_int: np.ndarray
     geometry_error: str | None = None
     family: PathFamily = QUARTIC
 
@@ -108,7 +108,7 @@ def reference_from_result(
 ) -> Reference:
     """The step polynomials from the decision vector and the stored start.
 
-    ``d``, ``q̇⁻``, ``q_mid`` and, by inverse geometry, ``q⁻`` come from
+    ``d``, ``q̇⁻``, ``q_int`` and, by inverse geometry, ``q⁻`` come from
     ``result.params``; the start ``(q_ini, q̇_ini)`` is the stored one, so that the
     cyclicity check compares it with the impact map. ``family`` is the path family
     of the result's configuration (read from ``result.config`` when omitted).
@@ -139,7 +139,7 @@ def reference_from_result(
         q_minus = biped.inverse_geometry(d, parts.hip, float(parts.trunk), parts.arms)
     except ValueError as exc:
         error, q_minus = str(exc), stored_q_minus
-    dq_minus, q_mid = np.asarray(parts.dq_minus), np.asarray(parts.q_mid)
+    dq_minus, q_int = np.asarray(parts.dq_minus), np.asarray(parts.q_int)
     extra = layout.extra_matrix(x) if family.extra else None
-    coeffs = family.coefficients(q_ini, dq_ini, q_mid, q_minus, dq_minus, T, extra)
-    return Reference(n, d, V, T, coeffs, q_ini, dq_ini, q_minus, dq_minus, q_mid, error, family)
+    coeffs = family.coefficients(q_ini, dq_ini, q_int, q_minus, dq_minus, T, extra)
+    return Reference(n, d, V, T, coeffs, q_ini, dq_ini, q_minus, dq_minus, q_int, error, family)

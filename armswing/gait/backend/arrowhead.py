@@ -41,7 +41,7 @@ CFLAGS = ("-O3", "-fPIC", "-shared")
 #: version of the cache entry's layout (part of the key)
 FORMAT = "armswing-kkt-1"
 
-#: the cache entry's kind (:func:`armswing.gait.backend.compiled.entry_paths`): ``kkt_<key>.so``
+#: the cache entry's kind (:func:`armswing.gait.backend.cache.entry_paths`): ``kkt_<key>.so``
 KIND = "kkt"
 
 _ready: dict[tuple[str, str], Path] = {}
@@ -99,19 +99,3 @@ def _warn(reason: str) -> None:
             RuntimeWarning,
             stacklevel=3,
         )
-
-
-def ipopt_options(linear_solver: str, raw: dict) -> dict:
-    """The CasADi options that make IPOPT use ``linear_solver``: for ``arrowhead``
-    the compiled library through IPOPT's MA27 interface, unless the raw IPOPT
-    options (``raw``, without the ``ipopt.`` prefix) choose a linear solver
-    themselves; nothing for ``mumps`` (IPOPT's default)."""
-    if linear_solver != "arrowhead" or "linear_solver" in raw:
-        return {}
-    path = library()
-    if path is None:
-        return {}
-    opts = {"ipopt.linear_solver": "ma27", "ipopt.hsllib": str(path)}
-    if "linear_system_scaling" not in raw:  # MA27's default, MC19, is HSL's own
-        opts["ipopt.linear_system_scaling"] = "none"
-    return opts

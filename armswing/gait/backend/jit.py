@@ -28,9 +28,7 @@ import casadi as ca
 
 from armswing.gait.backend.compiled import c_compiler
 
-#: flags of the kernel's compilation (``-O1``: held 0.8 m/s, K = 3 on 257 graded
-#: instants, 0.449 s per iteration against the ``map`` build's 1.091 s;
-#: benchmarks/bench_iteration.py)
+#: flags of the kernel's compilation (benchmarks/bench_iteration.py measures them)
 FLAGS = ("-O1",)
 
 _KERNELS: dict[str, ca.Function] = {}

@@ -9,16 +9,11 @@ cannot take those steps. Each solve in the box that is feasible and lower become
 the new centre; the box doubles while the optimum lies on it and halves after a
 solve that is not kept. An optimum strictly inside the box satisfies the problem's
 own optimality conditions (the box's multipliers are zero there), so it is an
-optimum of the problem, not of the box.
-
-Measured on held 0.8 m/s, K = 3 from K = 1's 589.415 on 257 graded instants (where
-the plain warm start ended infeasible after 1000 iterations): 571.106 with r = 0.05
-(on the box), 567.606 with r = 0.1 around it (on the box), 566.572 with r = 0.2
-(inside: an optimum of the K = 3 problem).
+optimum of the problem, not of the box (docs/performance.md, "Path families").
 
 The box is a bound of the IPOPT call (:class:`armswing.gait.nlp.duals.WarmStart`
 ``radius``), not of the NLP: no graph is rebuilt. A box solve makes at most
-:data:`armswing.gait.search.solve.BOX_MAX_ITER` iterations.
+:data:`armswing.gait.backend.ipopt.BOX_MAX_ITER` iterations.
 """
 
 from __future__ import annotations
@@ -28,10 +23,10 @@ from collections.abc import Callable
 import numpy as np
 
 from armswing.gait.nlp.duals import Duals, WarmStart
+from armswing.gait.search.between import repairable
+from armswing.gait.search.solve import solve
 
-#: half-width of the first box, in the decision vector's own units (rad, rad/s, m, s).
-#: Held 0.8 m/s, K = 3 on 257 graded instants from K = 1: a first box of 0.1 ended at
-#: IPOPT's iteration limit (3326.7), one of 0.05 at 571.106
+#: half-width of the first box, in the decision vector's own units (rad, rad/s, m, s)
 RADIUS = 0.05
 #: solves in a box at most
 STEPS = 8
@@ -71,20 +66,18 @@ def trust_region(
 
     A solve is kept when IPOPT converged (on the problem's instants) to a lower
     criterion than the last kept; whether it keeps the rules between the instants is
-    its ``success``, which the caller mends (:meth:`armswing.gait.ladder.ladder.Rungs.settle`).
+    its ``success``, which the caller mends (:meth:`armswing.gait.ladder.rungs.Rungs.settle`).
 
     Returns
     -------
     GaitResult
         The last kept solve, else the first; its ``search["trust_region"]`` lists each
         solve's ``radius``, ``criterion``, ``success``, ``converged``, ``kept``,
-        ``iterations`` (at most :data:`armswing.gait.search.solve.BOX_MAX_ITER`), ``time_s``
+        ``iterations`` (at most :data:`armswing.gait.backend.ipopt.BOX_MAX_ITER`), ``time_s``
         (its starts' solve time) and ``on_box`` (the optimum on the box: an optimum of
         the box only, its criterion an upper bound of the basin's), and
         ``search["trust_region_inside"]`` whether the kept one lies inside its box.
     """
-    from armswing.gait.search.between import repairable
-    from armswing.gait.search.solve import solve
 
     x = np.asarray(x0, dtype=float)
     kept, first, steps = best, None, []

@@ -5,9 +5,9 @@ rung below's, constraint generation at the same rung's before the instants were
 added. Each of those earlier solves ends with IPOPT's multipliers, and most of its
 constraint rows are rows of the next problem too: the same rule at the same instant
 (:attr:`Transcription.rows` names every row by its family, instant and entry). Handing
-those multipliers to IPOPT with ``warm_start_init_point`` (:data:`WARM_OPTIONS`)
-saves it rediscovering the active set: 30 % fewer refinement iterations over the
-three modes at 0.4, 0.8 and 1.2 m/s, the same optima (docs/performance.md).
+those multipliers to IPOPT with ``warm_start_init_point``
+(:data:`armswing.gait.backend.ipopt.WARM_OPTIONS`) saves it rediscovering the active
+set (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -17,16 +17,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-
-#: IPOPT options of a solve whose multipliers are carried in: start from them, with a
-#: small barrier parameter and small pushes off the bounds (the point is an optimum)
-WARM_OPTIONS = {
-    "ipopt.warm_start_init_point": "yes",
-    "ipopt.mu_init": 1e-5,
-    "ipopt.warm_start_bound_push": 1e-6,
-    "ipopt.warm_start_mult_bound_push": 1e-6,
-    "ipopt.warm_start_slack_bound_push": 1e-6,
-}
 
 #: the name of a constraint row: ("impact", family, entry) or (part, instant, family,
 #: entry) with part "path", "interior" or "sole" and the instant in s = t / T

@@ -11,7 +11,7 @@ index   name                        meaning
 3       ``trunk``                   trunk angle ``q3⁻`` (rad)
 4, 5    ``arms`` (n = 8 only)       arm angles ``q7⁻, q8⁻`` (rad)
 next n  ``dq_minus``                joint velocities just before impact ``q̇⁻`` (rad/s)
-next n  ``q_mid``                   configuration at mid-step ``q(T/2)`` (rad)
+next n  ``q_int``                   configuration at mid-step ``q(T/2)`` (rad)
 n E     ``extra`` (E > 0 only)      the path family's corrections, joint by joint:
                                     joint 1's ``E`` coefficients, then joint 2's … (rad)
 ======  ==========================  =====================================================
@@ -42,7 +42,7 @@ class DecisionParts:
     trunk: Any
     arms: Any
     dq_minus: Any
-    q_mid: Any
+    q_int: Any
     extra: Any = None
     """``n E`` correction coefficients, joint by joint (empty for E = 0)."""
 
@@ -70,7 +70,7 @@ class DecisionLayout:
         labels = ["d", "hip_x", "hip_y", "q3_minus"]
         labels += ["q7_minus", "q8_minus"] if self.n == 8 else []
         labels += [f"dq{i}_minus" for i in range(1, self.n + 1)]
-        labels += [f"q{i}_mid" for i in range(1, self.n + 1)]
+        labels += [f"q{i}_int" for i in range(1, self.n + 1)]
         labels += [f"a{i}_{j}" for i in range(1, self.n + 1) for j in range(1, self.extra + 1)]
         return labels
 
@@ -83,7 +83,7 @@ class DecisionLayout:
             trunk=x[3],
             arms=x[4:k],
             dq_minus=x[k : k + n],
-            q_mid=x[k + n : k + 2 * n],
+            q_int=x[k + n : k + 2 * n],
             extra=x[k + 2 * n : k + 2 * n + n * self.extra],
         )
 

@@ -9,7 +9,7 @@ A :class:`GaitProblem` turns a :class:`~armswing.config.Config` into an NLP:
   the other limits enter only the bounds;
 - ``q⁻`` by inverse geometry, ``Ẋ⁺, I2`` by the impact map, ``q_ini, q̇_ini`` by
   relabelling, all symbolic inside the NLP;
-- paths through ``q_ini, q̇_ini, q_mid, q⁻, q̇⁻``: the paper's 4th-order
+- paths through ``q_ini, q̇_ini, q_int, q⁻, q̇⁻``: the paper's 4th-order
   polynomials, or a richer family of the ``paths`` section (:mod:`armswing.gait.paths.families`:
   the instants then receive the path's values and derivatives, a sparse linear
   function of the coefficients);
@@ -36,12 +36,11 @@ from armswing.gait.nlp.constraints import (
     impact_groups,
     path_groups,
 )
-from armswing.gait.nlp.duals import instant_key
 from armswing.gait.nlp.layout import DecisionLayout
 from armswing.gait.nlp.modes import coordinates, mode_impact_groups, mode_path_groups
 from armswing.gait.nlp.records import BoundaryValues, Evaluation, Violation, keep_worst
 from armswing.gait.nlp.samples import ImpactSample, PathSample
-from armswing.gait.nlp.transcription import PARAMETERS, GroupInfo, RowLayout, Transcription
+from armswing.gait.nlp.transcription import PARAMETERS, GroupInfo, Transcription, transcribe
 from armswing.gait.nlp.user_constraints import apply_to
 from armswing.gait.paths import instants as grids
 from armswing.gait.paths import polynomial
@@ -52,10 +51,7 @@ from armswing.trajectory import TrajectoryLayout
 
 #: with ``grid.clearance_factor`` None: grids of at least FINE_ENOUGH intervals get
 #: FINE_FACTOR - 1 extra clearance instants per interval, coarser ones enough for
-#: CLEARANCE_INTERVALS. Measured: at 50 intervals and none extra, held 1.0 m/s dipped
-#: 2.1e-5 m (over the 1e-5 m rule); with 2 per interval the skimming optimum of bound
-#: at 0.2 m/s (8.61) stays, with 3 IPOPT left it for 11.56 from the same start; at 20
-#: intervals swing 0.8 m/s dipped 3.5e-5 m, 2e-5 m with 60 intervals, none with 160
+#: CLEARANCE_INTERVALS (docs/performance.md, "Clearance instants")
 FINE_ENOUGH = 40
 FINE_FACTOR = 2
 CLEARANCE_INTERVALS = 160
@@ -164,9 +160,8 @@ class GaitProblem:
         constraint instants (``grid.clearance_factor`` 1), or ``None`` when it has none.
 
         A cross-mode seed may skim the ground in mid-swing; from there the extra
-        clearance rows make IPOPT's first steps leave the seed's basin (bound at
-        0.2 m/s from held's optimum: 11.57 N²·m·s with them; 8.61 without them, and
-        still 8.61 when they are added from that optimum), so seeds are solved here first.
+        clearance rows can make IPOPT's first steps leave the seed's basin, so seeds
+        are solved here first (docs/performance.md, "Clearance instants").
         """
         if self.clearance_instants().size == 0:
             return None
@@ -255,10 +250,10 @@ class GaitProblem:
         )  # fmt: skip
         if self._jets:
             coeffs = self.family.coefficients(
-                q_ini, dq_ini, parts.q_mid, q_minus, dq_minus, T, self.layout.extra_matrix(x)
+                q_ini, dq_ini, parts.q_int, q_minus, dq_minus, T, self.layout.extra_matrix(x)
             )
         else:
-            coeffs = polynomial.coefficients(q_ini, dq_ini, parts.q_mid, q_minus, dq_minus, T)
+            coeffs = polynomial.coefficients(q_ini, dq_ini, parts.q_int, q_minus, dq_minus, T)
         return sample, coeffs
 
     def path_sample(self, coeffs, T, s, d, V) -> PathSample:
@@ -469,11 +464,9 @@ class GaitProblem:
         sole's clearance is also constrained (``grid.clearance_factor - 1`` inside
         each interval): clearance needs only positions, so a finer grid is cheap,
         and a foot that grazes the ground mid-swing would otherwise dip below it
-        between the instants (3.5e-5 m at 21 instants, 2e-5 m with 2 more instants
-        in each interval; measured, swing 0.8 m/s). On graded instants the default
-        factor is π/2 times the even one, rounded up: their longest interval is π/2
-        times the even grid's (1.3e-5 m below at 41 instants with the even factor,
-        swing 0.8 m/s)."""
+        between the instants. On graded instants the default factor is π/2 times the
+        even one, rounded up: their longest interval is π/2 times the even grid's
+        (docs/performance.md, "Clearance instants")."""
         N, f = self.samples, self.config.grid.clearance_factor
         if f is None:  # see FINE_ENOUGH
             f = FINE_FACTOR if N - 1 >= FINE_ENOUGH else math.ceil(CLEARANCE_INTERVALS / (N - 1))
@@ -533,106 +526,11 @@ class GaitProblem:
 
     # -------------------------------------------------------- the NLP
     def transcription(self, build: str | None = None) -> Transcription:
-        """The NLP (built once per graph type; adding a constraint rebuilds it).
-
-        Constraint order: the impact families (once), then for every instant the
-        families evaluated there (``g_all``, column by column), then the interior
-        families at the interior instants, then the swing sole's heel and toe
-        heights at the :meth:`clearance_instants`, then (if any) every path family
-        at the :attr:`constraint_instants` (``g_all`` then ``g_interior``).
-        ``solver.build`` picks the graph type:
-        ``sx`` inlines every instant into one SX graph; ``map``, ``jit`` and
-        ``compiled`` call the per-instant function through ``Function.map`` in an MX
-        graph (``jit`` with the function compiled just in time,
-        :mod:`armswing.gait.backend.jit`; ``compiled`` then hands the NLP's functions to the C
-        compiler, see :mod:`armswing.gait.backend.compiled`). The parameter vector is
-        ``(V, *PARAMETERS)``
-        (:meth:`Transcription.parameters`): the graph, and so the compiled library,
-        does not depend on their values.
-        """
+        """The NLP (:func:`~armswing.gait.nlp.transcription.transcribe`), built once per
+        graph type; adding a constraint rebuilds it."""
         build = build or self.config.solver.build
-        if build in self._transcriptions:
-            return self._transcriptions[build]
-        boundary, instant = self._boundary_parametric(), self._instant_parametric()
-        if build == "jit":
-            from armswing.gait.backend.jit import jit_kernel
-
-            instant = jit_kernel(instant)
-        sym = ca.SX if build == "sx" else ca.MX
-        x, p = sym.sym("x", self.layout.size), sym.sym("p", 1 + len(PARAMETERS))
-        V, P = p[0], p[1:]
-        b = boundary(x=x, V=V, P=P)
-        C, T, d = b["coeffs"], b["T"], b["d"]
-        N = self.samples
-        s_row = self.instants().reshape(1, -1)
-        path = self.instant_path(C, s_row.ravel())
-        g_all, g_int, cost, _, _ = instant.map(N, "serial")(path, T, s_row, d, V, P)
-        f = ca.mtimes(cost, ca.DM(self.weights)) * T / d
-
-        def bounds(infos: list[GroupInfo]) -> tuple[np.ndarray, np.ndarray]:
-            lo = [np.full(i.size, i.lower) for i in infos]
-            hi = [np.full(i.size, i.upper) for i in infos]
-            return np.concatenate(lo or [np.empty(0)]), np.concatenate(hi or [np.empty(0)])
-
-        def entries(infos: list[GroupInfo]) -> list[tuple[str, int]]:
-            return [(i.name, j) for i in infos for j in range(i.size)]
-
-        every = [i for i in self._path_infos if not i.interior]
-        inner = [i for i in self._path_infos if i.interior]
-
-        def rows_at(infos: list[GroupInfo], kind: str, at: np.ndarray) -> tuple:
-            lo, hi = bounds(infos)
-            names = [(kind, instant_key(s), *e) for s in at for e in entries(infos)]
-            return np.tile(lo, len(at)), np.tile(hi, len(at)), names
-
-        # each block of rows with its bounds and its rows' names
-        # (:data:`armswing.gait.nlp.duals.RowKey`), in the NLP's order
-        impact = self._impact_infos
-        blocks = [(b["g_impact"], *bounds(impact), [("impact", *e) for e in entries(impact)])]
-        grid = s_row.ravel()
-        blocks.append((ca.vec(g_all), *rows_at(every, "path", grid)))
-        blocks.append((ca.vec(g_int[:, 1 : N - 1]), *rows_at(inner, "interior", grid[1:-1])))
-        between = self.clearance_instants()
-        if self.constraint_instants.size:  # a constraint-only instant has clearance too
-            gap = np.abs(between[:, None] - self.constraint_instants[None, :])
-            between = between[np.min(gap, axis=1) >= 1e-12]
-        sole = ca.DM(0, 1)
-        if between.size:
-            sole = self.sole_function().map(between.size, "serial")(
-                self.sole_path(C, between), between.reshape(1, -1)
-            )
-        blocks.append((ca.vec(sole), np.zeros(2 * between.size), np.full(2 * between.size, np.inf),
-                       [("sole", instant_key(s), side) for s in between
-                        for side in ("heel", "toe")]))  # fmt: skip
-        extra_s = self.constraint_instants
-        if extra_s.size:  # constraint-only instants: every path family, no weight
-            M = extra_s.size
-            e_all, e_int, _, _, _ = instant.map(M, "serial")(
-                self.instant_path(C, extra_s), T, extra_s.reshape(1, -1), d, V, P
-            )
-            blocks.append((ca.vec(e_all), *rows_at(every, "path", extra_s)))
-            blocks.append((ca.vec(e_int), *rows_at(inner, "interior", extra_s)))
-        g = ca.vertcat(*(bl[0] for bl in blocks))
-        layout = None
-        if not self._jets:  # the row blocks in order: impact, all, interior, sole, extra
-            starts = np.cumsum([0] + [bl[0].numel() for bl in blocks])
-            layout = RowLayout(
-                grid=grid, weights=np.asarray(self.weights, float),
-                grid_all=int(starts[1]), grid_interior=int(starts[2]), sole=between,
-                sole_start=int(starts[3]), extra=extra_s,
-                extra_all=int(starts[4]) if extra_s.size else int(starts[-1]),
-                extra_interior=int(starts[5]) if extra_s.size else int(starts[-1]),
-                rows=int(starts[-1]),
-            )  # fmt: skip
-        lbg = np.concatenate([bl[1] for bl in blocks])
-        ubg = np.concatenate([bl[2] for bl in blocks])
-        rows = tuple(key for bl in blocks for key in bl[3])
-        assert g.size1() == lbg.size == len(rows), "row names out of step with the rows"
-        lbx, ubx = self.variable_bounds()
-        self._transcriptions[build] = Transcription(
-            x=x, p=p, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx,
-            p_fixed=self.parameter_values(), rows=rows, row_layout=layout,
-        )  # fmt: skip
+        if build not in self._transcriptions:
+            self._transcriptions[build] = transcribe(self, build)
         return self._transcriptions[build]
 
     def variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -652,7 +550,7 @@ class GaitProblem:
             "trunk": (-math.pi / 2, math.pi / 2),
             "arms": (-math.pi, math.pi),
             "dq_minus": (-30.0, 30.0),
-            "q_mid": (-math.pi, math.pi),
+            "q_int": (-math.pi, math.pi),
             "extra": (-math.pi, math.pi),
         }
         idx = np.arange(self.layout.size)
@@ -663,7 +561,8 @@ class GaitProblem:
         return lower, upper
 
     def solve(self, **kwargs):
-        """Optimize from several starts; see :func:`armswing.gait.search.solve.solve`."""
+        """:func:`armswing.gait.search.solve.solve` of this problem: the entry point the
+        README and docs/api.md show, kept as a delegate (the search is a layer above)."""
         from armswing.gait.search.solve import solve
 
         return solve(self, **kwargs)

@@ -9,6 +9,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from armswing.gait.backend.jit import jit_kernel
+from armswing.gait.nlp.duals import instant_key
+
 
 @dataclass(frozen=True)
 class GroupInfo:
@@ -82,3 +85,101 @@ class Transcription:
     def parameters(self, V: float) -> np.ndarray:
         """The NLP's parameter vector at speed ``V``."""
         return np.concatenate([[float(V)], self.p_fixed])
+
+
+def transcribe(problem, build: str) -> Transcription:
+    """The NLP of ``problem`` for the graph type ``build``.
+
+    Constraint order: the impact families (once), then for every instant the
+    families evaluated there (``g_all``, column by column), then the interior
+    families at the interior instants, then the swing sole's heel and toe
+    heights at the :meth:`clearance_instants`, then (if any) every path family
+    at the :attr:`constraint_instants` (``g_all`` then ``g_interior``).
+    ``solver.build`` picks the graph type:
+    ``sx`` inlines every instant into one SX graph; ``map``, ``jit`` and
+    ``compiled`` call the per-instant function through ``Function.map`` in an MX
+    graph (``jit`` with the function compiled just in time,
+    :mod:`armswing.gait.backend.jit`; ``compiled`` then hands the NLP's functions to the C
+    compiler, see :mod:`armswing.gait.backend.compiled`). The parameter vector is
+    ``(V, *PARAMETERS)``
+    (:meth:`Transcription.parameters`): the graph, and so the compiled library,
+    does not depend on their values.
+    """
+    boundary, instant = problem._boundary_parametric(), problem._instant_parametric()
+    if build == "jit":
+        instant = jit_kernel(instant)
+    sym = ca.SX if build == "sx" else ca.MX
+    x, p = sym.sym("x", problem.layout.size), sym.sym("p", 1 + len(PARAMETERS))
+    V, P = p[0], p[1:]
+    b = boundary(x=x, V=V, P=P)
+    C, T, d = b["coeffs"], b["T"], b["d"]
+    N = problem.samples
+    s_row = problem.instants().reshape(1, -1)
+    path = problem.instant_path(C, s_row.ravel())
+    g_all, g_int, cost, _, _ = instant.map(N, "serial")(path, T, s_row, d, V, P)
+    f = ca.mtimes(cost, ca.DM(problem.weights)) * T / d
+
+    def bounds(infos: list[GroupInfo]) -> tuple[np.ndarray, np.ndarray]:
+        lo = [np.full(i.size, i.lower) for i in infos]
+        hi = [np.full(i.size, i.upper) for i in infos]
+        return np.concatenate(lo or [np.empty(0)]), np.concatenate(hi or [np.empty(0)])
+
+    def entries(infos: list[GroupInfo]) -> list[tuple[str, int]]:
+        return [(i.name, j) for i in infos for j in range(i.size)]
+
+    every = [i for i in problem._path_infos if not i.interior]
+    inner = [i for i in problem._path_infos if i.interior]
+
+    def rows_at(infos: list[GroupInfo], kind: str, at: np.ndarray) -> tuple:
+        lo, hi = bounds(infos)
+        names = [(kind, instant_key(s), *e) for s in at for e in entries(infos)]
+        return np.tile(lo, len(at)), np.tile(hi, len(at)), names
+
+    # each block of rows with its bounds and its rows' names
+    # (:data:`armswing.gait.nlp.duals.RowKey`), in the NLP's order
+    impact = problem._impact_infos
+    blocks = [(b["g_impact"], *bounds(impact), [("impact", *e) for e in entries(impact)])]
+    grid = s_row.ravel()
+    blocks.append((ca.vec(g_all), *rows_at(every, "path", grid)))
+    blocks.append((ca.vec(g_int[:, 1 : N - 1]), *rows_at(inner, "interior", grid[1:-1])))
+    between = problem.clearance_instants()
+    if problem.constraint_instants.size:  # a constraint-only instant has clearance too
+        gap = np.abs(between[:, None] - problem.constraint_instants[None, :])
+        between = between[np.min(gap, axis=1) >= 1e-12]
+    sole = ca.DM(0, 1)
+    if between.size:
+        sole = problem.sole_function().map(between.size, "serial")(
+            problem.sole_path(C, between), between.reshape(1, -1)
+        )
+    blocks.append((ca.vec(sole), np.zeros(2 * between.size), np.full(2 * between.size, np.inf),
+                   [("sole", instant_key(s), side) for s in between
+                    for side in ("heel", "toe")]))  # fmt: skip
+    extra_s = problem.constraint_instants
+    if extra_s.size:  # constraint-only instants: every path family, no weight
+        M = extra_s.size
+        e_all, e_int, _, _, _ = instant.map(M, "serial")(
+            problem.instant_path(C, extra_s), T, extra_s.reshape(1, -1), d, V, P
+        )
+        blocks.append((ca.vec(e_all), *rows_at(every, "path", extra_s)))
+        blocks.append((ca.vec(e_int), *rows_at(inner, "interior", extra_s)))
+    g = ca.vertcat(*(bl[0] for bl in blocks))
+    layout = None
+    if not problem._jets:  # the row blocks in order: impact, all, interior, sole, extra
+        starts = np.cumsum([0] + [bl[0].numel() for bl in blocks])
+        layout = RowLayout(
+            grid=grid, weights=np.asarray(problem.weights, float),
+            grid_all=int(starts[1]), grid_interior=int(starts[2]), sole=between,
+            sole_start=int(starts[3]), extra=extra_s,
+            extra_all=int(starts[4]) if extra_s.size else int(starts[-1]),
+            extra_interior=int(starts[5]) if extra_s.size else int(starts[-1]),
+            rows=int(starts[-1]),
+        )  # fmt: skip
+    lbg = np.concatenate([bl[1] for bl in blocks])
+    ubg = np.concatenate([bl[2] for bl in blocks])
+    rows = tuple(key for bl in blocks for key in bl[3])
+    assert g.size1() == lbg.size == len(rows), "row names out of step with the rows"
+    lbx, ubx = problem.variable_bounds()
+    return Transcription(
+        x=x, p=p, f=f, g=g, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx,
+        p_fixed=problem.parameter_values(), rows=rows, row_layout=layout,
+    )  # fmt: skip

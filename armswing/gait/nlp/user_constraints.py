@@ -23,38 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from armswing.expression import Expression, parse
-from armswing.trajectory import CARTESIAN_PARTS, TrajectoryLayout
-
-#: the step's scalars every constraint may use
-STEP_NAMES: tuple[str, ...] = ("d", "T", "V")
-#: the impulse at the new stance ankle (N·s, N·s, N·m·s)
-IMPULSE_NAMES: tuple[str, ...] = ("I2x", "I2y", "I2m")
-
-
-def path_names(n: int) -> list[str]:
-    """Names a path constraint may use."""
-    return [*TrajectoryLayout(n).names(), "t", *STEP_NAMES]
-
-
-def impact_names(n: int) -> list[str]:
-    """Names an impact constraint may use."""
-    layout = TrajectoryLayout(n)
-    names = layout.part_names("q") + layout.part_names("dq")
-    for part in CARTESIAN_PARTS:
-        names += layout.part_names(part)
-    return [*names, *IMPULSE_NAMES, *STEP_NAMES]
-
-
-def names_for(kind: str, n: int) -> list[str]:
-    """:func:`path_names` or :func:`impact_names`."""
-    return path_names(n) if kind == "path" else impact_names(n)
-
-
-def compile_spec(spec: Any, n: int) -> Expression:
-    """The parsed expression of a configuration entry (``kind``, ``expr``)."""
-    return parse(spec.expr, names_for(spec.kind, n))
-
+from armswing.config.constraints import IMPULSE_NAMES, compile_spec
+from armswing.trajectory import TrajectoryLayout
 
 # --------------------------------------------------------------------- symbolic
 

@@ -32,51 +32,18 @@ then the ``aⱼ``; :meth:`PathFamily.basis` gives the matching basis values.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 from scipy.interpolate import BSpline, PPoly
 
+from armswing.families import CORRECTIONS, Corrections, family_names
 from armswing.gait.paths import polynomial
 from armswing.gait.paths.instants import cosine_map
 
-#: the families this package ships
-FAMILIES = ("quartic", "bspline", "graded")
-
-#: a family's corrections: ``(knots, degree) -> PPoly`` on ``[0, 1]`` with one
-#: column per correction (``c`` of shape ``(order, spans, E)``)
-Corrections = Callable[[int, int], PPoly]
-_CORRECTIONS: dict[str, Corrections] = {}
 #: how far from zero a correction may be where it must vanish
 VANISH_TOL = 1e-9
-
-
-def register_family(name: str, corrections: Corrections) -> None:
-    """Add a path family: ``corrections(knots, degree)`` gives its correction
-    functions, which must vanish with their first derivative at ``s = 0`` and
-    ``s = 1`` and vanish at ``s = 1/2`` (checked when a family is made).
-
-    Known to this process only (docs/extending.md, "Adding a path family").
-    """
-    if name in FAMILIES:
-        raise ValueError(f"{name!r} is a shipped path family")
-    if not name.isidentifier():
-        raise ValueError(f"a path family's name must be a word, got {name!r}")
-    _CORRECTIONS[name] = corrections
-
-
-def unregister_family(name: str) -> None:
-    """Remove a family added by :func:`register_family`."""
-    if name in FAMILIES:
-        raise ValueError(f"{name!r} is a shipped path family")
-    _CORRECTIONS.pop(name, None)
-
-
-def family_names() -> tuple[str, ...]:
-    """The families a configuration may name: the shipped ones, then the registered."""
-    return (*FAMILIES, *(k for k in _CORRECTIONS if k not in FAMILIES))
 
 
 @dataclass(frozen=True)
@@ -105,7 +72,7 @@ class PathFamily:
         if self.knots < 0 or self.degree < 4:
             raise ValueError(f"knots must be >= 0 and degree >= 4, got {self.knots}, {self.degree}")
         if self.name != "quartic":
-            pp = _CORRECTIONS[self.name](self.knots, self.degree)
+            pp = CORRECTIONS[self.name](self.knots, self.degree)
             _check_vanishing(self.name, pp)
             object.__setattr__(self, "_pp", pp)
 
@@ -136,12 +103,12 @@ class PathFamily:
                 "extra": self.extra}  # fmt: skip
 
     # ------------------------------------------------------------- coefficients
-    def coefficients(self, q_start, dq_start, q_mid, q_end, dq_end, period, extra=None):
+    def coefficients(self, q_start, dq_start, q_int, q_end, dq_end, period, extra=None):
         """Coefficient matrix ``(n, 5 + E)`` (numpy or CasADi inputs).
 
         ``extra`` is the ``(n, E)`` matrix of corrections (zeros when omitted).
         """
-        quartic = polynomial.coefficients(q_start, dq_start, q_mid, q_end, dq_end, period)
+        quartic = polynomial.coefficients(q_start, dq_start, q_int, q_end, dq_end, period)
         if self.extra == 0:
             return quartic
         if isinstance(quartic, ca.SX | ca.MX):
@@ -307,7 +274,7 @@ def _check_vanishing(name: str, pp: PPoly) -> None:
             )
 
 
-_CORRECTIONS.update({family: _builtin(family) for family in ("bspline", "graded")})
+CORRECTIONS.update({family: _builtin(family) for family in ("bspline", "graded")})
 QUARTIC = PathFamily()
 
 

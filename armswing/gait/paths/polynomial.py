@@ -25,17 +25,17 @@ _CONDITIONS = np.array(
 BOUNDARY_TO_COEFFS = np.linalg.inv(_CONDITIONS)
 
 
-def coefficients(q_start, dq_start, q_mid, q_end, dq_end, period):
+def coefficients(q_start, dq_start, q_int, q_end, dq_end, period):
     """Coefficient matrix ``(n, 5)`` of the paths in ``s`` (numpy or CasADi inputs).
 
     Parameters
     ----------
-    q_start, dq_start, q_mid, q_end, dq_end
+    q_start, dq_start, q_int, q_end, dq_end
         ``(n,)`` boundary values (rad, rad/s).
     period : float or SX
         Step duration ``T`` (s).
     """
-    cols = [q_start, period * dq_start, q_mid, q_end, period * dq_end]
+    cols = [q_start, period * dq_start, q_int, q_end, period * dq_end]
     coeffs = [sum(float(BOUNDARY_TO_COEFFS[k, j]) * cols[j] for j in range(5)) for k in range(5)]
     if isinstance(coeffs[0], ca.SX | ca.MX):
         return ca.horzcat(*coeffs)

@@ -81,7 +81,7 @@ class GaitResult:
     config: dict[str, Any]
     optima: list[dict[str, Any]] = field(default_factory=list)
     """The distinct optima the search reached on the full grid, best first
-    (:func:`armswing.gait.search.presets.distinct_optima`); empty in older result files."""
+    (:func:`armswing.gait.search.optima.distinct_optima`); empty in older result files."""
     search: dict[str, Any] = field(default_factory=dict)
     """How the search was made: ``preset``, ``generated`` starts, cross-mode
     ``seeds``, ``warm`` starts, ``distinct_optima``, ``best_share`` (share of the
@@ -102,21 +102,6 @@ class GaitResult:
         for runtime in ("trajectory", "trajectory_t", "duals"):
             data.pop(runtime)
         return _finite(data)
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any], source: str = "<result>") -> GaitResult:
-        """Inverse of :meth:`to_dict` (the trajectory is left empty); ``null`` numbers
-        come back as NaN.
-
-        Raises
-        ------
-        ResultFileError
-            (a ``ValueError``) naming ``source`` and the key at fault, for any
-            malformed document (:mod:`armswing.gait.results.result_file`).
-        """
-        from armswing.gait.results.result_file import result_from_document
-
-        return result_from_document(data, source)
 
     @property
     def trajectory_layout(self) -> TrajectoryLayout:
@@ -232,20 +217,6 @@ def _optimum_line(o: Any) -> str:
         verdict += f" (mended between the instants: {added} constraint-only instant(s))"
     return (f"    C {number('criterion', '<12.6g')} d {number('step_length', '.4f')} m  "
             f"{count} start(s)  {verdict}")  # fmt: skip
-
-
-def load_result(folder: str | Path) -> GaitResult:
-    """Read ``result.json`` and ``trajectory.csv`` from a result folder, checked.
-
-    Raises
-    ------
-    ResultFileError
-        (a ``ValueError``) with a one-line message naming the file and the key, for
-        a missing or malformed file (:mod:`armswing.gait.results.result_file`).
-    """
-    from armswing.gait.results.result_file import read_result_folder
-
-    return read_result_folder(folder)
 
 
 def _finite(obj: Any) -> Any:

@@ -32,7 +32,13 @@ from armswing.gait.results.result import GaitResult, StartOutcome
 from armswing.trajectory import TrajectoryLayout
 from armswing.modes import arm_mode, mode_names
 
-__all__ = ["MAX_FILE_BYTES", "ResultFileError", "read_result_folder", "result_from_document"]
+__all__ = [
+    "MAX_FILE_BYTES",
+    "ResultFileError",
+    "load_result",
+    "read_result_folder",
+    "result_from_document",
+]
 
 #: larger result files are refused unread (a 51-instant result is ~100 kB)
 MAX_FILE_BYTES = 200 * 2**20
@@ -293,3 +299,15 @@ def read_result_folder(folder: str | Path) -> GaitResult:
     result = result_from_document(read_result_document(path), str(path))
     result.trajectory_t, result.trajectory = read_trajectory(folder / "trajectory.csv", result)
     return result
+
+
+def load_result(folder: str | Path) -> GaitResult:
+    """Read ``result.json`` and ``trajectory.csv`` from a result folder, checked.
+
+    Raises
+    ------
+    ResultFileError
+        (a ``ValueError``) with a one-line message naming the file and the key, for
+        a missing or malformed file (:mod:`armswing.gait.results.result_file`).
+    """
+    return read_result_folder(folder)

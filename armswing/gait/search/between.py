@@ -20,7 +20,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from armswing.gait.nlp.constraints import violation
-from armswing.gait.nlp.duals import WarmStart
 from armswing.gait.search.validity import CONVERGED, clearance_tolerance, verification_instants
 
 #: rounds of constraint generation at most
@@ -70,15 +69,12 @@ class DenseCheck:
 
         Not only the peaks: a violation confined to one interval of the grid (next to
         ``t = T``, friction where the path bends hard before the impact) otherwise
-        moves to the next dense instant at each round (measured, bound 1.2 m/s
-        K = 15: four rounds of one or two instants each). But not all of them either,
+        moves to the next dense instant at each round. But not all of them either,
         when ``grid`` (the problem's instants) is given: the worst first, each at
         least :data:`GAP` of its interval of ``grid`` away from those already chosen,
         from ``grid`` and from the constraint-only instants ``taken`` (the worst alone
-        when every one is nearer than that to one of them). Neighbouring
-        dense instants give nearly dependent rows: held 1.2 m/s K = 31 added 76
-        within four intervals of its 257 graded instants, and the next solve spent
-        over 20 minutes in one factorization of the KKT matrix."""
+        when every one is nearer than that to one of them): neighbouring dense instants
+        give nearly dependent rows (docs/performance.md, "Path families")."""
         score = self.excess.max(axis=0, initial=0.0)  # (M,): zeros when no rows
         keep = score > fraction
         keep[0] = keep[-1] = False
@@ -136,24 +132,21 @@ def enforce_between(
     problem,
     result,
     V: float,
+    resolve: Callable,
     rounds: int = ROUNDS,
-    progress: Callable | None = None,
     log: Callable[[str], None] | None = None,
-    resolve: Callable | None = None,
 ):
     """Solve ``problem`` again from ``result`` with constraint-only instants where
     its optimum breaks a path rule on the dense grid, until it breaks none.
 
-    ``resolve(problem, result)`` makes each re-solve (by default one warm start from
-    the point and its multipliers; the ladder passes a trust region for an optimum
-    found in one, so that the re-solve stays in its basin).
+    ``resolve(problem, result)`` makes each re-solve: one warm start from the point
+    and its multipliers (:func:`armswing.gait.search.solve.warm_resolve`), or a trust
+    region for an optimum found in one, so that the re-solve stays in its basin.
 
     Returns ``(result, problem)``: unchanged when the optimum already passes the
     dense check (or IPOPT did not converge there); otherwise the last re-solve and
     its problem (:meth:`~armswing.gait.nlp.problem.GaitProblem.with_constraint_instants`).
     """
-    from armswing.gait.search.solve import solve
-
     for _ in range(rounds):
         if not repairable(result):
             break
@@ -169,10 +162,5 @@ def enforce_between(
             log(f"between the instants: {fam} broken by {check.worst:.2g} x its tolerance "
                 f"at t = {s:.4f} T; {new.size} constraint-only instant(s) added")  # fmt: skip
         problem = problem.with_constraint_instants(new)
-        if resolve is not None:
-            result = resolve(problem, result)
-            continue
-        start = WarmStart(x, result.duals)  # the instants added have no multiplier yet
-        result = solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
-                       log=log)  # fmt: skip
+        result = resolve(problem, result)
     return result, problem

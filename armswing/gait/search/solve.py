@@ -1,4 +1,4 @@
-"""IPOPT driver: one solver per problem, deterministic multi-start, warm starts.
+"""The multi-start search: one IPOPT solve per start, the best gait kept.
 
 Every start is judged by the model, not by IPOPT's word alone
 (:func:`armswing.gait.search.validity.assess`): a start succeeds when IPOPT converged,
@@ -13,227 +13,29 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from collections.abc import Callable, Sequence
 
-import casadi as ca
 import numpy as np
 
-from armswing import interrupts
-from armswing.gait.backend import arrowhead
-from armswing.gait.backend.compiled import lookup, ready_library
-from armswing.gait.backend.hessian import lagrangian_hessian
-from armswing.gait.backend.jacobian import constraint_jacobian
-from armswing.gait.nlp.duals import WARM_OPTIONS, Duals, WarmStart
-from armswing.gait.nlp.records import Candidate, Evaluation, IpoptRun, ScreenRecord
+from armswing import presets
+from armswing.gait.backend.ipopt import ipopt_run, nlp_solver
+from armswing.gait.nlp.duals import Duals, WarmStart
+from armswing.gait.nlp.modes import MODES
+from armswing.gait.nlp.problem import GaitProblem
+from armswing.gait.nlp.records import Evaluation
+from armswing.gait.results.assemble import assemble_result, failed_result
+from armswing.gait.results.records import Candidate, ScreenRecord
 from armswing.gait.results.result import GaitResult, StartOutcome
-from armswing.gait.search import presets as search
+from armswing.gait.search import optima
+from armswing.gait.search.between import enforce_between, repairable
 from armswing.gait.search.starts import starting_points
 from armswing.gait.search.validity import CONVERGED, assess
-from armswing.heartbeat import heartbeat
-from armswing.trajectory import TrajectoryLayout
-
-
-def ipopt_options(solver_cfg) -> dict:
-    """CasADi ``nlpsol`` options from the ``solver`` section (raw IPOPT ones last)."""
-    opts = {
-        "print_time": False,
-        "error_on_fail": False,
-        "ipopt.print_level": 0,
-        "ipopt.sb": "yes",
-        "ipopt.tol": float(solver_cfg.tol),
-        "ipopt.max_iter": int(solver_cfg.max_iter),
-        "ipopt.max_wall_time": float(solver_cfg.max_wall_time),
-    }
-    raw = dict(solver_cfg.ipopt)
-    opts.update(arrowhead.ipopt_options(solver_cfg.linear_solver, raw))
-    for key, value in raw.items():
-        opts[f"ipopt.{key}"] = value
-    return opts
-
-
-#: IPOPT options of a refinement: it starts at a screened optimum, close to the
-#: full-grid one, so the barrier starts small (1e-4 took the fewest iterations of
-#: 1e-3, 1e-4 and 1e-6 with warm-started multipliers; docs/performance.md)
-REFINE_OPTIONS = {"ipopt.mu_init": 1e-4}
-
-#: IPOPT options of a screening solve (a generated start on the coarse grid), under
-#: the user's raw IPOPT options. A small initial barrier as well: with IPOPT's default
-#: (0.1) the first iterations push every start away from its active bounds (a
-#: straight knee, a sole skimming the ground), and the low-speed optima whose legs
-#: stay straight (bound at 0.2 m/s: 8.62 against 11.57 N²·m·s) and the lower held
-#: basins (0.7-0.8 m/s) were never reached by a generated start (docs/performance.md)
-SCREEN_OPTIONS: dict = {"ipopt.mu_init": 1e-4}
-
-#: start a refinement from the screening's multipliers, and a warm start that carries
-#: multipliers (:class:`~armswing.gait.nlp.duals.WarmStart`) from them
-#: (:data:`~armswing.gait.nlp.duals.WARM_OPTIONS`); False: from the point alone, with
-#: :data:`REFINE_OPTIONS` (benchmarks/bench_solve.py compares both)
-CARRY_MULTIPLIERS = True
-
-#: iterations of a solve confined to a box (:mod:`armswing.gait.ladder.trust`) at most: a
-#: box solve that does not converge is not kept and the box is halved, so one that
-#: ran on to IPOPT's wall-time limit only delayed that (on the study's 257-instant
-#: problems, widened boxes that failed ran into the 600 s limit; the box solves the
-#: climbs of held 0.8, held 1.2 and bound 1.2 m/s kept took 39 to 492 iterations)
-BOX_MAX_ITER = 500
-
-#: seconds between two looks for a library compiling in the background
-RECHECK_S = 5.0
-
-#: a solver build (graph and derivatives, no library) longer than this is logged
-BUILD_NOTICE_S = 1.0
 
 #: two screened optima are the same when their decision vectors agree to this
-#: (largest entry difference, in m, rad or rad/s) and their criteria to SAME_CRITERION
-SAME_POINT = 1e-2
-SAME_CRITERION = 1e-5
-
-
-def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> ca.Function:
-    """The IPOPT solver of ``problem`` (created once and cached on the problem).
-
-    ``solver.build``: ``sx`` and ``map`` hand CasADi's graph to IPOPT; ``compiled``
-    hands it the compiled C library of the mapped graph (:mod:`armswing.gait.backend.compiled`)
-    when it is cached, and otherwise uses ``sx`` while the library compiles in the
-    background for the next run (or in the foreground, with
-    ``ARMSWING_BACKGROUND_COMPILE=0``); ``sx`` with a warning when no C compiler is
-    found or the cache cannot be used. ``stage``
-    picks the options: ``"cold"`` (a generated start solved on the full grid),
-    ``"screen"`` (a generated start on the screening grid, :data:`SCREEN_OPTIONS`; a
-    looser tolerance there saved under 2 % of their iterations), ``"refine"`` (a
-    start at an optimum, :data:`REFINE_OPTIONS`) or ``"warm"`` (a start at an
-    optimum with its multipliers, :data:`armswing.gait.nlp.duals.WARM_OPTIONS`), each
-    under the user's raw IPOPT options, and with ``boxed`` (a solve in a trust
-    region's box) at most :data:`BOX_MAX_ITER` iterations; all share the compiled
-    library. A process
-    that started with ``sx`` while the library compiled switches to the library once
-    it is ready (checked at most every :data:`RECHECK_S` s), e.g. a sweep's worker.
-    """
-    cache = problem.solvers
-    kind = f"ipopt_{stage}_boxed{BOX_MAX_ITER}" if boxed else f"ipopt_{stage}"
-    _switch_when_ready(problem, log)
-    if kind not in cache:
-        tic = time.perf_counter()
-        extra = {"cold": {}, "screen": SCREEN_OPTIONS, "refine": REFINE_OPTIONS,
-                 "warm": WARM_OPTIONS}[stage]  # fmt: skip
-        opts = {**extra, **ipopt_options(problem.config.solver)}
-        if boxed:
-            opts["ipopt.max_iter"] = min(int(opts["ipopt.max_iter"]), BOX_MAX_ITER)
-        if "library" not in cache:
-            build, library = problem.config.solver.build, None
-            if build == "compiled":
-                tr = problem.transcription("compiled")
-                nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-                unpaid = None if compile_pays(problem) else (
-                    "its C library is compiled in the background only for the quartic "
-                    "without constraint-only instants (docs/performance.md)")  # fmt: skip
-                library, pending = lookup(nlp, log, f"the {problem.samples}-instant NLP",
-                                          unpaid, _derivatives_of(problem, tr))  # fmt: skip
-                build = "compiled" if library is not None else "sx"
-                if pending is not None:
-                    cache["pending"] = (pending, time.monotonic() + RECHECK_S)
-            cache["library"] = library
-            cache["transcription"] = problem.transcription(build)
-        library, tr = cache["library"], cache["transcription"]
-        if library is not None:
-            cache[kind] = ca.nlpsol("gait", "ipopt", str(library), opts)
-        else:
-            nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
-            if (derivatives := _derivatives_of(problem, tr)) is not None:
-                opts = {**opts, **derivatives()}
-            what = f"building the {problem.samples}-instant NLP's graph and its derivatives"
-            if problem.config.solver.build == "jit":
-                what += " (compiling the per-instant kernel's derivatives it needs)"
-            with heartbeat(log, what):
-                cache[kind] = ca.nlpsol("gait", "ipopt", nlp, opts)
-            elapsed = time.perf_counter() - tic
-            if log is not None and elapsed > BUILD_NOTICE_S:
-                log(f"  built the {problem.samples}-instant NLP's graph and its derivatives "
-                    f"({elapsed:.1f} s)")  # fmt: skip
-    return cache[kind]
-
-
-#: use the structured Lagrangian Hessian and constraint Jacobian where they apply
-#: (benchmarks/bench_solve.py compares them with CasADi's own by turning this off)
-STRUCTURED_DERIVATIVES = True
-
-
-def _derivatives_of(problem, tr):
-    """A builder of the NLP's structured derivatives, by nlpsol option: the Lagrangian
-    Hessian (:mod:`armswing.gait.backend.hessian`) and the constraint Jacobian
-    (:mod:`armswing.gait.backend.jacobian`), built once per problem; or None where CasADi's
-    own are used (path families)."""
-    if tr.row_layout is None or not STRUCTURED_DERIVATIVES:
-        return None
-
-    def build() -> dict:
-        if "derivatives" not in problem.solvers:
-            problem.solvers["derivatives"] = {
-                "hess_lag": lagrangian_hessian(problem, tr.row_layout),
-                "jac_g": constraint_jacobian(problem, tr.row_layout),
-            }
-        return problem.solvers["derivatives"]
-
-    return build
-
-
-def compile_pays(problem) -> bool:
-    """Whether a background compile of ``problem``'s library pays for itself: the
-    quartic without constraint-only instants. A family with corrections has 2–5× the
-    quartic's C code (K = 4: 51 MB, 945 s of one core and 6.2 GB to compile) for
-    15–20 % less time per iteration, and constraint-only instants are one speed's;
-    their library is used when it is in the cache, and compiled in the foreground with
-    ``ARMSWING_BACKGROUND_COMPILE=0`` (docs/performance.md)."""
-    return problem.family.extra == 0 and problem.constraint_instants.size == 0
-
-
-def _switch_when_ready(problem, log) -> None:
-    """Use the compiled library of ``problem`` once its background compile is done."""
-    cache = problem.solvers
-    pending = cache.get("pending")
-    if pending is None or time.monotonic() < pending[1]:
-        return
-    library = ready_library(pending[0])
-    if library is None:
-        cache["pending"] = (pending[0], time.monotonic() + RECHECK_S)
-        return
-    for kind in [k for k in cache if k.startswith("ipopt_")]:
-        del cache[kind]
-    cache.update(library=library, transcription=problem.transcription("compiled"), pending=None)
-    if log is not None:
-        log(f"the C library of the {problem.samples}-instant NLP is ready; using it from now on")
-
-
-def _ipopt(solver, tr, x0: np.ndarray, V: float, duals: Duals | None = None,
-           radius: float | None = None) -> IpoptRun:  # fmt: skip
-    """One IPOPT run from ``x0`` at speed ``V`` (and from the multipliers ``duals``,
-    for a solver of the ``"warm"`` stage), within ``radius`` of ``x0`` if given (the
-    box is a bound of the call, not of the NLP: nothing is rebuilt)."""
-    # a recorded signal is raised before IPOPT starts as well as after it returns, so
-    # that one swallowed while CasADi built the solver cannot start another IPOPT run
-    interrupts.check()
-    tic = time.perf_counter()
-    x0 = np.clip(x0, tr.lbx, tr.ubx)
-    lbx, ubx = tr.lbx, tr.ubx
-    if radius is not None:
-        lbx, ubx = np.maximum(lbx, x0 - radius), np.minimum(ubx, x0 + radius)
-    start = {}
-    if duals is not None:
-        start["lam_g0"], start["lam_x0"] = duals.onto(tr.rows, tr.lbx.size)
-    sol = solver(x0=x0, p=tr.parameters(V), lbx=lbx, ubx=ubx, lbg=tr.lbg, ubg=tr.ubg, **start)
-    interrupts.check()  # IPOPT swallows Ctrl-C: raise it again here
-    elapsed = time.perf_counter() - tic
-    stats = solver.stats()
-    x = np.array(sol["x"], dtype=float).ravel()
-    status = str(stats.get("return_status", "unknown"))
-    ended = Duals(
-        np.array(sol["lam_g"], dtype=float).ravel(),
-        np.array(sol["lam_x"], dtype=float).ravel(),
-        tr.rows,
-    )
-    its = int(stats.get("iter_count", 0))
-    return IpoptRun(x, status, its, float(sol["f"]), elapsed, ended if tr.rows else None)
+#: (largest entry difference, in m, rad or rad/s) and their criteria to
+#: SCREENED_CRITERION (relative)
+SCREENED_POINT = 1e-2
+SCREENED_CRITERION = 1e-5
 
 
 def solve(
@@ -246,21 +48,17 @@ def solve(
     log: Callable[[str], None] | None = None,
     seeds: Sequence[tuple[Sequence[float], str]] = (),
     cross_mode: bool | None = None,
+    carry_multipliers: bool = True,
+    structured_derivatives: bool = True,
 ) -> GaitResult:
     """Optimize the gait of ``problem`` from several starts and keep the best.
 
-    With screening (``solver.screen_samples``), every generated start is first
-    solved on the coarse screening grid; the ``solver.refine`` best distinct
-    optima found there are then solved on the full grid from where they ended.
-    Should none of those succeed, every generated start is solved on the full grid
-    from its own starting point, as without screening. Warm starts always go to the
-    full grid directly, with the refinement's options (:data:`REFINE_OPTIONS`), as
-    they are optima of a neighbouring problem. Every reported gait is a full-grid
-    optimum, judged on the ten times denser grid. A search whose best optimum
-    converged but breaks a rule between the instants is mended by constraint
-    generation (:func:`mended_between`): in a path family with corrections rather
-    than solved again from every start, for the quartic (on a coarse or graded grid)
-    when solving every start again found no gait either.
+    Generated starts are screened on the coarse grid (``solver.screen_samples``) and
+    the ``solver.refine`` best distinct optima refined on the full grid (every start
+    in full, should none succeed); warm starts and seeds go to the full grid at once.
+    An optimum that breaks a rule between the instants is mended
+    (:func:`mended_between`). Every reported gait is a full-grid optimum, judged on
+    the ten times denser grid.
 
     Parameters
     ----------
@@ -270,7 +68,7 @@ def solve(
         Walking speed (m/s); the config's by default.
     starts, seed : int, optional
         Number of generated starts and their seed; by default the config's seed
-        and the number ``solver.search`` gives (:mod:`armswing.gait.search.presets`).
+        and the number ``solver.search`` gives (:mod:`armswing.presets`).
         ``starts = 0`` uses only ``initial_guesses`` and ``seeds``.
     initial_guesses : sequence of arrays or WarmStart
         Extra starting points (warm starts), e.g. the decision vector of an
@@ -288,17 +86,21 @@ def solve(
         like warm starts.
     cross_mode : bool, optional
         Also start from the other arm modes' optima at this speed
-        (:func:`armswing.gait.search.presets.cross_mode_seeds`); by default as
-        ``solver.search`` says (``thorough``: yes).
+        (:func:`cross_mode_seeds`); by default as ``solver.search`` says
+        (``thorough``: yes).
+    carry_multipliers, structured_derivatives : bool
+        Start a refinement from the screening's multipliers and a warm start from
+        its own; use the structured Hessian and Jacobian. Both on by default
+        (benchmarks/bench_solve.py compares them with off).
     """
     cfg = problem.config
     V = float(cfg.speed if speed is None else speed)
-    k = int(search.generated_starts(cfg.solver) if starts is None else starts)
+    k = int(presets.generated_starts(cfg.solver) if starts is None else starts)
     rng_seed = int(cfg.solver.seed if seed is None else seed)
     if cross_mode is None:
-        cross_mode = search.preset(cfg.solver).cross_mode and starts is None
+        cross_mode = presets.preset(cfg.solver).cross_mode and starts is None
     if cross_mode:
-        seeds = [*seeds, *search.cross_mode_seeds(problem, V, log)]
+        seeds = [*seeds, *cross_mode_seeds(problem, V, log)]
 
     warm = [g if isinstance(g, WarmStart) else WarmStart(g) for g in initial_guesses]
     duals = {i: w.duals for i, w in enumerate(warm) if w.duals is not None}
@@ -315,7 +117,7 @@ def solve(
                 f"initial guess {i} has {x0.size} entries, expected {problem.layout.size}"
             )
 
-    run = _Runner(problem, V, log, progress)
+    run = _Runner(problem, V, log, progress, carry_multipliers, structured_derivatives)
     corrections = problem.family.extra > 0  # (a search there is mended between the instants)
     cold = [i for i, (_, origin) in enumerate(points) if not _is_optimum(origin)]
     for i, (x0, origin) in enumerate(points):
@@ -324,7 +126,7 @@ def solve(
             before = None if plain is None else run.pre_solve(plain, x0)
             start = x0 if before is None or not np.all(np.isfinite(before.x)) else before.x
             box = radii.get(i)
-            if i in duals and CARRY_MULTIPLIERS:
+            if i in duals and carry_multipliers:
                 run.full(i, origin, start, before, options="warm", duals=duals[i], radius=box)
             else:
                 run.full(i, origin, start, before, options="refine", radius=box)
@@ -334,7 +136,7 @@ def solve(
             run.full(i, points[i][1], points[i][0])
     else:
         screened = {i: run.screen(screen, points[i][0]) for i in cold}
-        chosen, reasons = refine_choice(screened, search.refinements(cfg.solver))
+        chosen, reasons = refine_choice(screened, presets.refinements(cfg.solver))
         for i in chosen:
             run.refine(i, points[i][1], screened[i])
         for i in cold:
@@ -348,40 +150,64 @@ def solve(
     outcomes = [run.outcomes[i] for i in range(len(points))]
     result = _best_result(problem, V, outcomes, list(run.candidates.values()))
     steps = {i: float(c.grid.d) for i, c in run.candidates.items()}
-    result.optima = search.distinct_optima(outcomes, steps)
+    result.optima = optima.distinct_optima(outcomes, steps)
     result.search = {
         "preset": cfg.solver.search, "generated": k, "seeds": [o for _, o in seeds],
         "warm": len(initial_guesses), "distinct_optima": len(result.optima),
-        "best_share": search.best_share(result.optima, outcomes),
+        "best_share": optima.best_share(result.optima, outcomes),
     }  # fmt: skip
     if k > 0 and not result.success:
         result = mended_between(problem, V, result, progress, log)
     return result
 
 
+def cross_mode_seeds(
+    problem, V: float, log: Callable[[str], None] | None = None
+) -> list[tuple[np.ndarray, str]]:
+    """Optima of the other arm modes at speed ``V`` (quick search, same config
+    otherwise), mapped to ``problem``'s mode, with origin ``"seed:<mode>"``.
+
+    Modes whose search found no finite optimum give no seed.
+    """
+    cfg = problem.config
+    seeds = []
+    for mode in MODES:
+        if mode == problem.mode:
+            continue
+        if log is not None:
+            log(f"cross-mode seed: solving {mode} at {V:g} m/s (quick search)")
+        solver = dataclasses.replace(cfg.solver, search="quick")
+        other = GaitProblem(dataclasses.replace(cfg, mode=mode, solver=solver))
+        result = solve(other, speed=V, cross_mode=False)
+        if result.params and math.isfinite(result.criterion):
+            seeds.append((optima.convert_params(result.params, mode, problem.mode), f"seed:{mode}"))
+    return seeds
+
+
+def warm_resolve(V: float, progress=None, log=None) -> Callable:
+    """A re-solve for :func:`~armswing.gait.search.between.enforce_between`: one warm
+    start of the problem from the result's point and multipliers."""
+
+    def resolve(problem, result) -> GaitResult:
+        start = WarmStart(result.params, result.duals)  # added instants: no multiplier yet
+        return solve(problem, speed=V, starts=0, initial_guesses=[start], progress=progress,
+                     log=log)  # fmt: skip
+
+    return resolve
+
+
 def mended_between(problem, V: float, result: GaitResult, progress=None, log=None) -> GaitResult:
     """A search's reported optimum (none being a gait: the least violating) that breaks
-    a rule between the instants (a converged optimum the dense check fails), mended by
-    constraint generation (:func:`armswing.gait.search.between.enforce_between`: the dense
-    instants where it breaks one are added as constraint-only instants and it is
-    solved again from its point and multipliers), as the ladder mends each rung.
-
-    Between the instants a family with corrections can bend where the quartic
-    cannot: swing at 0.8 m/s with K = 4 on 51 instants, every start's optimum
-    (158.174) had its sole 1.2e-5 m below the ground at t = 0.656 T. The quartic
-    breaks rules between the instants on grids sparser than the paper's: swing at
-    0.8 m/s on 31 graded instants, every start's optimum (193.234) broke the
-    arm-swing rule by 1.9 times its tolerance at t = 0.15 T (mended with 5
-    constraint-only instants: 193.289). Returns the mended result (its starts
-    after the search's; ``search["constraint_instants"]`` the instants added; in
-    ``optima`` it stands for the optimum it was mended from, with that optimum's
-    starts), or ``result`` when it cannot be mended.
+    a rule between the instants, mended by constraint generation
+    (:func:`armswing.gait.search.between.enforce_between`), as the ladder mends each
+    rung. Returns the mended result (its starts after the search's;
+    ``search["constraint_instants"]`` the instants added; in ``optima`` it stands for
+    the optimum it was mended from), or ``result`` when it cannot be mended.
     """
-    from armswing.gait.search.between import enforce_between, repairable
-
     if not repairable(result):
         return result
-    mended, on = enforce_between(problem, result, V, progress=progress, log=log)
+    resolve = warm_resolve(V, progress, log)
+    mended, on = enforce_between(problem, result, V, resolve, log=log)
     if not mended.success:
         return result
     first = len(result.starts)
@@ -400,7 +226,7 @@ def mended_between(problem, V: float, result: GaitResult, progress=None, log=Non
                       "constraint_instants": int(on.constraint_instants.size)},
                      *(o for o in result.optima if o is not source)]  # fmt: skip
     mended.search = {**result.search, "constraint_instants": on.constraint_instants.tolist(),
-                     "best_share": search.best_share(mended.optima, mended.starts)}  # fmt: skip
+                     "best_share": optima.best_share(mended.optima, mended.starts)}  # fmt: skip
     return mended
 
 
@@ -444,7 +270,7 @@ def refine_choice(
     for i in converged:
         same = next((j for j in chosen if _same_optimum(screened[i], screened[j])), None)
         if same is not None:
-            reasons[i] = f"{search.SAME_SCREENED} {same}"
+            reasons[i] = f"{optima.SAME_SCREENED} {same}"
         elif len(chosen) < count:
             chosen.append(i)
         else:
@@ -453,16 +279,17 @@ def refine_choice(
 
 
 def _same_optimum(a: ScreenRecord, b: ScreenRecord) -> bool:
-    close = np.max(np.abs(a.x - b.x)) <= SAME_POINT
+    close = np.max(np.abs(a.x - b.x)) <= SCREENED_POINT
     scale = max(1.0, abs(a.criterion), abs(b.criterion))
-    return bool(close and abs(a.criterion - b.criterion) <= SAME_CRITERION * scale)
+    return bool(close and abs(a.criterion - b.criterion) <= SCREENED_CRITERION * scale)
 
 
 class _Runner:
     """The IPOPT runs of one :func:`solve` call and their outcomes."""
 
-    def __init__(self, problem, V: float, log, progress) -> None:
+    def __init__(self, problem, V: float, log, progress, carry: bool, structured: bool) -> None:
         self.problem, self.V, self.log, self.progress = problem, V, log, progress
+        self.carry, self.structured = carry, structured
         self.outcomes: dict[int, StartOutcome] = {}
         self.candidates: dict[int, Candidate] = {}
         self.dense = 10 * (problem.samples - 1) + 1
@@ -470,8 +297,8 @@ class _Runner:
 
     def screen(self, screen, x0: np.ndarray) -> ScreenRecord:
         """Solve on the screening grid from ``x0`` (and say so to ``log``)."""
-        solver = nlp_solver(screen, self.log, "screen")
-        run = _ipopt(solver, screen.solvers["transcription"], x0, self.V)
+        solver = nlp_solver(screen, self.log, "screen", structured=self.structured)
+        run = ipopt_run(solver, screen.solvers["transcription"], x0, self.V)
         record = ScreenRecord.of(run, screen.samples)
         if self.log is not None:
             # the generated starts are screened in order, after the warm ones are settled
@@ -484,8 +311,8 @@ class _Runner:
     def pre_solve(self, plain, x0: np.ndarray) -> ScreenRecord:
         """Solve a seed on :meth:`GaitProblem.plain_problem` first (a record like a
         screening's, so its iterations and time count with the start's)."""
-        solver = nlp_solver(plain, self.log, "refine")
-        run = _ipopt(solver, plain.solvers["transcription"], x0, self.V)
+        solver = nlp_solver(plain, self.log, "refine", structured=self.structured)
+        run = ipopt_run(solver, plain.solvers["transcription"], x0, self.V)
         return ScreenRecord.of(run, plain.samples)
 
     def full(
@@ -507,7 +334,7 @@ class _Runner:
     def refine(self, i: int, origin: str, screened: ScreenRecord) -> None:
         """Solve on the full grid from the start's screened optimum (and from its
         multipliers, carried onto the full grid's rows at the same instants)."""
-        duals = screened.duals if CARRY_MULTIPLIERS else None
+        duals = screened.duals if self.carry else None
         options = "refine" if duals is None else "warm"
         self._settle(i, origin, screened.x, "refined", screened, options, duals)
 
@@ -522,8 +349,8 @@ class _Runner:
     def _settle(self, i, origin, x0, stage, screened, options: str, duals=None,
                 radius=None) -> None:  # fmt: skip
         problem, V = self.problem, self.V
-        solver = nlp_solver(problem, self.log, options, boxed=radius is not None)
-        run = _ipopt(solver, problem.solvers["transcription"], x0, V, duals, radius)
+        solver = nlp_solver(problem, self.log, options, radius is not None, self.structured)
+        run = ipopt_run(solver, problem.solvers["transcription"], x0, V, duals, radius)
         x, status, its, elapsed = run.x, run.status, run.iterations, run.time_s
         criterion, worst = math.nan, math.inf
         grid_eval: Evaluation | None = None
@@ -575,69 +402,9 @@ def _best_result(problem, V: float, outcomes, candidates) -> GaitResult:
             f"the least violating one is reported"
         )
     else:
-        return _failed_result(problem, V, outcomes, total)
+        return failed_result(problem, V, outcomes, total)
     result = assemble_result(
         problem, pick.x, V, pick.outcome, outcomes, total, message, pick.grid, pick.dense
     )
     result.duals = pick.duals
     return result
-
-
-def assemble_result(
-    problem,
-    x,
-    V,
-    best: StartOutcome,
-    outcomes,
-    total,
-    message,
-    grid: Evaluation,
-    dense: Evaluation,
-) -> GaitResult:
-    """A :class:`GaitResult` for decision vector ``x`` (best start ``best``), from its
-    evaluations on the optimized grid and on the ten times denser one."""
-    b = grid.boundary
-    parts = problem.layout.unpack(np.asarray(x))
-    worst_grid, worst = grid.worst(), dense.worst()
-
-    def flat(key: str) -> list[float]:
-        return np.asarray(getattr(b, key), dtype=float).ravel().tolist()
-
-    return GaitResult(
-        mode=problem.mode, n=problem.n, speed=V, step_length=grid.d, period=grid.T,
-        criterion=grid.criterion, criterion_arms=grid.criterion_arms,
-        success=best.success, status=best.status, message=message,
-        solve_time_s=best.time_s, iterations=best.iterations, solve_time_total_s=total,
-        starts=outcomes, best_start=best.index, max_violation=worst,
-        max_violation_grid=worst_grid, violations=dense.violations_dict(),
-        params=np.asarray(x, dtype=float).tolist(),
-        q_minus=flat("q_minus"), dq_minus=flat("dq_minus"),
-        q_int=np.asarray(parts.q_mid, dtype=float).tolist(),
-        q_ini=flat("q_ini"), dq_ini=flat("dq_ini"), dX_plus=flat("dX_plus"),
-        impulse=flat("impulse"), config=_config_at(problem, V),
-        paths={**problem.family.to_dict(),
-               "coefficients": np.asarray(b.coeffs, dtype=float).tolist()},
-        trajectory=grid.rows, trajectory_t=grid.t,
-    )  # fmt: skip
-
-
-def _failed_result(problem, V, outcomes, total) -> GaitResult:
-    """Every start ended in non-finite numbers: a result with no gait in it."""
-    n, nan = problem.n, math.nan
-    return GaitResult(
-        mode=problem.mode, n=n, speed=V, step_length=nan, period=nan, criterion=nan,
-        criterion_arms=nan, success=False, status=outcomes[-1].status if outcomes else "none",
-        message="every start ended with non-finite values (NaN or infinity)",
-        solve_time_s=0.0, iterations=0, solve_time_total_s=total, starts=outcomes,
-        best_start=-1, max_violation=math.inf, max_violation_grid=math.inf, violations={},
-        params=[], q_minus=[], dq_minus=[], q_int=[], q_ini=[], dq_ini=[], dX_plus=[],
-        impulse=[], config=_config_at(problem, V),
-        trajectory=np.empty((0, TrajectoryLayout(n).width)), trajectory_t=np.empty(0),
-    )  # fmt: skip
-
-
-def _config_at(problem, V: float) -> dict:
-    """The problem's configuration as used: with the speed actually solved for."""
-    data = problem.config.to_dict()
-    data["speed"] = float(V)
-    return data

@@ -91,13 +91,13 @@ def gait_from_features(problem, speed: float, f: GaitFeatures) -> np.ndarray:
     q1, q2 = (float(v) for v in leg_angles(np.array([0.0, h_p]), hip_mid, L_t, L_f))
     lift = np.array([0.0, h_p + f.foot_lift])
     q5, q4 = (float(v) for v in leg_angles(lift, hip_mid, L_t, L_f))
-    q_mid = np.array([q1, q2, trunk, q4, q5, 0.0, *mid_arms])
+    q_int = np.array([q1, q2, trunk, q4, q5, 0.0, *mid_arms])
 
     x = np.zeros(layout.size)
     idx = layout.unpack(np.arange(layout.size))
     x[idx.d], x[idx.hip], x[idx.trunk] = d, hip, trunk
     x[idx.arms] = arms
-    x[idx.dq_minus], x[idx.q_mid] = dq_minus, q_mid
+    x[idx.dq_minus], x[idx.q_int] = dq_minus, q_int
     return x
 
 
@@ -139,7 +139,7 @@ def perturbation_scale(layout) -> np.ndarray:
     idx = layout.unpack(np.arange(layout.size))
     scale[idx.d], scale[idx.hip], scale[idx.trunk] = 1.0, 0.5, 1.0
     scale[idx.arms] = 3.0
-    scale[idx.dq_minus], scale[idx.q_mid] = 10.0, 2.0
+    scale[idx.dq_minus], scale[idx.q_int] = 10.0, 2.0
     return scale
 
 

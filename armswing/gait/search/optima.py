@@ -1,81 +1,29 @@
-"""How hard a solve looks for the best gait: search presets, cross-mode seeds and
-the distinct optima a search reached.
+"""The distinct optima a search reached, and the cross-mode mapping of decision vectors.
 
-``solver.search`` picks a preset (:data:`PRESETS`):
-
-- ``quick`` (the default): ``solver.starts`` generated starts (the nominal gait,
-  gaits drawn space-filling over their features, perturbations of the nominal
-  one), each screened, the ``solver.refine`` best distinct ones refined;
-- ``thorough``: four times the starts, at least four refinements, and *cross-mode
-  seeds*: the other two arm modes are solved (quick) at the same speed and their
-  optima, mapped to this mode (:func:`convert_params`), are extra starts. A held
-  optimum whose arms stay within ``θ_max`` of the trunk is feasible for swing, so
-  with it the swing optimum is never dearer than the held one.
-
-The modes' decision vectors map onto each other: held and swing share theirs;
-bound → swing/held locks the arms to the trunk (angle and rate); swing/held →
-bound drops the arm entries (the arms merge into the trunk).
+The modes' decision vectors map onto each other (:func:`convert_params`): held and
+swing share theirs; bound → swing/held locks the arms to the trunk (angle and rate);
+swing/held → bound drops the arm entries (the arms merge into the trunk). A held
+optimum whose arms stay within ``θ_max`` of the trunk is feasible for swing, so with
+it as a seed (the ``thorough`` preset, :mod:`armswing.presets`) the swing optimum is
+never dearer than the held one.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 
 import numpy as np
 
 from armswing.gait.nlp.layout import DecisionLayout
-from armswing.gait.nlp.modes import MODES, coordinates
-
-
-@dataclass(frozen=True)
-class SearchPreset:
-    """What a ``solver.search`` preset does.
-
-    Attributes
-    ----------
-    starts_factor : int
-        Generated starts: this times ``solver.starts``.
-    min_refine : int
-        Refinements: at least this many (``solver.refine`` if larger).
-    cross_mode : bool
-        Solve the other arm modes first and start from their optima.
-    """
-
-    starts_factor: int
-    min_refine: int
-    cross_mode: bool
-
-
-#: the presets of ``solver.search``
-PRESETS: dict[str, SearchPreset] = {
-    "quick": SearchPreset(starts_factor=1, min_refine=1, cross_mode=False),
-    "thorough": SearchPreset(starts_factor=4, min_refine=4, cross_mode=True),
-}
+from armswing.gait.nlp.modes import coordinates
 
 #: two optima of one search are the same when their criteria agree to this
-#: (relative) and their step lengths to SAME_STEP (m)
-SAME_CRITERION = 1e-4
-SAME_STEP = 2e-3
+#: (relative) and their step lengths to DISTINCT_STEP (m)
+DISTINCT_CRITERION = 1e-4
+DISTINCT_STEP = 2e-3
 #: status of a start whose screened optimum another start already refines
 SAME_SCREENED = "not refined: same screened optimum as start"
-
-
-def preset(solver_cfg) -> SearchPreset:
-    """The preset of a ``solver`` section."""
-    return PRESETS[solver_cfg.search]
-
-
-def generated_starts(solver_cfg) -> int:
-    """Number of generated starts of a ``solver`` section under its preset."""
-    return int(solver_cfg.starts) * preset(solver_cfg).starts_factor
-
-
-def refinements(solver_cfg) -> int:
-    """Number of screened optima refined under the section's preset."""
-    return max(int(solver_cfg.refine), preset(solver_cfg).min_refine)
 
 
 def convert_params(params: Sequence[float], source_mode: str, target_mode: str) -> np.ndarray:
@@ -100,39 +48,13 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
     if n_to == 8:  # arms locked to the trunk
         out[q.arms] = [p.trunk, p.trunk]
         out[q.dq_minus] = [*p.dq_minus, p.dq_minus[2], p.dq_minus[2]]
-        out[q.q_mid] = [*p.q_mid, p.q_mid[2], p.q_mid[2]]
+        out[q.q_int] = [*p.q_int, p.q_int[2], p.q_int[2]]
     else:  # arms merged into the trunk
         out[q.dq_minus] = p.dq_minus[:6]
-        out[q.q_mid] = p.q_mid[:6]
+        out[q.q_int] = p.q_int[:6]
     a = src.extra_matrix(x)  # the corrections: the arms' follow the trunk's
     out[q.extra] = (np.vstack([a, a[2], a[2]]) if n_to == 8 else a[:6]).ravel()
     return out
-
-
-def cross_mode_seeds(
-    problem, V: float, log: Callable[[str], None] | None = None
-) -> list[tuple[np.ndarray, str]]:
-    """Optima of the other arm modes at speed ``V`` (quick search, same config
-    otherwise), mapped to ``problem``'s mode, with origin ``"seed:<mode>"``.
-
-    Modes whose search found no finite optimum give no seed.
-    """
-    from armswing.gait.nlp.problem import GaitProblem
-    from armswing.gait.search.solve import solve
-
-    cfg = problem.config
-    seeds = []
-    for mode in MODES:
-        if mode == problem.mode:
-            continue
-        if log is not None:
-            log(f"cross-mode seed: solving {mode} at {V:g} m/s (quick search)")
-        solver = dataclasses.replace(cfg.solver, search="quick")
-        other = GaitProblem(dataclasses.replace(cfg, mode=mode, solver=solver))
-        result = solve(other, speed=V, cross_mode=False)
-        if result.params and math.isfinite(result.criterion):
-            seeds.append((convert_params(result.params, mode, problem.mode), f"seed:{mode}"))
-    return seeds
 
 
 def distinct_optima(outcomes: Sequence, step_lengths: dict[int, float]) -> list[dict]:
@@ -164,8 +86,8 @@ def distinct_optima(outcomes: Sequence, step_lengths: dict[int, float]) -> list[
             scale = max(1.0, abs(g["criterion"]))
             same = (
                 g["success"] == o.success
-                and abs(g["criterion"] - o.criterion) <= SAME_CRITERION * scale
-                and abs(g["step_length"] - d) <= SAME_STEP
+                and abs(g["criterion"] - o.criterion) <= DISTINCT_CRITERION * scale
+                and abs(g["step_length"] - d) <= DISTINCT_STEP
             )
             if same:
                 g["starts"].append(o.index)

@@ -1,0 +1,573 @@
+"""The parametrization study's report step (scripts/make_parametrization.py ``report``):
+docs/parametrization.md and its figures from the data files only, its opening
+sections from the template parametrization_intro.md."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import numpy as np
+from parametrization_compute import _below_last, _so_far, _sweep_end
+
+
+def _final(case: dict) -> dict | None:
+    """The last feasible rung of a case's reported (common-problem) sequence."""
+    good = [r for r in case.get("rungs", []) if r["success"]]
+    return good[-1] if good else None
+
+
+def _quadrature(cases: list[dict]) -> list[str]:
+    """Lines of the page: each case's last feasible rung's criterion by adaptive
+    quadrature (``armswing-verify``) against the reported one (the sum over the
+    instants): whether the richer paths hide torque between the instants."""
+    finals = [f for f in map(_final, cases) if f is not None and f.get("criterion_quad")]
+    quad = [100.0 * (f["criterion_quad"] / f["criterion"] - 1.0) for f in finals]
+    if not quad:
+        return []
+    return ["", "Each case's last feasible rung's criterion by adaptive quadrature "
+            "(`armswing-verify`) against the reported one (the sum over the instants), "
+            f"over the {len(quad)} cases that record it: {min(quad):+.1e} % to "
+            f"{max(quad):+.1e} %."]  # fmt: skip
+
+
+def _standing(case: dict) -> str:
+    """Empty for a case that converged without a rise, else why its last rung is only an
+    upper bound on the optimum of the top family (which contains every rung below)."""
+    good = [r for r in case.get("rungs", []) if r["success"]]
+    low = _below_last([(r["knots"], r["criterion"]) for r in good])
+    if low is not None:
+        return f"rose: K = {low[0]} gave {_num(low[1])}"
+    if not case.get("stopped", "").startswith("converged"):
+        return "not converged"
+    return ""
+
+
+def _rows(cases: list[dict], which: str) -> list[dict]:
+    """Summary-like rows (mode, speed, criterion …) for the claims of
+    ``make_reproduction``: ``which`` is "quartic" (the paper's grid) or "converged"."""
+    rows = []
+    for c in cases:
+        r = c.get("paper") if which == "quartic" else _final(c)
+        if r is None or not r["success"]:
+            continue
+        share = 100.0 * r["criterion_arms"] / r["criterion"] if r["criterion"] else None
+        rows.append({
+            "case_id": f"{c['mode']}_v{c['speed']:.2f}", "mode": c["mode"],
+            "speed": c["speed"], "criterion": r["criterion"],
+            "criterion_arms": r["criterion_arms"], "arms_share_pct": share,
+            "success": r["success"],
+        })  # fmt: skip
+    return rows
+
+
+def _claims(rows: list[dict]) -> list:
+    import make_reproduction as mr
+
+    sweep = mr.Sweep("parametrization", Path("/nonexistent"), {"cases": rows})
+    return mr.paper_claims(sweep)
+
+
+def _claims_table(quart: list, conv: list) -> list[str]:
+    out = ["| # | claim | quartic | converged | changes? |", "| --- | --- | --- | --- | --- |"]
+    for i, (a, b) in enumerate(zip(quart, conv, strict=True), start=1):
+        change = "no" if a.holds == b.holds else "**yes**"
+        out.append(f"| {i} | {a.title} | {a.verdict()} | {b.verdict()} | {change} |")
+    out.append("")
+    for i, (a, b) in enumerate(zip(quart, conv, strict=True), start=1):
+        out += [f"- ({i}) quartic: {a.facts}.", f"  converged: {b.facts}."]
+    return out
+
+
+def _figure(case: dict, folder: Path) -> str | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if "converged" not in case or "quartic" not in case:
+        return None
+    q4, qc = case["quartic"], case["converged"]
+    n = len(q4["q"][0])
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    colors = plt.cm.tab10(np.arange(n))
+    for label, g, style in (("quartic", q4, "--"), (f"K = {g_k(case)}", qc, "-")):
+        t = np.asarray(g["t"]) / g["period"]
+        q, tau = np.asarray(g["q"]), np.asarray(g["tau"])
+        for j in range(n):
+            axes[0].plot(t, q[:, j], style, color=colors[j], lw=1.2,
+                         label=f"q{j + 1}" if style == "-" else None)  # fmt: skip
+            axes[1].plot(t, tau[:, j], style, color=colors[j], lw=1.2)
+        axes[1].plot([], [], style, color="k", label=label)
+    axes[0].set_ylabel("absolute angle (rad)")
+    axes[1].set_ylabel("torque (N·m)")
+    axes[1].set_xlabel("t / T")
+    axes[0].legend(ncol=4, fontsize=7)
+    axes[1].legend(fontsize=8)
+    fig.suptitle(f"{case['mode']} at {case['speed']:g} m/s: quartic, C = {q4['criterion']:.4g} "
+                 f"(dashed); K = {g_k(case)}, C = {qc['criterion']:.4g} (solid)")  # fmt: skip
+    fig.tight_layout()
+    name = f"parametrization_{case['mode']}_{case['speed']:.1f}.png"
+    folder.mkdir(parents=True, exist_ok=True)
+    fig.savefig(folder / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
+def _sweep_figure(cases: list[dict], folder: Path, name: str) -> str | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    drawn = False
+    for mode, color in (("swing", "C0"), ("held", "C1"), ("bound", "C2")):
+        cs = sorted((c for c in cases if c["mode"] == mode), key=lambda c: c["speed"])
+        q = [(c["speed"], c["paper"]["criterion"]) for c in cs if c.get("paper", {}).get("success")]
+        k = [(c["speed"], _final(c)["criterion"]) for c in cs if _final(c) is not None]
+        if q:
+            ax.plot(*zip(*q, strict=True), "--o", color=color, ms=3, label=f"{mode}, quartic")
+            drawn = True
+        if k:
+            ax.plot(*zip(*k, strict=True), "-s", color=color, ms=3, label=f"{mode}, converged")
+    if not drawn:
+        plt.close(fig)
+        return None
+    ax.set_xlabel("V (m/s)")
+    ax.set_ylabel("criterion (N²·m·s)")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    folder.mkdir(parents=True, exist_ok=True)
+    fig.savefig(folder / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
+def g_k(case: dict) -> int:
+    """K of the stored converged gait (the figure's)."""
+    paths = case.get("converged", {}).get("paths") or {}
+    return int(paths.get("knots", 0))
+
+
+def _num(v: Any, fmt: str = ".4g") -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return format(v, fmt)
+
+
+def _cell(r: dict | None) -> str:
+    if r is None:
+        return ""
+    if not r["success"]:
+        return f"({_num(r['criterion'])}, infeasible)"
+    bad = r.get("verify_failures")
+    return _num(r["criterion"]) + (f" (verify: {', '.join(bad)})" if bad else "")
+
+
+#: how the study's text names each shipped family's knots and grid spacing
+KNOT_TEXT = {
+    "bspline": "evenly spaced interior knots",
+    "graded": "interior knots at `s = (1 - cos πu) / 2` of evenly spaced `u` (clustered "
+    "toward both ends of the step, where the optimal gaits bend hardest, just before "
+    "the impact)",
+}
+INSTANT_TEXT = {
+    "even": "",
+    "graded": " The instants are graded the same way (`grid.spacing: graded`: the "
+    "quadrature rule applied in `u`), so every knot is an instant and each knot span has "
+    "as many instants as any other.",
+}
+
+
+def edition(meta: dict) -> tuple[str, str]:
+    """The path family and grid spacing of a data file (``--set`` of its compute)."""
+    settings = meta.get("settings") or {}
+    return settings.get("paths.family", "bspline"), settings.get("grid.spacing", "even")
+
+
+def edition_text(meta: dict) -> str:
+    family, spacing = edition(meta)
+    knots = "graded knots" if family == "graded" else "even knots"
+    return f"`{family}` family ({knots}) on {spacing} instants"
+
+
+def _intro(meta: dict, cases: list[dict]) -> list[str]:
+    from armswing.gait.ladder.common import FIRST_RUNG_RISE
+    from armswing.gait.ladder.rungs import ladder_knots
+
+    family, spacing = edition(meta)
+    top = int(meta["max_knots"])
+    samples = max((c["rungs"][-1]["samples"] for c in cases if c.get("rungs")), default=0)
+    values = {
+        "{pct:g}": f"{meta['converged_pct']:g}",
+        "{first_rise:g}": f"{100.0 * FIRST_RUNG_RISE:g}",
+        "{family}": family,
+        "{knot_text}": KNOT_TEXT[family],
+        "{instant_text}": INSTANT_TEXT[spacing],
+        "{top_samples}": str(samples),
+        "{top_k}": str(top),
+        "{rung_list}": ", ".join(map(str, ladder_knots(top))),
+    }
+    out = []
+    for line in INTRO:
+        for key, value in values.items():
+            line = line.replace(key, value)
+        out.append(line)
+    return out
+
+
+def _top(case: dict) -> dict | None:
+    return case["rungs"][-1] if case.get("rungs") else None
+
+
+#: the opening sections of the page, with ``{name}`` fields (:func:`_intro`)
+INTRO = (Path(__file__).with_name("parametrization_intro.md")).read_text("utf-8").split("\n")
+
+
+def report(args: argparse.Namespace) -> int:
+    from armswing.gait.ladder.rungs import ladder_knots
+
+    data = json.loads(Path(args.data).read_text(encoding="utf-8"))
+    cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))
+    meta = data["meta"]
+    figs = Path(args.figures)
+    seen = {r["knots"] for c in cases for r in c.get("rungs", [])}
+    ks = sorted({0, *ladder_knots(meta["max_knots"]), *seen})
+    out = [
+        "# Beyond the paper's quartic paths: what the parametrization costs",
+        "",
+        "<!-- generated by scripts/make_parametrization.py report from "
+        "docs/data/parametrization.json; do not edit by hand -->",
+        "",
+        *_intro(meta, cases),
+        f"Computed at commit `{meta['commit']}`, {meta['started']} to "
+        f"{meta.get('finished', '(unfinished)')}{_recomputed(meta, cases)}, "
+        f"`solver.build: {meta['build']}`, "
+        f"IPOPT's wall-time limit {meta.get('max_wall_time', 120):g} s per solve, on a "
+        f"machine with {meta['cpus']} cores shared with other jobs. Every gait "
+        "passed the validity rules of the search (`success`) and `armswing-verify`'s "
+        "checks without simulation (dense re-check, cyclicity, record, criterion) "
+        "unless the table says otherwise.",
+        "",
+        *[f"{note}\n" for note in meta.get("notes", [])],
+        "## Criterion against K",
+        "",
+    ]
+    header = ("| mode | V (m/s) | quartic (51 instants) | "
+              + " | ".join(f"K = {k}" for k in ks)
+              + " | instants | constraint-only instants | stopped because |")  # fmt: skip
+    out += [header, "|" + " --- |" * (len(ks) + 6)]
+    for c in cases:
+        by_k = {r["knots"]: r for r in c.get("rungs", [])}
+        if c.get("failed"):
+            by_k.setdefault(c["failed"]["knots"], c["failed"])
+        top = _top(c)
+        cells = [_cell(by_k.get(k)) for k in ks]
+        stopped = c.get("stopped") or _so_far(c)
+        if "reached before convergence" in stopped and top is not None:
+            stopped += f"; K = {2 * top['knots'] + 1} not computed (out of time)"
+        out.append(
+            f"| {c['mode']} | {c['speed']:g} | {_cell(c.get('paper'))} | " + " | ".join(cells)
+            + f" | {top['samples'] if top else '-'} | "
+            f"{top['constraint_instants'] if top else '-'} | {stopped} |"
+        )  # fmt: skip
+    out += [
+        "",
+        "Criterion in N²·m·s. The K columns are all on the case's ladder grid "
+        "(instants) with its constraint-only instants; empty: not computed (converged "
+        "earlier). A rung in parentheses found no feasible optimum (the climb "
+        "stopped there; it is not part of the sequence).",
+        "",
+        "## What the quartic costs",
+        "",
+        "| mode | V (m/s) | quartic | converged (K) | quartic above converged | "
+        "arms' share quartic → converged | step length (m) quartic → converged |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    costs: dict[str, list[float]] = {}
+    for c in cases:
+        r0, rf = c.get("paper"), _final(c)
+        if rf is None or r0 is None or not r0["success"]:
+            out.append(f"| {c['mode']} | {c['speed']:g} | {_cell(r0)} | - | - | - | - |")
+            continue
+        cost = 100.0 * (r0["criterion"] / rf["criterion"] - 1.0)
+        standing = _standing(c)
+        if not standing:
+            costs.setdefault(c["mode"], []).append(100.0 * (1 - rf["criterion"] / r0["criterion"]))
+        s0 = 100.0 * r0["criterion_arms"] / r0["criterion"]
+        sf = 100.0 * rf["criterion_arms"] / rf["criterion"]
+        d0 = c["quartic"]["step_length"]
+        df = c.get("converged", c["quartic"])["step_length"]
+        out.append(
+            f"| {c['mode']} | {c['speed']:g} | {_num(r0['criterion'])} | "
+            f"{_num(rf['criterion'])} ({rf['knots']}{'; ' + standing if standing else ''}) | "
+            f"{cost:+.1f} % | {s0:.1f} % → {sf:.1f} % | {d0:.3f} → {df:.3f} |"
+        )
+    out += ["", "The last feasible rung of each case; where it says \"rose\" or \"not "
+            "converged\", that rung is only an upper bound on the optimum of its family "
+            "(which contains every rung below it, so \"rose\" names a lower gait of the "
+            "same family that IPOPT did not keep). Share of each mode's quartic criterion "
+            "that the restriction costs (1 - converged / quartic, the quartic on the "
+            "paper's grid), over the cases that converged without a rise:", ""]  # fmt: skip
+    for mode in sorted({c["mode"] for c in cases}):
+        vals = costs.get(mode, [])
+        if vals:
+            out.append(f"- {mode}: {min(vals):.1f} % to {max(vals):.1f} % over "
+                       f"{len(vals)} speed(s)")  # fmt: skip
+        else:
+            out.append(f"- {mode}: no case converged without a rise")
+    grid_effect = [
+        100.0 * (c["rungs"][0]["criterion"] / c["paper"]["criterion"] - 1.0)
+        for c in cases if c.get("rungs") and c["rungs"][0]["success"] and c.get("paper")
+    ]  # fmt: skip
+    if grid_effect:
+        out += ["", "The quartic on the ladder's grid against the paper's grid (the finer "
+                "grid's quadrature and constraints): "
+                f"{min(grid_effect):+.2f} % to {max(grid_effect):+.2f} %."]  # fmt: skip
+    out += _quadrature(cases)
+    rose = [c for c in cases if c.get("rises")]
+    out += ["", "Rungs whose criterion rose above the rung below (IPOPT left its "
+            "start's basin from every start): "
+            + (", ".join(f"{c['mode']} {c['speed']:g} at K = {c['rises']}" for c in rose)
+               or "none") + "."]  # fmt: skip
+    out += [
+        "",
+        "## The paper's claims, quartic against converged",
+        "",
+        "The five claims of docs/reproduction.md, decided by the same rules "
+        "(scripts/make_reproduction.py) on the speeds computed here only "
+        f"({', '.join(f'{v:g}' for v in meta['speeds'])} m/s), once on the quartic "
+        "optima and once on the converged ones (each case's last feasible rung: an "
+        "upper bound where the table above says rose or not converged). Claim 5's "
+        "shoulder-torque peaks are not part of the rule and are left out.",
+        "",
+    ]
+    out += _claims_table(_claims(_rows(cases, "quartic")), _claims(_rows(cases, "converged")))
+    out += ["", "## The gaits, quartic and converged", ""]
+    for c in cases:
+        name = _figure(c, figs)
+        if name:
+            out += [f"![{c['mode']} {c['speed']:g} m/s](figures/{name})", ""]
+    out += _previous_section(args, meta, cases)
+    out += _sweep_sections(args.sweep_data, figs, meta)
+    out += [
+        "## Solve time per K",
+        "",
+        "| mode | V (m/s) | K | instants | constraint-only instants | corrections per joint "
+        "| start | IPOPT iterations | solve time (s) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for c in cases:
+        for r in c.get("climb", [])[1:]:
+            out.append(f"| {c['mode']} | {c['speed']:g} | {r['knots']} | {r['samples']} | "
+                       f"{r['constraint_instants']} | {r['extra']} | previous rung (climb) | "
+                       f"{r['iterations']} | {r['solve_time_s']:.2f} |")  # fmt: skip
+    out += [
+        "",
+        "The climb's solves (each rung from the one below, on the ladder's grid; with "
+        "constraint generation, the iterations and time are those of the last solve, "
+        "the time of all its starts). Times exclude building the NLP's graph (once "
+        "per mode, K and set of constraint-only instants).",
+        "",
+    ]
+    missing = [f"{m} {v:g}" for m in meta["modes"] for v in meta["speeds"]
+               if not any(c["mode"] == m and c["speed"] == v and c.get("finished")
+                          for c in cases)]  # fmt: skip
+    if missing:
+        out += ["## Not computed", "", "These cases did not finish in the time we had: "
+                + ", ".join(missing) + ".", ""]  # fmt: skip
+    text = "\n".join(out)
+    Path(args.md).write_text(text, encoding="utf-8")
+    print(f"wrote {args.md}")
+    return 0
+
+
+def _recomputed(meta: dict, cases: list[dict]) -> str:
+    """Which cases were computed again at a later commit (their own ``commit``), and
+    with which build where it is not the run's: `` (…)``, or "" when none was."""
+    parts = _later_commits(meta, cases, "computed again")
+    return f" ({'; '.join(parts)})" if parts else ""
+
+
+def _later_commits(meta: dict, cases: list[dict], verb: str) -> list[str]:
+    """One phrase per later commit (and build, where it is not the run's) that
+    computed some of ``cases``: "held 1.1 ``verb`` at commit `…`"."""
+    later: dict[tuple[str, str], list[str]] = {}
+    for c in cases:
+        commit, build = c.get("commit", meta["commit"]), c.get("build", meta["build"])
+        if commit != meta["commit"]:
+            later.setdefault((commit, build), []).append(f"{c['mode']} {c['speed']:g}")
+    return [
+        f"{', '.join(names)} {verb} at commit `{commit}`"
+        + (f" with `solver.build: {build}`" if build != meta["build"] else "")
+        for (commit, build), names in later.items()
+    ]  # fmt: skip
+
+
+def _rungs_note(meta: dict, cases: list[dict]) -> str:
+    """How the sweep's own cases climbed, when ``--rungs`` chose the rungs."""
+    if not meta.get("rungs"):
+        return ""
+    steps = [int(k) for k in str(meta["rungs"]).split(",")]
+    reused = sorted({tuple(r["knots"] for r in c["rungs"]) for c in cases
+                     if c.get("reused") and c.get("rungs")})  # fmt: skip
+    text = f", with the rungs K = {', '.join(map(str, steps))} only above the quartic"
+    if len(steps) >= 2:
+        text += f", so the last refinement is K = {steps[-2]} → {steps[-1]}"
+    if reused:
+        text += (" (the study's cases, copied here, climbed K = "
+                 + "; ".join(", ".join(map(str, k[1:])) for k in reused) + ")")  # fmt: skip
+    return text
+
+
+def _copied_note(meta: dict, cases: list[dict]) -> str:
+    """Which of a sweep's cases are the study's, copied (``--reuse``), when the
+    rungs were not chosen (:func:`_rungs_note` says it then)."""
+    copied = [f"{c['mode']} {c['speed']:g}" for c in cases if c.get("reused")]
+    if not copied or meta.get("rungs"):
+        return ""
+    names = ", ".join(copied)
+    return f"; {len(copied)} of its {len(cases)} cases are the study's, copied ({names})"
+
+
+def _previous_section(args: argparse.Namespace, meta: dict, cases: list[dict]) -> list[str]:
+    """This edition's ladders beside an earlier edition's (another family or spacing)
+    on the same cases, when ``--previous-data`` names one."""
+    path = Path(args.previous_data) if args.previous_data else None
+    if path is None or not path.is_file():
+        return []
+    old = json.loads(path.read_text(encoding="utf-8"))
+    if edition(old["meta"]) == edition(meta):
+        return []
+    before = {(c["mode"], c["speed"]): c for c in old["cases"]}
+    out = [
+        f"## Against the previous edition ({edition_text(old['meta'])})",
+        "",
+        f"The same cases with the {edition_text(old['meta'])} (commit "
+        f"`{old['meta']['commit']}`, top rung K = {old['meta']['max_knots']}) against this "
+        f"page's {edition_text(meta)}: the last rung, its criterion and the drop of the "
+        "last refinement.",
+        "",
+        "| mode | V (m/s) | previous: K | criterion | last drop | this edition: K | "
+        "criterion | last drop |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for c in cases:
+        b = before.get((c["mode"], c["speed"]))
+        if b is None:
+            continue
+        cells = []
+        for case in (b, c):
+            f, drop = _final(case), case.get("last_drop_pct")
+            cells += [str(f["knots"]) if f else "-", _num(f["criterion"]) if f else "-",
+                      f"{drop:.2f} %" if drop is not None else "-"]  # fmt: skip
+        out.append(f"| {c['mode']} | {c['speed']:g} | " + " | ".join(cells) + " |")
+    return [*out, ""]
+
+
+def _sweep_sections(paths: list[str], figs: Path, study: dict) -> list[str]:
+    """A section per sweep data file of ``paths`` that exists, this page's edition
+    first (:func:`_sweep_section`)."""
+    found = [json.loads(Path(p).read_text(encoding="utf-8")) for p in paths if Path(p).is_file()]
+    if not found:
+        return ["## The sweep over the paper's speeds", "",
+                "Not computed: there was no time for it in this session.", ""]  # fmt: skip
+    found.sort(key=lambda d: edition(d["meta"]) != edition(study))
+    current = edition(found[0]["meta"]) == edition(study)
+    out: list[str] = []
+    for i, data in enumerate(found):
+        name = "parametrization_sweep.png" if i == 0 else f"parametrization_sweep_{i}.png"
+        out += _sweep_section(data, figs, study, current, name)
+    return out
+
+
+def _sweep_section(data: dict, figs: Path, study: dict, current: bool, figure: str) -> list[str]:
+    """The sweep over the paper's speeds with the converged family of ``data``;
+    ``current``: a sweep of the study's own edition is on the page too."""
+    cases = sorted(data["cases"], key=lambda c: (c["mode"], c["speed"]))
+    meta = data["meta"]
+    top_k: dict[str, int] = {}
+    for c in cases:
+        for r in c.get("rungs", []):
+            top_k[c["mode"]] = max(top_k.get(c["mode"], 0), r["knots"])
+    tops = ", ".join(f"{m}: K = {k}" for m, k in sorted(top_k.items()))
+    ended = "the K at which its study cases ended"
+    caveat, title = [], "## The sweep over the paper's speeds"
+    if edition(meta) != edition(study):
+        ended = "the K at which the previous edition's study cases ended"
+        title += ", previous edition"
+        rest = (
+            "the sweep with this page's family is the one above, so far as it was computed"
+            if current
+            else "the sweep with this page's family was not computed in the time we had"
+        )
+        caveat = ["", f"This sweep is of the previous edition: the {edition_text(meta)}, "
+                  f"not this page's {edition_text(study)}; {rest}."]  # fmt: skip
+    own = [c for c in cases if not c.get("reused")]  # (a copied case keeps its study's commit)
+    later = "".join(f"; {p}" for p in _later_commits(meta, own, "finished by a later run"))
+    out = [
+        title,
+        "",
+        f"Each mode climbs the ladder of the {edition_text(meta)}, from the thorough "
+        f"sweep's quartic optimum, up to {ended} ({tops}), on one problem per case as above"
+        + _rungs_note(meta, cases)
+        + _copied_note(meta, cases)
+        + f" (computed at commit `{meta['commit']}`, {meta['started']} to "
+        f"{_sweep_end(meta, cases)}, `solver.build: {meta['build']}`{later}).",
+        *caveat,
+        "",
+        "| mode | V (m/s) | quartic | converged (K) | quartic above converged | stopped because |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for c in cases:
+        r0, rf = c.get("paper"), _final(c)
+        if rf is None or r0 is None or not r0["success"]:
+            out.append(f"| {c['mode']} | {c['speed']:g} | {_cell(r0)} | - | - | "
+                       f"{c.get('stopped') or _so_far(c)} |")  # fmt: skip
+            continue
+        cost = 100.0 * (r0["criterion"] / rf["criterion"] - 1.0)
+        flag = _standing(c)
+        bound = "" if not flag else " (upper bound" + (f"; {flag})" if "rose" in flag else ")")
+        out.append(f"| {c['mode']} | {c['speed']:g} | {_num(r0['criterion'])} | "
+                   f"{_cell(rf)} ({rf['knots']}){bound} | {cost:+.1f} % | "
+                   f"{c.get('stopped', '')} |")  # fmt: skip
+    for c in cases:
+        if not c.get("rises"):
+            continue
+        seq = ", ".join(f"K = {r['knots']}: {_num(r['criterion'])}" for r in c["rungs"])
+        climb = ", ".join(f"K = {r['knots']}: {_num(r['criterion'])} "
+                          f"({r['constraint_instants']} instants)" for r in c["climb"])  # fmt: skip
+        good = [(r["knots"], r["criterion"]) for r in c["rungs"] if r["success"]]
+        low = _below_last(good)
+        value = ("The top rung is the lowest of them, so the value in the table stands."
+                 if low is None else
+                 f"The value in the table is the top rung's, above K = {low[0]}'s "
+                 f"{_num(low[1])}: an upper bound, not a converged value.")  # fmt: skip
+        out += ["", f"{c['mode']} at {c['speed']:g} m/s rose at K = "
+                f"{', '.join(map(str, c['rises']))}: on the common problem "
+                f"({c['rungs'][-1]['constraint_instants']} constraint-only instants) {seq}; "
+                f"the climb, before the instants that later rungs needed: {climb}. "
+                + value]  # fmt: skip
+    out += _quadrature(cases)
+    name = _sweep_figure(cases, figs, figure)
+    if name:
+        out += ["", f"![criterion against speed, quartic and converged](figures/{name})"]
+    speeds = sorted({c["speed"] for c in cases})
+    out += ["", "The five claims decided on every speed of this sweep "
+            f"({', '.join(f'{v:g}' for v in speeds)} m/s):", ""]  # fmt: skip
+    out += _claims_table(_claims(_rows(cases, "quartic")), _claims(_rows(cases, "converged")))
+    missing = [f"{m} {v:g}" for m in meta["modes"] for v in meta["speeds"]
+               if not any(c["mode"] == m and c["speed"] == v and c.get("finished")
+                          for c in cases)]  # fmt: skip
+    if missing:
+        out += ["", "Not computed in the time we had: " + ", ".join(missing) + "."]
+    return [*out, ""]
