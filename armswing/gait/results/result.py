@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from armswing.trajectory import TrajectoryLayout
 from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
+from armswing.trajectory import TrajectoryLayout
 
 
 @dataclass

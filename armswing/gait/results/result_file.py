@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 
 from armswing.gait.results.result import GaitResult, StartOutcome
-from armswing.trajectory import TrajectoryLayout
 from armswing.modes import arm_mode, mode_names
+from armswing.trajectory import TrajectoryLayout
 
 __all__ = [
     "MAX_FILE_BYTES",
