@@ -17,6 +17,7 @@ import numpy as np
 from armswing.config import (
     Config,
 )
+from armswing.model.indices import ARMS, N_ARMS, TRUNK
 from armswing.sweep.errors import SweepError
 from armswing.sweep.values import kind, one_line
 
@@ -82,9 +83,10 @@ def arm_excursion(result: Any) -> float | None:
     """rad, the largest ``|q_arm - q_trunk|`` along a 9-link gait's optimized instants
     (None for bound or without a trajectory)."""
     traj = np.asarray(result.trajectory, dtype=float)
-    if result.n != 8 or traj.ndim != 2 or traj.shape[0] == 0:
+    if result.n != N_ARMS or traj.ndim != 2 or traj.shape[0] == 0:
         return None
-    return float(np.max(np.abs(traj[:, 6:8] - traj[:, [2]])))
+    q = result.trajectory_layout.unpack(traj)["q"]
+    return float(np.max(np.abs(q[:, list(ARMS)] - q[:, [TRUNK]])))
 
 
 def _finite(value: object) -> float | None:

@@ -17,6 +17,7 @@ import numpy as np
 
 from armswing.gait.nlp.layout import DecisionLayout
 from armswing.gait.nlp.modes import coordinates
+from armswing.model.indices import N_ARMS, N_BOUND, TRUNK
 
 #: two optima of one search are the same when their criteria agree to this
 #: (relative) and their step lengths to DISTINCT_STEP (m)
@@ -45,15 +46,16 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
     out = np.empty(dst.size)
     q = dst.unpack(np.arange(dst.size))
     out[q.d], out[q.hip], out[q.trunk] = p.d, p.hip, p.trunk
-    if n_to == 8:  # arms locked to the trunk
+    trunk_twice = [TRUNK, TRUNK]
+    if n_to == N_ARMS:  # arms locked to the trunk
         out[q.arms] = [p.trunk, p.trunk]
-        out[q.dq_minus] = [*p.dq_minus, p.dq_minus[2], p.dq_minus[2]]
-        out[q.q_int] = [*p.q_int, p.q_int[2], p.q_int[2]]
+        out[q.dq_minus] = np.append(p.dq_minus, p.dq_minus[trunk_twice])
+        out[q.q_int] = np.append(p.q_int, p.q_int[trunk_twice])
     else:  # arms merged into the trunk
-        out[q.dq_minus] = p.dq_minus[:6]
-        out[q.q_int] = p.q_int[:6]
+        out[q.dq_minus] = p.dq_minus[:N_BOUND]
+        out[q.q_int] = p.q_int[:N_BOUND]
     a = src.extra_matrix(x)  # the corrections: the arms' follow the trunk's
-    out[q.extra] = (np.vstack([a, a[2], a[2]]) if n_to == 8 else a[:6]).ravel()
+    out[q.extra] = (np.vstack([a, a[trunk_twice]]) if n_to == N_ARMS else a[:N_BOUND]).ravel()
     return out
 
 

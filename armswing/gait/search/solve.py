@@ -119,17 +119,17 @@ def solve(
 
     run = _Runner(problem, V, log, progress, carry_multipliers, structured_derivatives)
     corrections = problem.family.extra > 0  # (a search there is mended between the instants)
-    cold = [i for i, (_, origin) in enumerate(points) if not _is_optimum(origin)]
-    for i, (x0, origin) in enumerate(points):
-        if _is_optimum(origin):  # an optimum of a neighbouring problem: start as a refinement
-            plain = problem.plain_problem() if origin.startswith("seed:") else None
-            before = None if plain is None else run.pre_solve(plain, x0)
-            start = x0 if before is None or not np.all(np.isfinite(before.x)) else before.x
-            box = radii.get(i)
-            if i in duals and carry_multipliers:
-                run.full(i, origin, start, before, options="warm", duals=duals[i], radius=box)
-            else:
-                run.full(i, origin, start, before, options="refine", radius=box)
+    neighbours = len(warm) + len(seeds)  # optima of neighbouring problems: refined at once
+    cold = list(range(neighbours, len(points)))
+    for i, (x0, origin) in enumerate(points[:neighbours]):
+        plain = problem.plain_problem() if i >= len(warm) else None  # a seed: plain grid first
+        before = None if plain is None else run.pre_solve(plain, x0)
+        start = x0 if before is None or not np.all(np.isfinite(before.x)) else before.x
+        box = radii.get(i)
+        if i in duals and carry_multipliers:
+            run.full(i, origin, start, before, options="warm", duals=duals[i], radius=box)
+        else:
+            run.full(i, origin, start, before, options="refine", radius=box)
     screen = problem.screening_problem() if cold else None
     if screen is None:
         for i in cold:
@@ -228,12 +228,6 @@ def mended_between(problem, V: float, result: GaitResult, progress=None, log=Non
     mended.search = {**result.search, "constraint_instants": on.constraint_instants.tolist(),
                      "best_share": optima.best_share(mended.optima, mended.starts)}  # fmt: skip
     return mended
-
-
-def _is_optimum(origin: str) -> bool:
-    """Whether a start of this origin is an optimum of a neighbouring problem (a warm
-    start or a cross-mode seed), solved on the full grid at once."""
-    return origin == "warm" or origin.startswith("seed:")
 
 
 def refine_choice(
