@@ -23,6 +23,14 @@ COMMON_PASSES = 3
 #: bound against the quartic optimum (:func:`quartic_on`).
 FIRST_RUNG_RISE = 1e-3
 
+#: the starts that rescue a rung which left its basin (:func:`rescue_tries`,
+#: :func:`quartic_on`), by the name a :class:`Rung` records as its ``start``
+RESCUES = frozenset(
+    f"{anchor}, {how}"
+    for anchor in ("previous rung", "own optimum", "quartic")
+    for how in ("point alone", "trust region")
+)
+
 
 class CommonStarts:
     """The starts of one rung of the common phase, each kept as it is made.
@@ -300,7 +308,7 @@ def _kept(stored: Rung | None, own: Rung, problem, first: bool) -> bool:
     rung and was not rescued, one this phase would not rescue (:func:`_left_basin`)."""
     if stored is None or stored.knots != own.knots or stored.problem is not problem:
         return False
-    rescued = ", " in stored.start  # (the names of rescue_tries's starts)
+    rescued = stored.start in RESCUES
     return not (first and not rescued and _left_basin(stored.result, None, own))
 
 

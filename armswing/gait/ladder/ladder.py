@@ -23,7 +23,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from armswing.gait.ladder.common import _risen, common_phase, quartic_on, rises
+from armswing.gait.ladder.common import RESCUES, _risen, common_phase, quartic_on, rises
 from armswing.gait.ladder.records import Ladder, Resume, ResumeError, Rung
 from armswing.gait.ladder.rungs import Rungs, ladder_knots, rung_config
 from armswing.gait.paths.families import sampled_config
@@ -55,7 +55,7 @@ def _transfer_left(first: Rung, paper) -> bool:
     """Whether the climb's first rung, the quartic on the ladder's grid, left the basin
     of the quartic optimum ``paper``: infeasible, or more than :data:`FIRST_RUNG_RISE`
     above it, and not already one of :func:`quartic_on`'s rescue starts."""
-    return ", " not in first.start and _risen(first.result, paper)
+    return first.start not in RESCUES and _risen(first.result, paper)
 
 
 def common_samples(config, knots: list[int]) -> int:
