@@ -134,7 +134,7 @@ class GaitProblem:
         self._plain: GaitProblem | None = None
         self._sole: ca.Function | None = None
         self._cartesian: ca.Function | None = None
-        self.solvers: dict = {}  # IPOPT solvers, compiled library, transcription (gait.solve)
+        self.solvers: dict = {}  # IPOPT solvers, library, transcription (backend.ipopt)
 
     def screening_problem(self) -> GaitProblem | None:
         """The same problem on the coarser screening grid (``solver.screen_samples``
@@ -147,12 +147,8 @@ class GaitProblem:
             # the screening grid's optima are only starting points: clearance at its
             # instants only (the refinement enforces the full grid's)
             grid = dataclasses.replace(self.config.grid, samples=samples, clearance_factor=1)
-            coarse = GaitProblem(
-                dataclasses.replace(self.config, grid=grid), self.biped, scale_samples=False
-            )
-            coarse._user_path = list(self._user_path)
-            coarse._user_impact = list(self._user_impact)
-            self._screening = coarse
+            config = dataclasses.replace(self.config, grid=grid)
+            self._screening = self._variant(config, scale_samples=False)
         return self._screening
 
     def plain_problem(self) -> GaitProblem | None:
@@ -167,21 +163,20 @@ class GaitProblem:
             return None
         if self._plain is None:
             grid = dataclasses.replace(self.config.grid, clearance_factor=1)
-            plain = GaitProblem(dataclasses.replace(self.config, grid=grid), self.biped,
-                                constraint_instants=self.constraint_instants)  # fmt: skip
-            plain._user_path = list(self._user_path)
-            plain._user_impact = list(self._user_impact)
-            self._plain = plain
+            config = dataclasses.replace(self.config, grid=grid)
+            self._plain = self._variant(config, constraint_instants=self.constraint_instants)
         return self._plain
 
     def with_constraint_instants(self, instants: Sequence[float]) -> GaitProblem:
         """The same problem (model, grid, user constraints) with its
         :attr:`constraint_instants` and ``instants`` as constraint-only instants."""
         both = np.concatenate([self.constraint_instants, np.asarray(instants, dtype=float)])
-        other = GaitProblem(self.config, self.biped, scale_samples=False,
-                            constraint_instants=both)  # fmt: skip
-        other._user_path = list(self._user_path)
-        other._user_impact = list(self._user_impact)
+        return self._variant(self.config, scale_samples=False, constraint_instants=both)
+
+    def _variant(self, config, **options) -> GaitProblem:
+        """A problem on ``config`` with this one's model and user constraints."""
+        other = GaitProblem(config, self.biped, **options)
+        other._user_path, other._user_impact = list(self._user_path), list(self._user_impact)
         return other
 
     # -------------------------------------------------------- user constraints
