@@ -344,7 +344,7 @@ def test_a_searched_family_optimum_broken_between_the_instants_is_mended(small):
     added = result.search["constraint_instants"]
     assert added and all(0.0 < s < 1.0 for s in added)
     assert dense_check(problem, np.array(result.params), 0.8).worst <= 1.0
-    assert result.optima[0]["success"] and result.optima[0]["constraint_instants"] == len(added)
+    assert result.optima[0].success and result.optima[0].constraint_instants == len(added)
     assert "mended between the instants" in result.message
     before = problem.evaluate(np.array(result.params), 0.8).criterion
     assert result.criterion == pytest.approx(before, rel=1e-9)  # (the same quadrature)

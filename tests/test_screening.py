@@ -7,6 +7,7 @@ refinements fail the solver must fall back to full-grid solves.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -93,6 +94,10 @@ def test_screening_record_survives_the_result_file(screened_and_direct, tmp_path
     back = load_result(result.write(tmp_path / "r"))
     assert [s.stage for s in back.starts] == [s.stage for s in result.starts]
     assert back.starts[back.best_start].screen == result.starts[result.best_start].screen
+    # the typed optima come back equal, written as before (no key for an unmended one)
+    assert back.optima == result.optima and back.optima[0].constraint_instants is None
+    written = json.loads((tmp_path / "r" / "result.json").read_text())["optima"]
+    assert set(written[0]) == {"criterion", "step_length", "success", "reason", "starts", "origins"}
 
 
 def test_failed_refinements_fall_back_to_full_grid_solves(monkeypatch):

@@ -172,8 +172,8 @@ def test_distinct_optima_groups_and_counts_screened_duplicates():
     ]
     steps = {0: 0.30, 1: 0.3001, 2: 0.40, 3: 0.2}
     optima = distinct_optima(outs, steps)
-    assert [o["criterion"] for o in optima] == [10.0, 12.0, 9.0]
-    assert optima[0]["starts"] == [0, 1] and optima[2]["success"] is False
+    assert [o.criterion for o in optima] == [10.0, 12.0, 9.0]
+    assert optima[0].starts == [0, 1] and optima[2].success is False
     assert best_share(optima, outs) == pytest.approx(3 / 5)
 
 

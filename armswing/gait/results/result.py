@@ -44,6 +44,22 @@ class StartOutcome:
 
 
 @dataclass
+class Optimum:
+    """One distinct optimum a search reached on the full grid (an entry of ``optima``)."""
+
+    criterion: float = math.nan
+    step_length: float = math.nan
+    success: bool = False
+    reason: str | None = None
+    """Why it is not a gait (IPOPT's status, a rule broken); None for a gait."""
+    starts: list[int] = field(default_factory=list)
+    """The starts that reached it, and their ``origins``."""
+    origins: list[str] = field(default_factory=list)
+    constraint_instants: int | None = None
+    """The constraint-only instants it was mended with; None (not written) if it was not."""
+
+
+@dataclass
 class GaitResult:
     """An optimized gait (the best start) with everything needed to check it.
 
@@ -79,7 +95,7 @@ class GaitResult:
     dX_plus: list[float]
     impulse: list[float]
     config: dict[str, Any]
-    optima: list[dict[str, Any]] = field(default_factory=list)
+    optima: list[Optimum] = field(default_factory=list)
     """The distinct optima the search reached on the full grid, best first
     (:func:`armswing.gait.search.optima.distinct_optima`); empty in older result files."""
     search: dict[str, Any] = field(default_factory=dict)
@@ -101,6 +117,9 @@ class GaitResult:
         data = asdict(replace(self, duals=None))
         for runtime in ("trajectory", "trajectory_t", "duals"):
             data.pop(runtime)
+        for o in data["optima"]:  # (written only for a mended optimum)
+            if o["constraint_instants"] is None:
+                del o["constraint_instants"]
         return _finite(data)
 
     @property
@@ -199,24 +218,18 @@ class GaitResult:
         return 100.0 * self.criterion_arms / self.criterion if self.criterion else 0.0
 
 
-def _optimum_line(o: Any) -> str:
-    """One line of the summary for an entry of ``optima`` (any JSON value)."""
-    if not isinstance(o, dict):
-        return "    (unreadable entry)"
+def _optimum_line(o: Optimum) -> str:
+    """One line of the summary for an entry of ``optima``."""
 
-    def number(key: str, fmt: str) -> str:
-        v = o.get(key)
-        ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-        return format(v, fmt) if ok else "-"
+    def number(v: float, fmt: str) -> str:
+        return format(v, fmt) if math.isfinite(v) else "-"
 
-    starts = o.get("starts")
-    count = len(starts) if isinstance(starts, list) else "?"
-    verdict = "feasible" if o.get("success") is True else f"not a gait: {o.get('reason')}"
-    added = o.get("constraint_instants")
-    if o.get("success") is True and isinstance(added, int) and added > 0:
+    verdict = "feasible" if o.success else f"not a gait: {o.reason}"
+    if o.success and o.constraint_instants:
+        added = o.constraint_instants
         verdict += f" (mended between the instants: {added} constraint-only instant(s))"
-    return (f"    C {number('criterion', '<12.6g')} d {number('step_length', '.4f')} m  "
-            f"{count} start(s)  {verdict}")  # fmt: skip
+    return (f"    C {number(o.criterion, '<12.6g')} d {number(o.step_length, '.4f')} m  "
+            f"{len(o.starts)} start(s)  {verdict}")  # fmt: skip
 
 
 def _finite(obj: Any) -> Any:

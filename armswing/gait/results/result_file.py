@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from armswing.gait.results.result import GaitResult, StartOutcome
+from armswing.gait.results.result import GaitResult, Optimum, StartOutcome
 from armswing.modes import arm_mode, mode_names
 from armswing.trajectory import TrajectoryLayout
 
@@ -127,8 +127,8 @@ def _check(value: object, hint: Any, key: str, source: str) -> Any:
             raise ResultFileError(source, key, "a mapping", describe(value))
         item = args[1] if len(args) == 2 else Any
         return {k: _check(v, item, f"{key}.{k}", source) for k, v in value.items()}
-    if hint is StartOutcome:
-        return StartOutcome(**_fields(StartOutcome, value, key, source))
+    if hint in (StartOutcome, Optimum):
+        return hint(**_fields(hint, value, key, source))
     return value
 
 

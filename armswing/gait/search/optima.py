@@ -17,6 +17,7 @@ import numpy as np
 
 from armswing.gait.nlp.layout import DecisionLayout
 from armswing.gait.nlp.modes import coordinates
+from armswing.gait.results.result import Optimum
 from armswing.model.indices import N_ARMS, N_BOUND, TRUNK
 
 #: two optima of one search are the same when their criteria agree to this
@@ -59,7 +60,7 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
     return out
 
 
-def distinct_optima(outcomes: Sequence, step_lengths: dict[int, float]) -> list[dict]:
+def distinct_optima(outcomes: Sequence, step_lengths: dict[int, float]) -> list[Optimum]:
     """The distinct optima a search reached on the full grid, best first.
 
     Parameters
@@ -71,47 +72,43 @@ def distinct_optima(outcomes: Sequence, step_lengths: dict[int, float]) -> list[
 
     Returns
     -------
-    list of dict
-        ``criterion``, ``step_length``, ``success``, ``reason`` (why not a
-        success, or None), ``starts`` (indices of the starts that reached it),
-        ``origins``; successful optima before failed ones, each group by criterion.
+    list of Optimum
+        Successful optima before failed ones, each group by criterion.
     """
     reached = [
         o for o in outcomes
         if o.criterion is not None and math.isfinite(o.criterion) and o.index in step_lengths
     ]  # fmt: skip
     reached.sort(key=lambda o: (not o.success, o.criterion, o.index))
-    groups: list[dict] = []
+    groups: list[Optimum] = []
     for o in reached:
         d = float(step_lengths[o.index])
         for g in groups:
-            scale = max(1.0, abs(g["criterion"]))
+            scale = max(1.0, abs(g.criterion))
             same = (
-                g["success"] == o.success
-                and abs(g["criterion"] - o.criterion) <= DISTINCT_CRITERION * scale
-                and abs(g["step_length"] - d) <= DISTINCT_STEP
+                g.success == o.success
+                and abs(g.criterion - o.criterion) <= DISTINCT_CRITERION * scale
+                and abs(g.step_length - d) <= DISTINCT_STEP
             )
             if same:
-                g["starts"].append(o.index)
-                g["origins"].append(o.origin)
+                g.starts.append(o.index)
+                g.origins.append(o.origin)
                 break
         else:
-            groups.append({
-                "criterion": float(o.criterion), "step_length": d, "success": bool(o.success),
-                "reason": o.reason, "starts": [o.index], "origins": [o.origin],
-            })  # fmt: skip
+            groups.append(Optimum(float(o.criterion), d, bool(o.success), o.reason,
+                                  [o.index], [o.origin]))  # fmt: skip
     return groups
 
 
-def best_share(optima: Sequence[dict], outcomes: Sequence) -> float | None:
+def best_share(optima: Sequence[Optimum], outcomes: Sequence) -> float | None:
     """Share of a search's starts that reached its best optimum (None: no success).
 
     A start screened out as "same screened optimum as start j" counts as having
     reached whatever ``j`` reached on the full grid.
     """
-    if not optima or not optima[0]["success"] or not outcomes:
+    if not optima or not optima[0].success or not outcomes:
         return None
-    best = set(optima[0]["starts"])
+    best = set(optima[0].starts)
     reached = len(best)
     for o in outcomes:
         j = same_screened_as(o.status)

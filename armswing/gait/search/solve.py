@@ -25,7 +25,7 @@ from armswing.gait.nlp.problem import GaitProblem
 from armswing.gait.nlp.records import Evaluation
 from armswing.gait.results.assemble import assemble_result, failed_result
 from armswing.gait.results.records import Candidate, ScreenRecord
-from armswing.gait.results.result import GaitResult, StartOutcome
+from armswing.gait.results.result import GaitResult, Optimum, StartOutcome
 from armswing.gait.search import optima
 from armswing.gait.search.between import enforce_between, repairable
 from armswing.gait.search.starts import starting_points
@@ -218,12 +218,11 @@ def mended_between(problem, V: float, result: GaitResult, progress=None, log=Non
     mended.message = (f"start {result.best_start}'s optimum, mended between the instants "
                       f"({on.constraint_instants.size} constraint-only instant(s))")  # fmt: skip
     # the optimum it was mended from, now a gait: the same starts reached it
-    source = next((o for o in result.optima if result.best_start in o["starts"]), None)
-    reached = [*(source["starts"] if source else [result.best_start]), mended.best_start]
-    origins = [*(source["origins"] if source else []), "warm"]
-    mended.optima = [{"criterion": float(mended.criterion), "step_length": mended.step_length,
-                      "success": True, "reason": None, "starts": reached, "origins": origins,
-                      "constraint_instants": int(on.constraint_instants.size)},
+    source = next((o for o in result.optima if result.best_start in o.starts), None)
+    reached = [*(source.starts if source else [result.best_start]), mended.best_start]
+    origins = [*(source.origins if source else []), "warm"]
+    mended.optima = [Optimum(float(mended.criterion), mended.step_length, True, None, reached,
+                             origins, int(on.constraint_instants.size)),
                      *(o for o in result.optima if o is not source)]  # fmt: skip
     mended.search = {**result.search, "constraint_instants": on.constraint_instants.tolist(),
                      "best_share": optima.best_share(mended.optima, mended.starts)}  # fmt: skip
