@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 export OMP_NUM_THREADS ?= 1
 export MPLBACKEND ?= Agg
 
-.PHONY: run test lint format sweep sweep-smoke reproduction bench clean
+.PHONY: run test lint format sweep sweep-smoke reproduction atlas bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -43,6 +43,11 @@ clean:
 
 sweep-smoke: $(STAMP)
 	$(BIN)/armswing-sweep configs/sweep_smoke.yaml --force
+
+# the shipped atlas of the default configuration (docs/atlas.md)
+atlas: $(STAMP)
+	$(BIN)/armswing-atlas configs/swing_0.8.yaml --modes swing held bound --out results/atlas --workers 2 --resume
+	cp results/atlas/atlas.json armswing/gait/search/atlas.json
 
 reproduction: $(STAMP)
 	$(BIN)/armswing-sweep configs/sweep_paper.yaml --resume

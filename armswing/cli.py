@@ -111,8 +111,11 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool, init=None):
 
     problem = GaitProblem(config)
     if not quiet:
-        print(f"{config.name}: mode {config.mode}, {config.solver.search} search, "
-              f"{generated_starts(config.solver)} starts, "
+        atlas = (
+            "" if config.solver.atlas == "none" else f" from the atlas ({config.solver.atlas}) and"
+        )
+        print(f"{config.name}: mode {config.mode}, {config.solver.search} search,{atlas} "
+              f"{generated_starts(config.solver)[1]} generated starts at most, "
               f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
 
     def log(line: str) -> None:

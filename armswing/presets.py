@@ -14,6 +14,7 @@ place (the configuration checks their names, the search follows them).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 
@@ -48,9 +49,14 @@ def preset(solver_cfg) -> SearchPreset:
     return PRESETS[solver_cfg.search]
 
 
-def generated_starts(solver_cfg) -> int:
-    """Number of generated starts of a ``solver`` section under its preset."""
-    return int(solver_cfg.starts) * preset(solver_cfg).starts_factor
+def generated_starts(solver_cfg, from_atlas: int = 0) -> tuple[int, int]:
+    """How many starts a search generates, beside ``from_atlas`` starts taken from an
+    atlas: ``(quick, total)``. The atlas's starts count among ``solver.starts``, of
+    which at least a quarter are generated (``quick``); a preset with more starts
+    generates ``starts_factor - 1`` times ``solver.starts`` more (``total``)."""
+    starts = int(solver_cfg.starts)
+    quick = max(starts - from_atlas, math.ceil(starts / 4))
+    return quick, quick + (preset(solver_cfg).starts_factor - 1) * starts
 
 
 def refinements(solver_cfg) -> int:

@@ -38,6 +38,7 @@ except ImportError:  # run from a checkout without installing the package
 
 sys.path.insert(0, str(ROOT / "scripts"))
 
+from reproduction_atlas import atlas_section  # noqa: E402
 from reproduction_claims import (  # noqa: E402
     HUMAN_SPEED,
     SWEEPS,
@@ -54,6 +55,8 @@ from reproduction_claims import (  # noqa: E402
     pct,
 )
 
+from armswing.atlas.figures import atlas_figures  # noqa: E402
+from armswing.gait.search.branches import SHIPPED, AtlasFileError, load_atlas  # noqa: E402
 from armswing.presets import PRESETS  # noqa: E402
 from armswing.sweep_plots import (  # noqa: E402
     HUMAN_RELATIVE,
@@ -320,7 +323,7 @@ def write_figures(sweeps: Mapping[str, Sweep | None], folder: Path, md: Path) ->
 
 
 def report(sweeps: Mapping[str, Sweep | None], figures: Mapping[str, str],
-           notes: Mapping[str, str]) -> str:  # fmt: skip
+           notes: Mapping[str, str], atlas: str = "") -> str:  # fmt: skip
     paper = sweeps.get("paper")
     parts = [
         "# Reproduction of Kaddar, Aoustin and Chevallereau (ESDA 2012)",
@@ -336,10 +339,27 @@ def report(sweeps: Mapping[str, Sweep | None], figures: Mapping[str, str],
         )
     else:
         parts.append(paper_section(paper, figures, notes))
+    if atlas:
+        parts += [atlas, note(notes, "atlas", "what the branches change in the verdicts.")]
     for key in ("epsilon", "kappa", "step"):
         parts.append(sensitivity_section(key, sweeps.get(key), paper, figures, notes))
     parts += ["## Conclusion", note(notes, "conclusion", "what reproduces and what does not.")]
     return "\n\n".join(parts) + "\n"
+
+
+def on_atlas(path: Path, folder: Path, md: Path) -> str:
+    """The section of the claims decided on the atlas in ``path`` ("" without one),
+    its figures written into ``folder``."""
+    try:
+        atlas = load_atlas(path)
+    except AtlasFileError:
+        return ""
+    folder.mkdir(parents=True, exist_ok=True)
+    links = {p.stem: Path(os.path.relpath(p, md.parent)).as_posix()
+             for p in atlas_figures(atlas, folder)}  # fmt: skip
+    return atlas_section(
+        atlas, lambda rows: paper_claims(Sweep("atlas", ROOT, {"cases": rows})), links
+    )
 
 
 def read_notes(path: Path) -> dict[str, str]:
@@ -360,6 +380,9 @@ def parser() -> argparse.ArgumentParser:
                     help="YAML of the discussion texts")  # fmt: skip
     ap.add_argument("--md", type=Path, default=ROOT / "docs" / "reproduction.md")
     ap.add_argument("--figures", type=Path, default=ROOT / "docs" / "figures")
+    ap.add_argument(
+        "--atlas", type=Path, default=SHIPPED, help="atlas file (default: the shipped one)"
+    )
     ap.add_argument("--dry-run", action="store_true", help="print the report, write no file")
     return ap
 
@@ -374,13 +397,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.dry_run:
         with tempfile.TemporaryDirectory() as tmp:
             figures = write_figures(sweeps, Path(tmp) / "figures", args.md)
-            print(report(sweeps, figures, notes), end="")
+            print(report(sweeps, figures, notes, on_atlas(args.atlas, Path(tmp), args.md)), end="")
         return 0
     figures = write_figures(sweeps, args.figures, args.md)
     args.md.parent.mkdir(parents=True, exist_ok=True)
     from armswing.io import atomic_write_text
 
-    atomic_write_text(args.md, report(sweeps, figures, notes))
+    text = report(sweeps, figures, notes, on_atlas(args.atlas, args.figures, args.md))
+    atomic_write_text(args.md, text)
     print(f"wrote {args.md} and {len(figures)} figures in {args.figures}/")
     return 0
 

@@ -14,12 +14,13 @@ os.environ["ARMSWING_BACKGROUND_COMPILE"] = "0"
 #: the shipped configurations
 SHIPPED = Path(__file__).resolve().parents[1] / "configs"
 
-#: a small, quick problem: 21 instants, the sx build, one start, no screening
+#: a small, quick problem: 21 instants, the sx build, one start, no screening, no atlas
 SMALL = {
     "grid.samples": 21,
     "solver.build": "sx",
     "solver.starts": 1,
     "solver.screen_samples": None,
+    "solver.atlas": "none",
     "solver.ipopt": {"print_level": 0},
 }
 

@@ -11,7 +11,7 @@ import numbers
 import re
 from collections.abc import Callable, Mapping
 from difflib import get_close_matches
-from pathlib import PurePosixPath, PureWindowsPath
+from pathlib import Path, PurePosixPath, PureWindowsPath
 from typing import Any, NoReturn
 
 from armswing.config.errors import _INIT, ConfigError, _clip, _describe, _fail, _join, _one_line
@@ -105,6 +105,15 @@ def _choice(options: tuple[str, ...]) -> Check:
         return options[options.index(value)]
 
     return check
+
+
+def _atlas(value: object, key: str) -> str:
+    """``"shipped"``, ``"none"`` or the path of an existing file (an atlas)."""
+    if value is None:
+        return "none"
+    if not isinstance(value, str) or not (value in ("shipped", "none") or Path(value).is_file()):
+        _fail(key, "'shipped', 'none' or the path of an atlas file (armswing-atlas)", value)
+    return value
 
 
 def _boolean(value: object, key: str) -> bool:

@@ -10,6 +10,7 @@ from armswing.config.base import _Section
 from armswing.config.checks import (
     Check,
     IpoptOptions,
+    _atlas,
     _boolean,
     _choice,
     _folder,
@@ -207,6 +208,11 @@ class Solver(_Section):
     """How hard to look for the best gait (docs/usage.md, "The search"): ``"quick"``
     (``starts`` starts, ``refine`` refinements) or ``"thorough"`` (4 x ``starts``,
     at least 4 refinements, and the other arm modes' optima as extra starts)."""
+    atlas: str = "shipped"
+    """Starts from an atlas of optima (``armswing-atlas``): at the requested speed,
+    every branch of every mode is a start before the generated ones. ``"shipped"``
+    (the atlas of the default configuration, package data), ``"none"``, or the
+    path of an atlas file."""
     build: Build = "compiled"
     """NLP construction: ``"sx"`` (every instant inlined into one SX graph),
     ``"map"`` (one per-instant kernel mapped over the instants, MX graph), ``"jit"``
@@ -239,6 +245,7 @@ class Solver(_Section):
         "screen_samples": _optional_integer(5, MAX_SAMPLES),
         "refine": _integer(1, MAX_COUNT),
         "search": _choice(SEARCHES),
+        "atlas": _atlas,
         "build": _choice(BUILDS),
         "linear_solver": _choice(LINEAR_SOLVERS),
         "ipopt": _ipopt,

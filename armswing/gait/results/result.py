@@ -24,7 +24,7 @@ class StartOutcome:
     """One start of the multi-start: where it began and how it ended."""
 
     index: int
-    origin: str  # "nominal", "feature", "random", "warm" or "seed:<mode>"
+    origin: str  # "nominal", "feature", "random", "atlas", "warm" or "seed:<mode>"
     status: str
     criterion: float | None
     iterations: int
@@ -41,6 +41,8 @@ class StartOutcome:
     reason: str | None = None
     """Why a start that reached the full grid is not a success (IPOPT's status, a
     violation above the tolerance, the swing sole below the ground); None on success."""
+    branch: str | None = None
+    """The atlas branch an ``"atlas"`` start came from (:mod:`armswing.gait.search.branches`)."""
 
 
 @dataclass
@@ -57,6 +59,8 @@ class Optimum:
     origins: list[str] = field(default_factory=list)
     constraint_instants: int | None = None
     """The constraint-only instants it was mended with; None (not written) if it was not."""
+    params: list[float] | None = None
+    """Its decision vector (the first start's that reached it), a start for later searches."""
 
 
 @dataclass
@@ -117,9 +121,10 @@ class GaitResult:
         data = asdict(replace(self, duals=None))
         for runtime in ("trajectory", "trajectory_t", "duals"):
             data.pop(runtime)
-        for o in data["optima"]:  # (written only for a mended optimum)
-            if o["constraint_instants"] is None:
-                del o["constraint_instants"]
+        for o in data["optima"]:  # (written only for a mended optimum, and where known)
+            for key in ("constraint_instants", "params"):
+                if o[key] is None:
+                    del o[key]
         return _finite(data)
 
     @property
@@ -212,10 +217,29 @@ class GaitResult:
             lines.append(f"  search          {preset}: "
                          f"{len(self.optima)} distinct optima{reached}")  # fmt: skip
             lines += [_optimum_line(o) for o in self.optima[:5]]
+        atlas = self.search.get("atlas") if isinstance(self.search, dict) else None
+        if isinstance(atlas, dict):
+            lines += _atlas_lines(atlas)
         return "\n".join(lines)
 
     def _share(self) -> float:
         return 100.0 * self.criterion_arms / self.criterion if self.criterion else 0.0
+
+
+def _atlas_lines(atlas: dict) -> list[str]:
+    """The summary's lines on the atlas: the answer's branch and the lower ones missed."""
+    kind = "this problem's" if atlas.get("matches") else "another problem's: its points were starts"
+    branch = atlas.get("branch")
+    where = f"on branch {branch}" if branch else "on no branch of the atlas"
+    if atlas.get("below_all"):
+        where += ", below every branch there"
+    lines = [f"  atlas           {where} (the atlas is {kind})"]
+    for low in atlas.get("lower") or []:
+        c = low.get("criterion") if isinstance(low, dict) else None
+        if isinstance(c, int | float):
+            lines.append(f"    lower branch {low.get('branch')} (atlas C {c:.6g}) "
+                         f"not reached: {low.get('why')}")  # fmt: skip
+    return lines
 
 
 def _optimum_line(o: Optimum) -> str:

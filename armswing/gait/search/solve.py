@@ -26,9 +26,9 @@ from armswing.gait.nlp.records import Evaluation
 from armswing.gait.results.assemble import assemble_result, failed_result
 from armswing.gait.results.records import Candidate, ScreenRecord
 from armswing.gait.results.result import GaitResult, Optimum, StartOutcome
-from armswing.gait.search import optima
+from armswing.gait.search import branches, optima
 from armswing.gait.search.between import enforce_between, repairable
-from armswing.gait.search.starts import starting_points
+from armswing.gait.search.starts import generated_points
 from armswing.gait.search.validity import CONVERGED, assess
 
 #: two screened optima are the same when their decision vectors agree to this
@@ -95,7 +95,6 @@ def solve(
     """
     cfg = problem.config
     V = float(cfg.speed if speed is None else speed)
-    k = int(presets.generated_starts(cfg.solver) if starts is None else starts)
     rng_seed = int(cfg.solver.seed if seed is None else seed)
     if cross_mode is None:
         cross_mode = presets.preset(cfg.solver).cross_mode and starts is None
@@ -107,8 +106,15 @@ def solve(
     radii = {i: w.radius for i, w in enumerate(warm) if w.radius is not None}
     points = [(np.asarray(w.params, dtype=float), "warm") for w in warm]
     points += [(np.asarray(g, dtype=float), origin) for g, origin in seeds]
+    atlas = branches.atlas_of(cfg.solver.atlas) if starts is None else None
+    from_atlas = [] if atlas is None else branches.atlas_starts(problem, V, atlas)
+    labels = {len(points) + j: s.branch.id for j, s in enumerate(from_atlas)}
+    points += [(s.x, "atlas") for s in from_atlas]
+    quick, k = (starts, starts) if starts is not None else (
+        presets.generated_starts(cfg.solver, len(from_atlas)))  # fmt: skip
+    quick_end = len(points) + quick  # the quick search's starts
     if k > 0:
-        points += starting_points(problem, V, k, rng_seed, cfg.solver.spread)
+        points += generated_points(problem, V, k, rng_seed, cfg.solver.spread, quick)
     if not points:
         raise ValueError("no starting point: starts = 0 and no initial guess given")
     for i, (x0, _) in enumerate(points):
@@ -137,20 +143,34 @@ def solve(
     else:
         screened = {i: run.screen(screen, points[i][0]) for i in cold}
         chosen, reasons = refine_choice(screened, presets.refinements(cfg.solver))
+        searches = [(chosen, cold)]
+        if quick_end < len(points):  # more starts than a quick search: do what it does too
+            quick_cold = [i for i in cold if i < quick_end]
+            count = presets.refinements(dataclasses.replace(cfg.solver, search="quick"))
+            searches.append(
+                (_also_refined(screened, quick_cold, count, chosen, reasons), quick_cold)
+            )
         for i in chosen:
             run.refine(i, points[i][1], screened[i])
         for i in cold:
             if i not in chosen:
                 run.screened_only(i, points[i][1], screened[i], reasons[i])
-        mendable = corrections and any(run.outcomes[i].status in CONVERGED for i in chosen)
-        if not any(run.outcomes[i].success for i in chosen) and not mendable:
-            for i in cold:  # the screening found nothing good: solve every start in full
-                run.full(i, points[i][1], points[i][0], screened[i])
+        in_full: set[int] = set()
+        for refined, among in reversed(searches):  # the quick search's first, as alone
+            mendable = corrections and any(run.outcomes[i].status in CONVERGED for i in refined)
+            if not any(run.outcomes[i].success for i in refined) and not mendable:
+                for i in (i for i in among if i not in in_full):  # solve every start in full
+                    run.full(i, points[i][1], points[i][0], screened[i])
+                    in_full.add(i)
 
-    outcomes = [run.outcomes[i] for i in range(len(points))]
+    outcomes = [
+        dataclasses.replace(run.outcomes[i], branch=labels.get(i)) for i in range(len(points))
+    ]
     result = _best_result(problem, V, outcomes, list(run.candidates.values()))
     steps = {i: float(c.grid.d) for i, c in run.candidates.items()}
     result.optima = optima.distinct_optima(outcomes, steps)
+    for optimum in result.optima:  # each with its decision vector (a start for later)
+        optimum.params = run.candidates[optimum.starts[0]].x.tolist()
     result.search = {
         "preset": cfg.solver.search, "generated": k, "seeds": [o for _, o in seeds],
         "warm": len(initial_guesses), "distinct_optima": len(result.optima),
@@ -158,6 +178,8 @@ def solve(
     }  # fmt: skip
     if k > 0 and not result.success:
         result = mended_between(problem, V, result, progress, log)
+    if atlas is not None:
+        result.search["atlas"] = branches.atlas_report(problem, V, atlas, result, labels)
     return result
 
 
@@ -269,6 +291,21 @@ def refine_choice(
         else:
             reasons[i] = f"not refined: screened criterion above the best {count}"
     return chosen, reasons
+
+
+def _also_refined(screened: dict[int, ScreenRecord], among: list[int], count: int,
+                  chosen: list[int], reasons: dict[int, str]) -> list[int]:  # fmt: skip
+    """The refinements a quick search of the starts ``among`` would choose, added to
+    ``chosen`` where no chosen start has the same screened optimum; the chosen start
+    standing for each, in the quick search's order."""
+    standing = []
+    for i in refine_choice({i: screened[i] for i in among}, count)[0]:
+        j = next((j for j in chosen if _same_optimum(screened[i], screened[j])), None)
+        if j is None:
+            chosen.append(i)
+            reasons.pop(i, None)
+        standing.append(i if j is None else j)
+    return standing
 
 
 def _same_optimum(a: ScreenRecord, b: ScreenRecord) -> bool:

@@ -185,3 +185,14 @@ def perturbed_starts(problem, speed: float, count: int, seed: int, spread: float
                 amp /= 2
         points.append(x)
     return points
+
+
+def generated_points(problem, V: float, count: int, seed: int, spread: float, base: int) -> list:
+    """``count`` generated starts: first the quick search's own (``base`` of them, the
+    same seed), then the rest from the next seed, so that a search with more starts
+    begins from every point a quick one does."""
+    base = min(count, base)
+    points = starting_points(problem, V, base, seed, spread)
+    if count > base:  # the rest, without their nominal gait (the same as the first)
+        points += starting_points(problem, V, count - base + 1, seed + 1, spread)[1:]
+    return points

@@ -1,0 +1,156 @@
+"""``armswing-atlas``: every branch of optimal gaits over speed, and their figures.
+
+Exit codes: 0 done, 2 bad input, 130 (or 128 + the signal) interrupted; the finished
+tasks are kept and ``--resume`` continues.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from armswing.cli_common import (
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    OneLineParser,
+    add_set_option,
+    fail,
+    positive_float,
+    positive_int,
+    set_overrides,
+)
+from armswing.threads import limit_openmp_threads
+
+PROG = "armswing-atlas"
+#: what --force removes of an earlier atlas folder (nothing else is touched)
+OWNED = ("parts", "atlas.json")
+
+
+def atlas_parser() -> argparse.ArgumentParser:
+    """Arguments of ``armswing-atlas``."""
+    ap = OneLineParser(
+        prog=PROG,
+        description="Every branch of optimal gaits over speed, per arm mode (docs/atlas.md).",
+    )
+    ap.add_argument("config", help="configuration file (its problem; mode and speed unused)")
+    ap.add_argument("--modes", nargs="+", metavar="MODE",
+                    help="arm modes (default: every registered mode)")  # fmt: skip
+    ap.add_argument("--speeds", nargs=3, type=positive_float, metavar=("LOW", "HIGH", "STEP"),
+                    help="speed range and step, m/s (default: 0.1 1.6 0.05)")  # fmt: skip
+    ap.add_argument("--anchor-every", type=positive_float, default=None, metavar="DV",
+                    help="spacing of the anchor speeds, m/s (default: 0.15)")  # fmt: skip
+    ap.add_argument("--out", help="atlas folder (default: <output.folder>/atlas)")
+    ap.add_argument("--workers", type=positive_int, help="worker processes (default: the cores)")
+    where = ap.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run on the Dask cluster of this scheduler")  # fmt: skip
+    where.add_argument("--local-cluster", action="store_true",
+                       help="run on a local Dask cluster of --workers processes")  # fmt: skip
+    again = ap.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true",
+                       help="keep the finished tasks in the folder, run the others")  # fmt: skip
+    again.add_argument("--force", action="store_true", help="replace an existing atlas folder")
+    ap.add_argument("--no-plots", action="store_true", help="do not draw the figures")
+    add_set_option(ap)
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``armswing-atlas``."""
+    limit_openmp_threads()
+    try:
+        args = atlas_parser().parse_args(argv)
+    except SystemExit as stop:
+        return int(stop.code or 0)
+    from armswing.atlas.build import ANCHOR_EVERY, SPEEDS, make_plan, trace_atlas
+    from armswing.config import ConfigError, load_config
+    from armswing.io import OutputFolderError, check_output_path
+    from armswing.modes import mode_names
+    from armswing.sweep.executors import default_workers, process_pool, terminate_pool
+
+    try:
+        config = load_config(args.config, set_overrides(args.sets))
+    except ConfigError as exc:
+        return fail(PROG, str(exc))
+    except OSError as exc:
+        return fail(PROG, f"{args.config}: cannot read ({exc.strerror or exc})")
+    modes = args.modes or list(mode_names())
+    unknown = [m for m in modes if m not in mode_names()]
+    if unknown:
+        return fail(PROG, f"--modes: {unknown[0]!r} is not one of {', '.join(mode_names())}")
+    low, high, step = args.speeds or SPEEDS
+    try:
+        plan = make_plan(config, modes, low, high, step, args.anchor_every or ANCHOR_EVERY)
+    except ValueError as exc:
+        return fail(PROG, f"--speeds: {exc}")
+    out = Path(args.out) if args.out else Path(config.output.folder) / "atlas"
+    try:
+        check_output_path(out)
+    except OutputFolderError as exc:
+        return fail(PROG, str(exc))
+    if out.exists() and any(out.iterdir()) and not (args.resume or args.force):
+        return fail(PROG, f"{out} exists; --resume continues it, --force replaces it")
+    if out.exists() and not (out / "parts").is_dir() and any(out.iterdir()):
+        return fail(PROG, f"{out} holds no atlas; it is not replaced")
+    if args.force:
+        for name in OWNED:
+            target = out / name
+            shutil.rmtree(target) if target.is_dir() else target.unlink(missing_ok=True)
+    workers = args.workers or default_workers()
+    print(f"{PROG}: {', '.join(modes)} from {plan.speeds[0]:g} to {plan.speeds[-1]:g} m/s "
+          f"(step {plan.step:g}), anchors at {', '.join(f'{v:g}' for v in plan.anchors)} m/s, "
+          f"{workers} workers, into {out}/", flush=True)  # fmt: skip
+    from armswing.interrupts import Interrupted, stopping_on_signals
+
+    clock = time.perf_counter()
+
+    def notify(p) -> None:
+        print(f"[{p.done}/{p.total} {time.perf_counter() - clock:6.0f} s] {p.text}", flush=True)
+
+    executor, close = None, None
+    stopping = stopping_on_signals()
+    stopping.__enter__()
+    try:
+        if args.scheduler or args.local_cluster:
+            from armswing.sweep_cli import MissingDaskError, dask_executor
+
+            try:
+                executor, close = dask_executor(args.scheduler, workers)
+            except MissingDaskError as exc:
+                return fail(PROG, str(exc))
+            except (OSError, TimeoutError) as exc:
+                return fail(PROG, f"cannot reach the Dask scheduler {args.scheduler}: {exc}")
+        else:
+            executor = process_pool(workers)
+        atlas = trace_atlas(plan, out, executor, notify)
+    except KeyboardInterrupt as stop:
+        if executor is not None and close is None:
+            terminate_pool(executor)
+        code = 128 + stop.signum if isinstance(stop, Interrupted) else EXIT_INTERRUPTED
+        return fail(PROG, f"interrupted; the finished tasks are kept in {out}/ (--resume "
+                          f"continues)", code)  # fmt: skip
+    except OSError as exc:
+        return fail(PROG, f"cannot write {exc.filename or out}: {exc.strerror or exc}; "
+                          f"--resume continues")  # fmt: skip
+    finally:
+        if close is not None:
+            close()
+        elif executor is not None:
+            executor.shutdown(wait=True)
+        stopping.__exit__(None, None, None)
+    print(f"{len(atlas.branches)} branches in {out}/atlas.json "
+          f"({time.perf_counter() - clock:.0f} s)")  # fmt: skip
+    if not args.no_plots:
+        from armswing.atlas.figures import atlas_figures
+
+        for path in atlas_figures(atlas, out):
+            print(f"  figure {path}")
+    return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
