@@ -126,6 +126,76 @@ def test_a_bad_expression_is_one_line_and_exit_2_from_the_cli(tmp_path, capsys):
     assert not out.exists()
 
 
+def test_constant_parts_are_computed_once_and_keep_the_value():
+    text = "2**3 * hip_y - -(1 + 1) / 4 + sin(pi / 2) * max(1, 2) ** 0.5"
+    folded = parse(text)
+    assert folded.tree[0] == "bin" and folded.tree[3] == ("num", 2**0.5)
+    x = np.array([0.3, 0.9])
+    expected = 8 * x + 0.5 + 2**0.5
+    np.testing.assert_allclose(folded.evaluate({"hip_y": x}, "numpy"), expected, rtol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("text", "got"),
+    [
+        ("10**10**10", "too large"),
+        ("9**9**9**9 + hip_y", "too large"),
+        ("2**1024 * hip_y", "too large"),
+        ("1/0 + hip_y", "a division by zero"),
+        ("hip_y / 0", "a division by zero"),
+        ("hip_y / (1 - 1)", "a division by zero"),
+        ("0**-1 + hip_y", "dividing by zero"),
+        ("(-8)**0.5 + hip_y", "a complex constant part"),
+        ("(-1)**(1/3) * q1", "a complex constant part"),
+        ("1e999 + hip_y", "'1e999' at character 1"),
+        ("hip_y * 2e400", "'2e400' at character 9"),
+        ("exp(1000) * hip_y", "too large"),
+        ("cosh(800) + q1", "too large"),
+        ("1e300 * 1e300 - hip_y", "equal to inf"),
+        ("log(-1) + hip_y", "outside its domain"),
+        ("sqrt(-2) * q1", "outside its domain"),
+        ("asin(2) + q1", "outside its domain"),
+    ],
+)
+def test_constants_that_are_not_finite_real_numbers_are_refused(text, got):
+    with pytest.raises(ExpressionError) as err:
+        parse(text, path_names(6))
+    assert got in str(err.value)
+
+
+@pytest.mark.parametrize("expr", ["10**10**10 + hip_y", "(-8)**0.5 + hip_y", "hip_y / 0"])
+def test_a_bad_constant_is_one_line_and_exit_2_in_opt_verify_and_sweep(
+    free, expr, tmp_path, capsys
+):
+    from armswing.sweep_cli import main as sweep_main
+
+    entry = {"name": "hip_high", "kind": "path", "expr": expr, "lower": 0.0}
+    config = _with_constraints(tmp_path, [entry])
+    stored = tmp_path / "stored"
+    shutil.copytree(free[1], stored)
+    document = json.loads((stored / "result.json").read_text())
+    document["config"]["constraints"] = [entry]
+    (stored / "result.json").write_text(json.dumps(document))
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(yaml.safe_dump({"mode": "bound", "speed": 0.8, "sweep": {"axes": {
+        "speed": [0.6, 0.8], "constraints": [[], [entry]]}}}))  # fmt: skip
+    runs = [
+        (opt_main, [str(config), "--out", str(tmp_path / "out")]),
+        (verify_main, [str(stored)]),
+        (sweep_main, [str(sweep), "--out", str(tmp_path / "sweep_out")]),
+    ]
+    for main, argv in runs:
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+        assert "constraints" in err and "expected" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "constrained.yaml",
+        "stored",
+        "sweep.yaml",
+    ]
+
+
 # ----------------------------------------------------------------- in the NLP and in verify
 
 

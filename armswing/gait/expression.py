@@ -4,7 +4,11 @@ An expression is made of names, numbers, ``+ - * / **``, unary minus, parenthese
 and the functions of :data:`FUNCTIONS`; ``pi`` is a constant. Nothing else is
 accepted: no attribute access, no indexing, no Python evaluation. :func:`parse`
 turns text into an :class:`Expression`, which :meth:`Expression.evaluate` computes
-over CasADi expressions (inside the NLP) or numpy arrays (the dense re-check)::
+over CasADi expressions (inside the NLP) or numpy arrays (the dense re-check).
+Constant parts are computed once, while parsing, in floating point: a constant
+that is not a finite real number (``1e999``, ``10**10**10``, ``1/0``, ``(-8)**0.5``,
+``log(-1)``) or a division by a constant zero is refused, so the solver never sees
+an infinity or a NaN it did not cause itself::
 
     >>> parse("hip_y - 0.75").evaluate({"hip_y": 0.8}, "numpy")
     0.050000000000000044
@@ -37,6 +41,12 @@ _NUMPY = {
     "atan": "arctan", "atan2": "arctan2", "sinh": "sinh", "cosh": "cosh", "tanh": "tanh",
     "exp": "exp", "log": "log", "sqrt": "sqrt", "abs": "abs", "min": "minimum",
     "max": "maximum",
+}  # fmt: skip
+_MATH = {
+    "sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin, "acos": math.acos,
+    "atan": math.atan, "atan2": math.atan2, "sinh": math.sinh, "cosh": math.cosh,
+    "tanh": math.tanh, "exp": math.exp, "log": math.log, "sqrt": math.sqrt, "abs": abs,
+    "min": min, "max": max,
 }  # fmt: skip
 _CASADI = {**_NUMPY, "asin": "asin", "acos": "acos", "atan": "atan", "atan2": "atan2",
            "abs": "fabs", "min": "fmin", "max": "fmax"}  # fmt: skip
@@ -104,6 +114,38 @@ def _eval(node: tuple, values: Mapping[str, Any], funcs: Mapping[str, Any]) -> A
     if op == "/":
         return a / b
     return a**b
+
+
+_BAD_CONSTANT = "constant parts with a finite real value"
+
+
+def _fold(node: tuple) -> tuple:
+    """``node`` computed to a number when all its operands are numbers.
+
+    Raises
+    ------
+    ExpressionError
+        For a constant that is not finite and real, or a division by a constant zero.
+    """
+    kind = node[0]
+    operands = node[2] if kind == "call" else node[1:] if kind == "neg" else node[2:]
+    if kind == "bin" and node[1] == "/" and node[3] == ("num", 0.0):
+        raise ExpressionError("a divisor that is not the constant 0", "a division by zero")
+    if not all(a[0] == "num" for a in operands):
+        return node
+    try:
+        value = _eval(node, {}, _MATH)
+    except OverflowError:
+        raise ExpressionError(_BAD_CONSTANT, "a constant part too large for a number") from None
+    except ZeroDivisionError:
+        raise ExpressionError(_BAD_CONSTANT, "a constant part dividing by zero") from None
+    except ValueError:
+        raise ExpressionError(_BAD_CONSTANT, "a function outside its domain") from None
+    if isinstance(value, complex):
+        raise ExpressionError(_BAD_CONSTANT, "a complex constant part")
+    if not math.isfinite(value):
+        raise ExpressionError(_BAD_CONSTANT, f"a constant part equal to {value!r}")
+    return ("num", value)
 
 
 def parse(text: object, names: Iterable[str] | None = None) -> Expression:
@@ -201,26 +243,26 @@ class _Parser:
         node = self.term(depth)
         while (token := self.peek()) is not None and token[1] in ("+", "-"):
             self.i += 1
-            node = ("bin", token[1], node, self.term(depth))
+            node = _fold(("bin", token[1], node, self.term(depth)))
         return node
 
     def term(self, depth: int) -> tuple:
         node = self.unary(depth)
         while (token := self.peek()) is not None and token[1] in ("*", "/"):
             self.i += 1
-            node = ("bin", token[1], node, self.unary(depth))
+            node = _fold(("bin", token[1], node, self.unary(depth)))
         return node
 
     def unary(self, depth: int) -> tuple:
         if depth > MAX_DEPTH:
             raise ExpressionError(f"at most {MAX_DEPTH} nested levels", "deeper nesting")
         if self.accept("-"):
-            return ("neg", self.unary(depth + 1))
+            return _fold(("neg", self.unary(depth + 1)))
         if self.accept("+"):
             return self.unary(depth + 1)
         base = self.atom(depth)
         if self.accept("**"):  # right-associative, binds tighter than a unary minus before it
-            return ("bin", "**", base, self.unary(depth + 1))
+            return _fold(("bin", "**", base, self.unary(depth + 1)))
         return base
 
     def atom(self, depth: int) -> tuple:
@@ -230,7 +272,10 @@ class _Parser:
         kind, value, _ = token  # type: ignore[misc]
         if kind == "number":
             self.i += 1
-            return ("num", float(value))
+            number = float(value)
+            if not math.isfinite(number):
+                raise ExpressionError("a finite number", f"{value!r} at character {token[2] + 1}")
+            return ("num", number)
         if kind == "name":
             self.i += 1
             if value in FUNCTIONS:
@@ -259,4 +304,4 @@ class _Parser:
             count = FUNCTIONS[name]
             raise ExpressionError(f"{count} argument{'s' * (count > 1)} to {name}",
                                   f"{len(args)}")  # fmt: skip
-        return ("call", name, args)
+        return _fold(("call", name, args))
