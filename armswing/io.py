@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Callable, Collection
 from pathlib import Path
@@ -42,6 +44,46 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
 def atomic_write_json(path: str | os.PathLike, data: object) -> None:
     """Write ``data`` as indented JSON, atomically (NaN and infinity are refused)."""
     atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
+
+
+_KINDS = {
+    stat.S_IFDIR: "a folder",
+    stat.S_IFIFO: "a FIFO",
+    stat.S_IFCHR: "a device",
+    stat.S_IFBLK: "a device",
+    stat.S_IFSOCK: "a socket",
+}
+
+
+def read_regular_file(path: str | os.PathLike, max_bytes: int) -> bytes:
+    """The bytes of the regular file ``path``, of at most ``max_bytes``.
+
+    A device, a FIFO or a folder (a symbolic link followed) is refused before a byte
+    is read, opened without blocking, so that ``/dev/zero`` or a FIFO cannot make a
+    reader run out of memory or wait forever.
+
+    Raises
+    ------
+    OSError
+        With ``strerror`` saying what the file is (``"a FIFO, not a regular file"``,
+        ``"larger than 200 MB"``) or why it cannot be read.
+    """
+    limit = f"larger than {max_bytes >> 20} MB" if max_bytes >= 2**20 else f"over {max_bytes} bytes"
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = _KINDS.get(stat.S_IFMT(mode), "a special file")
+            raise OSError(errno.EINVAL, f"{kind}, not a regular file", os.fspath(path))
+        chunks, size = [], 0
+        while size <= max_bytes and (chunk := os.read(fd, min(2**20, max_bytes + 1 - size))):
+            chunks.append(chunk)
+            size += len(chunk)
+    finally:
+        os.close(fd)
+    if size > max_bytes:
+        raise OSError(errno.EFBIG, limit, os.fspath(path))
+    return b"".join(chunks)
 
 
 class FolderExistsError(FileExistsError):

@@ -194,6 +194,47 @@ def test_unreadable_trajectory_is_bad_input(gait, tmp_path, capsys, content):
         assert "trajectory.csv" in one_line(capsys.readouterr().err)
 
 
+@pytest.mark.parametrize("kind", ["/dev/zero", "fifo", "folder"])
+def test_a_trajectory_that_is_no_regular_file_is_refused_unread(gait, tmp_path, capsys, kind):
+    import os
+    import signal
+
+    from armswing.export_cli import main as export_main
+
+    folder = copy_with(gait, tmp_path / "special")
+    path = folder / "trajectory.csv"
+    path.unlink()
+    {"/dev/zero": lambda: path.symlink_to("/dev/zero"), "fifo": lambda: os.mkfifo(path),
+     "folder": path.mkdir}[kind]()  # fmt: skip
+
+    def hung(signum, frame):
+        raise TimeoutError(f"a reader waited on {kind}")
+
+    import resource
+
+    # a reader of /dev/zero would fill the memory: allow this process 1 GB more
+    status = Path("/proc/self/status").read_text().splitlines()
+    vm = next(line for line in status if line.startswith("VmSize:"))
+    limits = resource.getrlimit(resource.RLIMIT_AS)
+    resource.setrlimit(resource.RLIMIT_AS, (int(vm.split()[1]) * 1024 + 2**30, limits[1]))
+
+    runs = ((verify_main, ["--no-simulation"]), (plot_main, []), (animate_main, ["--no-still"]),
+            (export_main, ["--format", "csv", "--out", str(tmp_path / "x.csv")]))  # fmt: skip
+    previous = signal.signal(signal.SIGALRM, hung)
+    try:
+        for main, extra in runs:
+            signal.alarm(10)
+            assert main([str(folder), *extra]) == 2
+            signal.alarm(0)
+            line = one_line(capsys.readouterr().err)
+            assert "trajectory.csv" in line and "not a regular file" in line
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+        resource.setrlimit(resource.RLIMIT_AS, limits)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["special"]
+
+
 def test_non_numeric_cell_is_bad_input(gait, tmp_path, capsys):
     text = (gait / "trajectory.csv").read_text().splitlines()
     text[3] = "abc" + text[3][text[3].index(",") :]

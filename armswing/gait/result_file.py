@@ -30,6 +30,7 @@ import numpy as np
 
 from armswing.gait.result import GaitResult, StartOutcome
 from armswing.gait.trajectory import TrajectoryLayout
+from armswing.io import read_regular_file
 from armswing.modes import arm_mode, mode_names
 
 __all__ = ["MAX_FILE_BYTES", "ResultFileError", "read_result_folder", "result_from_document"]
@@ -202,10 +203,7 @@ def _check_config(config: dict[str, Any], source: str) -> None:
 
 def _read(path: Path, what: str) -> bytes:
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise ResultFileError(str(path), "", f"a {what} under {MAX_FILE_BYTES >> 20} MB")
-        return path.read_bytes()
+        return read_regular_file(path, MAX_FILE_BYTES)
     except OSError as err:
         raise ResultFileError(str(path), "", f"a readable {what}", err.strerror or "") from None
 

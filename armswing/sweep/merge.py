@@ -23,7 +23,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
+from armswing.gait.result_file import MAX_FILE_BYTES
+from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text, read_regular_file
 from armswing.sweep.errors import SweepError
 from armswing.sweep.summary import case_counts, load_summary, summary_csv
 
@@ -45,7 +46,7 @@ def rechecked(folder: Path, case_id: str) -> bool | None:
     if not path.is_file():
         return None
     try:
-        report = json.loads(path.read_text("utf-8"))
+        report = json.loads(read_regular_file(path, MAX_FILE_BYTES).decode("utf-8"))
     except (OSError, ValueError, RecursionError) as err:
         reason = " ".join(str(err).split())[:100]
         raise SweepError(f"{path}: unreadable report ({reason})") from None

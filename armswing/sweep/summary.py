@@ -17,6 +17,8 @@ import numpy as np
 from armswing.config import (
     Config,
 )
+from armswing.gait.result_file import MAX_FILE_BYTES
+from armswing.io import read_regular_file
 from armswing.sweep.errors import SweepError
 from armswing.sweep.values import kind, one_line
 
@@ -160,7 +162,7 @@ def load_summary(folder: str | os.PathLike[str]) -> dict[str, Any]:
     """
     path = Path(folder) / "summary.json"
     try:
-        data = json.loads(path.read_text("utf-8"))
+        data = json.loads(read_regular_file(path, MAX_FILE_BYTES).decode("utf-8"))
     except FileNotFoundError:
         raise SweepError(f"{folder} is not a sweep folder (no summary.json)") from None
     except (OSError, ValueError, RecursionError) as err:
