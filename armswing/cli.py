@@ -63,7 +63,7 @@ def opt_parser() -> argparse.ArgumentParser:
 
 def result_folder(config, out: str | None, renamed: bool) -> Path:
     """Where the result goes: ``--out``, or ``<output.folder>/<name>[-<mode>-<speed>]``."""
-    if out:
+    if out is not None:  # '' is refused by the output check, not read as "the default"
         return Path(out)
     name = config.name
     if renamed:

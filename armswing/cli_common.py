@@ -99,7 +99,11 @@ def setting(text: str) -> tuple[str, object]:
     try:
         value = yaml.safe_load(raw) if raw.strip() else None
     except yaml.YAMLError:
-        raise argparse.ArgumentTypeError(f"{key}: the value {raw!r} is not valid YAML") from None
+        raise argparse.ArgumentTypeError(
+            f"{key}: the value {raw[:60]!r} is not valid YAML"
+        ) from None
+    except RecursionError:
+        raise argparse.ArgumentTypeError(f"{key}: the value is nested too deeply") from None
     if isinstance(value, str) and _NUMBER.match(value) and any(c.isdigit() for c in value):
         value = float(value)  # YAML 1.1 reads 1e-8 as a string; the file reader does not
     return key, value

@@ -168,14 +168,38 @@ def _nearest_existing(path: Path) -> Path:
     return Path("/")
 
 
+#: longest output folder name: the system's 255 less the temporary sibling's additions
+MAX_NAME_BYTES = 230
+
+
 def check_output_path(folder: Path, whole: bool = True) -> None:
     """OutputFolderError when ``folder`` can never be written: a symbolic link, under
-    something that is not a folder, without write permission; with ``whole`` (a
-    folder replaced as a whole) also ``.``, ``..``, ``/`` or a folder holding the
-    working folder."""
+    something that is not a folder, without write permission, a name or path too long
+    for the system; with ``whole`` (a folder replaced as a whole) also ``.``, ``..``,
+    ``/`` or a folder holding the working folder."""
     folder = Path(folder)
+    try:
+        _check_output_path(folder, whole)
+    except OSError as err:  # ENAMETOOLONG, ELOOP, EACCES on a parent ...
+        reason = err.strerror or type(err).__name__
+        raise OutputFolderError(
+            folder, "path", f"{shown(folder)}: unusable path ({reason})"
+        ) from None
+
+
+def shown(path: str | os.PathLike, size: int = 120) -> str:
+    """``path`` for a message, its middle cut out when it is longer than ``size``."""
+    text = os.fspath(path)
+    return text if len(text) <= size else f"{text[: size // 2]}...{text[-(size // 2) + 3 :]}"
+
+
+def _check_output_path(folder: Path, whole: bool) -> None:
     if whole and (folder.name in ("", ".", "..") or str(folder) in (".", "/")):
         raise OutputFolderError(folder, "path", f"{folder}: not a folder that can be written")
+    if len(os.fsencode(folder.name)) > MAX_NAME_BYTES:
+        raise OutputFolderError(
+            folder, "path", f"{shown(folder)}: a name over {MAX_NAME_BYTES} bytes (too long)"
+        )
     if folder.is_symlink():
         state = "" if folder.exists() else " pointing nowhere"
         raise OutputFolderError(
@@ -206,8 +230,13 @@ def _lock(marker: Path) -> int | None:
     except BlockingIOError:
         os.close(fd)
         return None
-    os.ftruncate(fd, 0)
-    os.write(fd, f"{os.getpid()}\n".encode())
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+    except OSError:  # a full disk: no marker is left behind
+        marker.unlink(missing_ok=True)
+        os.close(fd)
+        raise
     return fd
 
 
@@ -299,9 +328,11 @@ def claim_folder(
     """Check and reserve ``folder`` for a result, before any work is done.
 
     A new folder is created (``mkdir``: of two runs, exactly one gets it) holding a
-    locked hidden marker. An existing folder is taken only when ``replace`` is true
-    and it holds an earlier result (a file named ``holds``), is empty, or is an
-    abandoned claim; it stays untouched until :meth:`FolderClaim.commit`.
+    locked hidden marker. A folder holding only an unlocked marker (a killed run's
+    claim) is taken as if new. Any other existing folder is taken only when
+    ``replace`` is true and it holds an earlier result (a file named ``holds``) or
+    is empty; it stays untouched until :meth:`FolderClaim.commit`. A marker that
+    cannot be written (a full disk) is not left behind.
 
     Parameters
     ----------
@@ -339,13 +370,15 @@ def claim_folder(
             raise OutputFolderError(
                 folder, "path", f"cannot create {folder} ({err.strerror or err})"
             ) from None
+    abandoned = False
     if not created:
         if not folder.is_dir():
             raise OutputFolderError(folder, "path", f"{folder} exists and is not a folder")
-        if not replace:
-            raise OutputFolderError(folder, "exists", f"{folder} exists")
         entries = {p.name for p in folder.iterdir()}
-        if entries and not (folder / holds).is_file() and entries != {CLAIM_MARKER}:
+        abandoned = entries == {CLAIM_MARKER}  # a killed run's claim: taken again if free
+        if not replace and not abandoned:
+            raise OutputFolderError(folder, "exists", f"{folder} exists")
+        if entries and not (folder / holds).is_file() and not abandoned:
             raise OutputFolderError(
                 folder, "foreign", f"{folder} holds no earlier result ({holds}); it is not replaced"
             )
@@ -353,10 +386,11 @@ def claim_folder(
         fd = _lock(folder / CLAIM_MARKER)
     except OSError as err:
         if created:
-            folder.rmdir()
+            with contextlib.suppress(OSError):
+                folder.rmdir()
         raise OutputFolderError(
             folder, "path", f"cannot write in {folder} ({err.strerror or err})"
         ) from None
     if fd is None:
         raise OutputFolderError(folder, "busy", f"{folder} is being written by another run")
-    return FolderClaim(folder, created, fd, frozenset(replaces))
+    return FolderClaim(folder, created or abandoned, fd, frozenset(replaces))

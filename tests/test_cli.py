@@ -72,8 +72,9 @@ def test_bad_config_exits_2_naming_file_and_key(tmp_path, capsys, changes, key, 
 
 @pytest.mark.parametrize(
     "argv",
-    [["--speed", "-1"], ["--speed", "nan"], ["--starts", "0"], ["--seed", "-3"], ["--mode", "x"]],
-)
+    [["--speed", "-1"], ["--speed", "nan"], ["--starts", "0"], ["--seed", "-3"], ["--mode", "x"],
+     ["--set", "solver.ipopt=" + "[" * 20000], ["--set", "solver.ipopt=" + "{a: " * 5000]],
+)  # fmt: skip
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, argv):
     path = write_config(tmp_path)
     code, _, err = run([path, *argv], capsys)

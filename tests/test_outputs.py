@@ -57,7 +57,7 @@ def _inside(tmp_path, monkeypatch):
 # --------------------------------------------------------------------------- before solving
 
 
-def bad_paths(tmp_path: Path) -> dict[str, tuple[Path, str]]:
+def bad_paths(tmp_path: Path) -> dict[str, tuple[Path | str, str]]:
     (tmp_path / "afile").write_text("x")
     (tmp_path / "dangling").symlink_to(tmp_path / "nowhere")
     locked = tmp_path / "locked"
@@ -70,11 +70,14 @@ def bad_paths(tmp_path: Path) -> dict[str, tuple[Path, str]]:
         "file": (tmp_path / "afile", "not a folder"),
         "dangling symlink": (tmp_path / "dangling", "symbolic link"),
         "unwritable": (locked / "sub", "permission denied"),
+        "empty": ("", "not a folder that can be written"),  # not the default folder
+        "long name": (tmp_path / ("n" * 300), "too long"),
+        "long path": (tmp_path.joinpath(*["p" * 200] * 22), "too long"),
     }
 
 
 @pytest.mark.parametrize("case", ["dot", "dotdot", "file parent", "file", "dangling symlink",
-                                  "unwritable"])  # fmt: skip
+                                  "unwritable", "empty", "long name", "long path"])  # fmt: skip
 def test_bad_output_paths_fail_before_solving(tmp_path, capsys, monkeypatch, case):
     if case == "unwritable" and os.geteuid() == 0:
         pytest.skip("root may write anywhere")
@@ -90,6 +93,41 @@ def test_bad_output_paths_fail_before_solving(tmp_path, capsys, monkeypatch, cas
         code, _, err = run([config, "--out", path, *force], capsys)
         assert code == 2 and fragment in one_line(err), (case, force, err)
     assert (tmp_path / "afile").read_text() == "x"
+
+
+def test_a_full_disk_leaves_neither_folder_nor_marker(tmp_path, monkeypatch):
+    import errno
+
+    previous = tmp_path / "previous"
+    previous.mkdir()
+    (previous / "result.json").write_text("{}")
+    real_write = os.write
+
+    def full(fd, data):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    for folder, replace in ((tmp_path / "new", False), (previous, True)):
+        monkeypatch.setattr(os, "write", full)
+        try:
+            with pytest.raises(OutputFolderError) as err:
+                claim_folder(folder, replace=replace)
+        finally:
+            monkeypatch.setattr(os, "write", real_write)
+        assert err.value.reason == "path" and "No space left" in str(err.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["previous"]
+    assert [p.name for p in previous.iterdir()] == ["result.json"]
+
+
+def test_a_killed_runs_claim_is_taken_again_without_force(tmp_path):
+    folder = tmp_path / "killed"
+    folder.mkdir()
+    (folder / CLAIM_MARKER).write_text("12345\n")  # what SIGKILL leaves: an unlocked marker
+    claim = claim_folder(folder)
+    with pytest.raises(OutputFolderError) as err:
+        claim_folder(folder)  # held now: another run is refused
+    assert err.value.reason == "busy"
+    claim.commit(lambda tmp: (tmp / "result.json").write_text("{}"))
+    assert sorted(p.name for p in folder.iterdir()) == ["result.json"]
 
 
 def test_force_never_replaces_a_foreign_folder(tmp_path, capsys, monkeypatch):
@@ -128,10 +166,10 @@ def test_force_replaces_our_files_and_keeps_the_others(tmp_path, capsys):
 def test_claims_are_exclusive(tmp_path):
     first = claim_folder(tmp_path / "x")
     assert (tmp_path / "x" / CLAIM_MARKER).is_file()
-    with pytest.raises(OutputFolderError) as err:
+    with pytest.raises(OutputFolderError) as err:  # a live claim is not taken, force or not
         claim_folder(tmp_path / "x")
-    assert err.value.reason == "exists"
-    with pytest.raises(OutputFolderError) as err:  # --force: a live claim is not taken
+    assert err.value.reason == "busy"
+    with pytest.raises(OutputFolderError) as err:
         claim_folder(tmp_path / "x", replace=True)
     assert err.value.reason == "busy"
     first.release()
@@ -150,7 +188,8 @@ def test_two_concurrent_runs_exactly_one_wins(tmp_path):
     codes = sorted(code for code, _ in results)
     assert codes == [0, 2], results
     loser = next(err for code, err in results if code == 2)
-    assert "exists" in one_line(loser)
+    line = one_line(loser)  # "exists" when it came between the winner's mkdir and marker
+    assert "being written by another run" in line or "exists" in line
     assert json.loads((out / "result.json").read_text())["success"]
     assert not (out / CLAIM_MARKER).exists()
 
