@@ -22,6 +22,7 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     positive_float,
     positive_int,
     with_result_overrides,
@@ -46,6 +47,7 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+@guarded("armswing-animate")
 def main(argv: Sequence[str] | None = None) -> int:
     """``armswing-animate RESULT_DIR [--steps K] [--out GIF] [--fps F] [--still PNG]``."""
     try:

@@ -20,6 +20,7 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     nonnegative_int,
     positive_float,
     positive_int,
@@ -163,6 +164,7 @@ class _WriteError(Exception):
     """The result folder could not be written (nothing was)."""
 
 
+@guarded(PROG)
 def opt_main(argv: list[str] | None = None) -> int:
     """Entry point of ``armswing-opt``."""
     limit_openmp_threads()

@@ -8,9 +8,10 @@ Every tool (``armswing-opt``, ``armswing-sweep``, ``armswing-verify``,
 from __future__ import annotations
 
 import argparse
+import functools
 import re
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NoReturn
 
 __all__ = [
@@ -22,6 +23,7 @@ __all__ = [
     "OneLineParser",
     "add_set_option",
     "fail",
+    "guarded",
     "nonnegative_int",
     "positive_float",
     "positive_int",
@@ -40,6 +42,37 @@ def fail(prog: str, message: str, code: int = EXIT_BAD_INPUT) -> int:
     """
     print(f"{prog}: error: {' '.join(str(message).split())}", file=sys.stderr)
     return code
+
+
+def guarded(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]:
+    """Decorate a command's entry point: a library error that escaped its own handling
+    (bad input, an unusable file, a file system error such as a full disk) becomes one
+    line and exit code 2 instead of a traceback; any other exception is a bug and is
+    raised."""
+
+    def wrap(main: Callable[..., int]) -> Callable[..., int]:
+        @functools.wraps(main)
+        def run(*args: Any, **kwargs: Any) -> int:
+            from armswing.config import ConfigError
+            from armswing.gait.expression import ExpressionError
+            from armswing.gait.result_file import ResultFileError
+            from armswing.io import OutputFolderError, shown
+            from armswing.sweep.errors import SweepError
+
+            try:
+                return main(*args, **kwargs)
+            except OSError as err:
+                where = f"{shown(err.filename)}: " if err.filename else ""
+                return fail(prog, f"{where}{err.strerror or type(err).__name__}")
+            except RecursionError:
+                return fail(prog, "an input nested too deeply")
+            except (ConfigError, ExpressionError, ResultFileError, OutputFolderError,
+                    SweepError) as err:  # fmt: skip
+                return fail(prog, str(err)[:600])
+
+        return run
+
+    return wrap
 
 
 class OneLineParser(argparse.ArgumentParser):

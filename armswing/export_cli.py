@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -21,6 +22,7 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     positive_int,
     with_result_overrides,
 )
@@ -44,6 +46,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--steps", type=positive_int, metavar="K",
                     help="steps of the gait CSV (default: the result's verify.steps)")  # fmt: skip
     add_set_option(ap, "the result's configuration")
+    ap.add_argument("--force", action="store_true", help="replace an existing output file")
     return ap
 
 
@@ -75,6 +78,7 @@ def export_text(result, fmt: str, steps: int | None = None) -> str:
     return gait_table(samples, biped, steps or config.verify.steps).csv_text()
 
 
+@guarded(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``armswing-export``."""
     args = parser().parse_args(argv)
@@ -85,6 +89,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return fail(PROG, f"{folder}: no result.json in the folder")
     if args.steps is not None and args.format != "csv":
         return fail(PROG, "--steps applies to --format csv only")
+    from armswing.config import MAX_COUNT
+
+    if args.steps is not None and args.steps > MAX_COUNT:  # as verify.steps
+        return fail(PROG, f"--steps: expected at most {MAX_COUNT} steps, got {args.steps}")
+    target = Path(args.out) if args.out is not None else folder / DEFAULT_NAME[args.format]
+    if target.is_dir():
+        return fail(PROG, f"--out {target}: is a folder, expected a file")
+    if os.path.lexists(target) and not args.force:
+        return fail(PROG, f"{target} exists; use --force to replace it or --out to choose another")
     from armswing.gait.result import load_result
     from armswing.io import atomic_write_text
     from armswing.verify.reference import VerifyInputError
@@ -107,9 +120,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         text = export_text(result, args.format, args.steps)
     except VerifyInputError as exc:
         return fail(PROG, f"{folder}: {exc}")
-    target = Path(args.out) if args.out else folder / DEFAULT_NAME[args.format]
-    if target.is_dir():
-        return fail(PROG, f"--out {target}: is a folder, expected a file")
     try:
         atomic_write_text(target, text)
     except OSError as exc:

@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from armswing.cli_common import guarded
 from armswing.io import FolderExistsError
 from armswing.sweep.errors import SweepError
 from armswing.sweep.merge import merge
@@ -21,6 +22,7 @@ PROG = "merge_sweeps"
 DESCRIPTION = "The best of several searches of one sweep, per case."
 
 
+@guarded(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``scripts/merge_sweeps.py``; returns the exit code."""
     ap = argparse.ArgumentParser(prog=PROG, description=DESCRIPTION)

@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from armswing.cli_common import EXIT_OK, OneLineParser, fail
+from armswing.cli_common import EXIT_OK, OneLineParser, fail, guarded
 
 PROG = "armswing-plot"
 
@@ -33,6 +33,7 @@ def plot_parser() -> argparse.ArgumentParser:
     return ap
 
 
+@guarded(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``armswing-plot``."""
     try:

@@ -23,6 +23,7 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     positive_int,
     set_overrides,
 )
@@ -173,6 +174,7 @@ def dask_executor(scheduler: str | None, workers: int) -> tuple[Executor, Callab
     return client.get_executor(pure=False), close
 
 
+@guarded(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``armswing-sweep``."""
     limit_openmp_threads()

@@ -24,6 +24,7 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     positive_int,
     with_result_overrides,
 )
@@ -273,6 +274,7 @@ def render(report) -> str:
 # --------------------------------------------------------------------- main
 
 
+@guarded(PROG)
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``armswing-verify``."""
     args = parser().parse_args(argv)

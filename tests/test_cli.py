@@ -115,3 +115,30 @@ def test_infeasible_problem_exits_3_with_result(tmp_path, capsys):
     data = json.loads((tmp_path / "results" / "weak" / "result.json").read_text())
     assert data["success"] is False
     assert data["max_violation"] > data["config"]["solver"]["feasibility_tol"]
+
+
+def test_the_guard_makes_library_errors_one_line_and_lets_bugs_through(capsys):
+    import errno
+
+    from armswing.cli_common import guarded
+    from armswing.config import ConfigError
+
+    @guarded("tool")
+    def full_disk() -> int:
+        raise OSError(errno.ENOSPC, "No space left on device", "/out/" + "x" * 5000)
+
+    @guarded("tool")
+    def bad_key() -> int:
+        raise ConfigError("c.yaml", "grid.samples", "an integer >= 3", "'many'")
+
+    @guarded("tool")
+    def bug() -> int:
+        raise KeyError("a bug is not bad input")
+
+    for main, fragment in ((full_disk, "No space left on device"), (bad_key, "grid.samples")):
+        assert main() == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("tool: error: ") and fragment in err
+        assert len(err) < 300
+    with pytest.raises(KeyError):
+        bug()

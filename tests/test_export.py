@@ -211,6 +211,7 @@ def test_export_cli_writes_the_three_formats(swing_gait, tmp_path, capsys):
     [
         (["--format", "urdf", "--steps", "2"], "--steps applies to --format csv only"),
         (["--format", "sdf"], "invalid choice"),
+        (["--format", "csv", "--steps", "1000000000"], "expected at most 10000 steps"),
     ],
 )
 def test_export_cli_bad_input_is_one_line(swing_gait, capsys, args, message):
@@ -220,6 +221,17 @@ def test_export_cli_bad_input_is_one_line(swing_gait, capsys, args, message):
     assert stop.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0] and err[0].startswith("armswing-export: error:")
+
+
+def test_export_cli_replaces_an_existing_file_only_with_force(swing_gait, tmp_path, capsys):
+    target = tmp_path / "mine.txt"
+    target.write_text("keep me")
+    assert export_main([str(swing_gait), "--format", "urdf", "--out", str(target)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "exists; use --force" in err
+    assert target.read_text() == "keep me"
+    assert export_main([str(swing_gait), "--format", "urdf", "--out", str(target), "--force"]) == 0
+    assert target.read_text().startswith("<")
 
 
 def test_export_cli_missing_folder(tmp_path, capsys):
