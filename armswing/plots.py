@@ -278,7 +278,10 @@ def draw_biped(
 
 
 def _ground(ax: Axes, x0: float, x1: float, hatch_step: float = 0.05) -> None:
+    """The ground line from ``x0`` to ``x1``, hatched (at most 200 hatches: a huge model
+    gets sparser ones, not millions of lines)."""
     ax.plot([x0, x1], [0.0, 0.0], color="#555555", lw=1.2, zorder=1)
+    hatch_step = max(hatch_step, (x1 - x0) / 200)
     for x in np.arange(np.ceil(x0 / hatch_step) * hatch_step, x1, hatch_step):
         ax.plot([x, x - 0.02], [0.0, -0.02], color="#999999", lw=0.6, zorder=1)
 

@@ -393,3 +393,22 @@ def test_animation_of_absurd_length_is_refused(gait, tmp_path, capsys):
     code = animate_main([str(gait), "--steps", "100000", "--out", str(tmp_path / "g.gif")])
     assert code == 2 and "frames" in one_line(capsys.readouterr().err)
     assert not (tmp_path / "g.gif").exists()
+
+
+@pytest.mark.parametrize(
+    ("value", "got"), [(1e308, "got 1e+308 at index 3"), (math.nan, "got nan at index 3")]
+)
+def test_huge_or_nan_params_are_one_line_for_verify_and_export(gait, tmp_path, capsys, value, got):
+    from armswing.export_cli import main as export_main
+
+    def change(data: dict) -> None:
+        data["params"][3] = value  # json writes NaN, which the reader takes as null → NaN
+
+    folder = copy_with(gait, tmp_path / "huge", change)
+    runs = ((verify_main, ["--no-simulation"]),
+            (export_main, ["--format", "csv", "--out", str(tmp_path / "x.csv")]))  # fmt: skip
+    for main, extra in runs:
+        assert main([str(folder), *extra]) == 2
+        line = one_line(capsys.readouterr().err)
+        assert "params" in line and got in line, line
+    assert not (tmp_path / "x.csv").exists()

@@ -72,20 +72,33 @@ class Reference:
         return np.concatenate([self.q_ini, self.dq_ini])
 
 
+#: largest magnitude of a stored number (angles, rates, lengths, times: far beyond any
+#: gait; beyond it the step's polynomials overflow)
+MAX_MAGNITUDE = 1e6
+
+
 def stored_vector(data: Any, size: int, name: str) -> np.ndarray:
-    """A stored vector of ``size`` finite numbers, flattened.
+    """A stored vector of ``size`` finite numbers of magnitude at most
+    :data:`MAX_MAGNITUDE`, flattened.
 
     Raises
     ------
     VerifyInputError
-        When ``data`` is not numeric, has another length or a non-finite entry.
+        When ``data`` is not numeric, has another length or a non-finite or huge entry.
     """
     try:
         v = np.asarray(data, dtype=float).ravel()
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise VerifyInputError(f"{name}: expected {size} numbers") from None
-    if v.size != size or not np.all(np.isfinite(v)):
+    if v.size != size:
         raise VerifyInputError(f"{name}: expected {size} finite numbers, got {v.size}")
+    bad = np.flatnonzero(~(np.abs(v) <= MAX_MAGNITUDE))
+    if bad.size:
+        i = int(bad[0])
+        raise VerifyInputError(
+            f"{name}: expected {size} finite numbers of magnitude at most {MAX_MAGNITUDE:g}, "
+            f"got {v[i]:g} at index {i}"
+        )
     return v
 
 
