@@ -192,9 +192,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         run_sweep,
     )
 
+    def checked(done: int, count: int) -> None:
+        print(f"{PROG}: checked {done} of {count} cases", file=sys.stderr, flush=True)
+
     try:
         plan = load_sweep(
-            args.config, set_overrides(args.sets), max_cases=args.max_cases or MAX_CASES
+            args.config, set_overrides(args.sets), args.max_cases or MAX_CASES, checked
         )
     except TooManyCasesError as exc:
         return fail(PROG, f"{exc}; to run them all, add --max-cases {exc.count}")

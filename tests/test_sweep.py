@@ -414,3 +414,18 @@ def test_a_case_of_an_earlier_release_resumes_and_a_changed_setting_does_not():
     stored["limits"]["friction"] = 0.5
     with pytest.raises(SweepError, match=r"limits\.friction"):
         check_same_config(Path("case/result.json"), stored, config)
+
+
+def test_a_large_plan_says_how_far_its_check_is(tmp_path, capsys, monkeypatch):
+    import armswing.sweep.plan as plan
+    from armswing.sweep_cli import main
+
+    monkeypatch.setattr(plan, "CHECKED_EVERY", 10)
+    speeds = [0.5 + 0.01 * i for i in range(29)] + [-1.0]  # the 30th case is invalid
+    data = {**SMALL, "mode": "bound", "sweep": {"axes": {"speed": speeds}}}
+    path = write_sweep(tmp_path, data, "big.yaml")
+    assert main([str(path), "--out", str(tmp_path / "out")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines[:2] == [f"armswing-sweep: checked {k} of 30 cases" for k in (10, 20)]
+    assert len(lines) == 3 and "sweep.axes.speed[29]" in lines[2]
+    assert not (tmp_path / "out").exists()

@@ -7,7 +7,7 @@ import json
 import math
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from difflib import get_close_matches
 from pathlib import Path
@@ -29,6 +29,8 @@ _ID_CHARS = re.compile(r"[^A-Za-z0-9.,+_-]")
 
 #: the most cases a sweep may have unless asked for more (``max_cases``)
 MAX_CASES = 1000
+#: cases validated between two calls of a plan's ``checked`` callback
+CHECKED_EVERY = 5000
 #: the most entries (counting nested ones, shared YAML aliases each time) of one axis value
 MAX_VALUE_SIZE = 1000
 
@@ -101,6 +103,7 @@ def load_sweep(
     path: str | os.PathLike[str],
     overrides: Mapping[str, object] | None = None,
     max_cases: int | None = MAX_CASES,
+    checked: Callable[[int, int], None] | None = None,
 ) -> SweepPlan:
     """Read and validate a sweep file.
 
@@ -113,6 +116,9 @@ def load_sweep(
         ``{"solver.starts": 1, "sweep.axes.speed": [0.6, 0.8]}``.
     max_cases : int or None
         The most cases accepted (:data:`MAX_CASES` by default; None: no limit).
+    checked : callable, optional
+        Called as ``checked(done, count)`` every :data:`CHECKED_EVERY` cases while
+        they are validated (a large sweep takes about a minute per 100,000).
 
     Raises
     ------
@@ -124,7 +130,7 @@ def load_sweep(
     source, data = read_yaml_mapping(path)
     for dotted, value in (overrides or {}).items():
         data = with_dotted(data, str(dotted), value, source)
-    return sweep_from_dict(data, source, Path(source).stem, max_cases)
+    return sweep_from_dict(data, source, Path(source).stem, max_cases, checked)
 
 
 def sweep_from_dict(
@@ -132,6 +138,7 @@ def sweep_from_dict(
     source: str = "<dict>",
     default_name: str = "sweep",
     max_cases: int | None = MAX_CASES,
+    checked: Callable[[int, int], None] | None = None,
 ) -> SweepPlan:
     """Validate a sweep document (a configuration plus a ``sweep`` section).
 
@@ -166,6 +173,8 @@ def sweep_from_dict(
         except ConfigError as err:
             raise _case_error(err, values, combo, keys) from None
         cases.append(Case(index, "", values, config))
+        if checked is not None and (index + 1) % CHECKED_EVERY == 0:
+            checked(index + 1, count)
     cases = _with_ids(cases, keys)
     return SweepPlan(
         name=cases[0].config.name,
