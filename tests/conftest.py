@@ -1,15 +1,24 @@
 """Suite-wide settings.
 
 A compiled-build test compiles in the foreground (``ARMSWING_BACKGROUND_COMPILE=0``,
-inherited by the CLIs the tests run): no compiler outlives the suite.
+inherited by the CLIs the tests run): no compiler outlives the suite. The library
+cache is a temporary folder of the session (``ARMSWING_CACHE_DIR``, inherited by the
+subprocesses too), removed at its end: the suite never writes into the user's own
+cache (each xdist worker has its own).
 """
 
+import atexit
 import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import pytest
 
 os.environ["ARMSWING_BACKGROUND_COMPILE"] = "0"
+_CACHE = tempfile.mkdtemp(prefix="armswing-test-cache-")
+os.environ["ARMSWING_CACHE_DIR"] = _CACHE
+atexit.register(shutil.rmtree, _CACHE, ignore_errors=True)
 
 #: the shipped configurations
 SHIPPED = Path(__file__).resolve().parents[1] / "configs"

@@ -12,6 +12,7 @@ import re
 import signal
 import stat
 import time
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -286,3 +287,18 @@ def test_a_foreground_compile_reports_while_the_compiler_runs(cache, tmp_path, m
     beats = [line for line in lines if re.fullmatch(r"  still compiling \(\d+ s\)", line)]
     assert len(beats) >= 3  # the compiler took over 0.5 s: a line every 0.1 s
     np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
+
+
+def test_the_suite_never_writes_into_the_users_cache():
+    import subprocess
+    import sys
+    import tempfile
+
+    from armswing.gait.compiled import cache_dir
+
+    ours = cache_dir()  # the session's folder (conftest), in every subprocess too
+    assert ours.parent == Path(tempfile.gettempdir()) and ours.name.startswith("armswing-test-")
+    assert not str(ours).startswith(str(Path.home() / ".cache"))
+    code = "from armswing.gait.compiled import cache_dir; print(cache_dir())"
+    seen = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert seen.stdout.strip() == str(ours)
