@@ -302,3 +302,22 @@ def test_the_suite_never_writes_into_the_users_cache():
     code = "from armswing.gait.compiled import cache_dir; print(cache_dir())"
     seen = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert seen.stdout.strip() == str(ours)
+
+
+def test_a_planted_library_with_a_matching_record_falls_back_to_sx(cache, small, monkeypatch):
+    """A library of another problem, its record updated to match, passes the record
+    check by design (the cache is private); it must not end the run nor change it."""
+    import importlib
+    from dataclasses import replace
+
+    from armswing import GaitProblem
+
+    solve = importlib.import_module("armswing.gait.solve")
+    planted, _ = build(tiny_nlp())
+    monkeypatch.setattr(solve, "lookup", lambda *args, **kwargs: (planted, None))
+    config = replace(small, solver=replace(small.solver, build="compiled"))
+    with pytest.warns(RuntimeWarning, match="cannot be used.*sizes.*using the sx build"):
+        fell_back = GaitProblem(config).solve()
+    plain = GaitProblem(small).solve()
+    assert fell_back.success and plain.success
+    assert fell_back.criterion == pytest.approx(plain.criterion, rel=1e-9)

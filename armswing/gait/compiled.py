@@ -628,6 +628,24 @@ def lookup(
     return None, None
 
 
+def library_solver(library: Path, sizes: tuple[int, int, int], opts: dict) -> ca.Function | None:
+    """IPOPT over the compiled ``library``, or None with a warning when it cannot be
+    loaded or its sizes of ``x``, ``p`` and ``g`` are not ``sizes``: a library that
+    matches its record but not the problem (planted, or built by other code) must
+    not end the run."""
+    try:
+        solver = ca.nlpsol("gait", "ipopt", str(library), opts)
+        found = (solver.size1_in("x0"), solver.size1_in("p"), solver.size1_out("g"))
+    except RuntimeError as exc:
+        reason = _short(exc)
+    else:
+        if found == tuple(sizes):
+            return solver
+        reason = f"its sizes of x, p and g are {found}, the problem's {tuple(sizes)}"
+    _warn(f"the compiled library {library} cannot be used ({reason}); using the sx build")
+    return None
+
+
 def _built(derivatives: Callable[[], Given] | None) -> Given | None:
     return None if derivatives is None else derivatives()
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from armswing import interrupts
 from armswing.gait import arrowhead, search
-from armswing.gait.compiled import lookup, ready_library
+from armswing.gait.compiled import library_solver, lookup, ready_library
 from armswing.gait.duals import WARM_OPTIONS, Duals, WarmStart
 from armswing.gait.guess import starting_points
 from armswing.gait.hessian import lagrangian_hessian
@@ -135,9 +135,13 @@ def nlp_solver(problem, log=None, stage: str = "cold", boxed: bool = False) -> c
             cache["library"] = library
             cache["transcription"] = problem.transcription(build)
         library, tr = cache["library"], cache["transcription"]
-        if library is not None:
-            cache[kind] = ca.nlpsol("gait", "ipopt", str(library), opts)
+        sizes = (tr.x.size1(), tr.p.size1(), tr.g.size1())
+        if library is not None and (solver := library_solver(library, sizes, opts)) is not None:
+            cache[kind] = solver
         else:
+            if library is not None:  # unusable: the sx build from now on
+                cache["library"], tr = None, problem.transcription("sx")
+                cache["transcription"] = tr
             nlp = {"x": tr.x, "p": tr.p, "f": tr.f, "g": tr.g}
             if (derivatives := _derivatives_of(problem, tr)) is not None:
                 opts = {**opts, **derivatives()}
