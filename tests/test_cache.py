@@ -267,13 +267,56 @@ def test_a_terminated_background_compile_leaves_nothing_behind(cache, tmp_path, 
     finally:
         if proc.poll() is None:
             proc.kill()
-    time.sleep(0.2)
+    for _ in range(50):  # killed with its process group, then reaped by init
+        try:
+            os.kill(compiler_pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
     with pytest.raises(ProcessLookupError):
         os.kill(compiler_pid, 0)
     assert list(temp.iterdir()) == []  # the code-generation folder is gone
     assert leftovers(cache) == []  # no job file, no failure note
     library = compiled.compiled_or_none(tiny_nlp())  # locks free: compiled now
     np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
+
+
+def test_a_killed_background_compile_takes_its_compiler_along(cache, tmp_path, monkeypatch):
+    """SIGKILL of the detached compiler process (no cleanup can run in it): its
+    compiler and the compiler's own passes end with it, nothing goes to /tmp, the job
+    files are gone already and its build folder is removed by the next build."""
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(temp))
+    pid_file = tmp_path / "pass.pid"
+    slow = tmp_path / "slow-cc"  # a driver whose pass (cc1) is a child of its own
+    slow.write_text(f"#!/bin/sh\nsleep 60 &\necho $! > {pid_file}.tmp\n"
+                    f"mv {pid_file}.tmp {pid_file}\nwait\n")  # fmt: skip
+    slow.chmod(0o755)
+    fn = compiled.nlp_function(tiny_nlp())
+    proc = compiled.start_background(fn, compiled.library_key(fn), str(slow))
+    try:
+        for _ in range(600):
+            if pid_file.exists():
+                break
+            time.sleep(0.1)
+        pass_pid = int(pid_file.read_text())
+    finally:
+        proc.kill()
+        proc.wait(timeout=30)
+    for _ in range(100):
+        try:
+            os.kill(pass_pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(pass_pid, signal.SIGKILL)
+        raise AssertionError("the compiler's pass outlived the killed compile")
+    assert list(temp.iterdir()) == []
+    assert not list(cache.glob("*.casadi"))  # the job files were removed once read
+    library = compiled.compiled_or_none(tiny_nlp())  # a build: the dead one's folder goes
+    assert library is not None and leftovers(cache) == []
 
 
 def test_a_foreground_compile_reports_while_the_compiler_runs(cache, tmp_path, monkeypatch):

@@ -293,6 +293,7 @@ def build_library(
         temporary file is left behind.
     """
     folder = private_cache_dir()
+    _remove_stale(folder)
 
     def build(paths: dict[str, Path]) -> None:
         with file_lock(folder / "compiler.lock"):  # one compiler at a time per cache
@@ -348,7 +349,7 @@ def _build(fn: ca.Function, key: str, compiler: str, paths: dict[str, Path], log
            given: Given | None = None) -> None:  # fmt: skip
     folder = paths["library"].parent
     try:
-        with tempfile.TemporaryDirectory(prefix="armswing-cg-") as tmp:
+        with tempfile.TemporaryDirectory(prefix=f"{BUILD_PREFIX}{os.getpid()}.", dir=folder) as tmp:
             source = Path(tmp) / f"nlp_{key}.c"
             try:
                 _write_code(fn, given or {}, source)
@@ -440,15 +441,29 @@ def _check_memory(source_bytes: int) -> None:
         )
 
 
+#: the compiler runs under a shell that leads its own process group: told by the kernel
+#: when its parent dies (even by SIGKILL), it kills the group, compiler passes included
+_GROUP = 'trap "kill -KILL 0" TERM; "$@" & wait $!'
+
+
+def _die_with_parent() -> None:  # pragma: no cover - runs in the child before exec
+    import ctypes
+
+    with suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
 def run_compiler(
     compiler: str, source: Path, built: Path, log, flags: tuple[str, ...] = CFLAGS
 ) -> None:
     """Run the compiler with ``flags``, with a line every :data:`HEARTBEAT_S` seconds
-    to ``log``."""
-    cmd = [compiler, *flags, str(source), "-o", str(built)]
+    to ``log``; it and its passes (``cc1``, ``as``) end with this process, however
+    it ends."""
+    cmd = ["/bin/sh", "-c", _GROUP, "armswing-cc", compiler, *flags, str(source), "-o", str(built)]
     with tempfile.TemporaryFile() as err:
         try:
-            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=err, stderr=err)
+            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=err, stderr=err,
+                                    process_group=0, preexec_fn=_die_with_parent)  # fmt: skip
         except OSError as exc:
             raise BuildError(f"the C compiler {compiler} could not run ({_short(exc)})") from exc
         try:
@@ -456,8 +471,11 @@ def run_compiler(
                 code = proc.wait()
         finally:
             if proc.poll() is None:  # interrupted: do not leave the compiler running
-                proc.kill()
+                with suppress(OSError):
+                    os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait()
+        if code == 127:
+            raise BuildError(f"the C compiler {compiler} could not run")
         if code != 0:
             err.seek(0)
             text = err.read(400).decode(errors="replace").strip().replace("\n", " ")
@@ -510,14 +528,31 @@ def start_background(
 #: seconds after which a temporary file of the cache is left over from a killed build
 STALE_S = 24 * 3600.0
 
+#: a build's temporary folder in the cache: ``.nlp_build.<pid of its builder>.*``
+BUILD_PREFIX = ".nlp_build."
+
 
 def _remove_stale(folder: Path) -> None:
-    """Remove the temporary files (``.nlp_*``) of builds killed more than a day ago."""
+    """Remove what killed builds left in the cache: the folders of builders no longer
+    running, and temporary files (``.nlp_*``) more than a day old."""
     limit = time.time() - STALE_S
     for p in folder.glob(".nlp_*"):
-        with suppress(OSError):
-            if p.lstat().st_mtime < limit:
+        with suppress(OSError, ValueError):
+            if p.name.startswith(BUILD_PREFIX) and p.is_dir():
+                if not _running(int(p.name[len(BUILD_PREFIX) :].split(".")[0])):
+                    shutil.rmtree(p)
+            elif p.lstat().st_mtime < limit:
                 p.unlink()
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    return True
 
 
 def _background_main(argv: list[str]) -> int:
@@ -533,6 +568,8 @@ def _background_main(argv: list[str]) -> int:
     try:
         fn = ca.Function.load(job)
         loaded = [ca.Function.load(path) for path in rest]
+        for path in (job, *rest):  # read: nothing of them is left if this process is killed
+            Path(path).unlink(missing_ok=True)
         given = {OPTION_OF[f.name()]: f for f in loaded}
         build_library(fn, key, compiler, given=given or None)
         return 0
