@@ -299,3 +299,36 @@ def test_one_problem_serves_several_speeds():
     assert slow.config["speed"] == 0.5 and fast.config["speed"] == 0.8
     assert fast.starts[0].origin == "warm"
     assert math.isfinite(fast.criterion) and fast.period == pytest.approx(fast.step_length / 0.8)
+
+
+def test_the_friction_cone_is_the_same_set_for_every_coefficient():
+    import casadi as ca
+
+    from armswing.gait.constraints import friction_cone
+
+    rng = np.random.default_rng(3)
+    for mu in (0.15, 0.7, 1.0, 3.0, 1e6, 1e300):
+        normal, tangential = rng.uniform(-50, 400, 200), rng.uniform(-300, 300, 200)
+        rows = np.array([np.array(ca.evalf(friction_cone(mu, n, t))).ravel()
+                         for n, t in zip(normal, tangential, strict=True)])  # fmt: skip
+        inside = np.abs(tangential) <= mu * normal
+        assert np.array_equal(rows.min(axis=1) >= 0, inside)
+        assert np.all(np.isfinite(rows)) and np.abs(rows).max() <= 1.1 * 700
+        if mu <= 1:  # the rows as the paper writes them, bit for bit
+            assert np.array_equal(rows[:, 0], mu * normal - tangential)
+
+
+def test_a_looser_friction_limit_never_makes_the_gait_infeasible():
+    from pathlib import Path
+
+    shipped = Path(__file__).resolve().parents[1] / "configs"
+    fast = {"grid.samples": 21, "solver.build": "sx", "solver.starts": 1,
+            "solver.screen_samples": None}  # fmt: skip
+    criteria = {}
+    for mu in (0.7, 1e300):
+        config = load_config(shipped / "bound_0.8.yaml", {**fast, "limits.friction": mu})
+        result = GaitProblem(config).solve()
+        assert result.success, (mu, result.message)
+        assert result.violations["impulse_friction"]["violation"] == 0.0
+        criteria[mu] = result.criterion
+    assert criteria[1e300] == pytest.approx(criteria[0.7], rel=1e-9)  # friction never binds here

@@ -72,6 +72,14 @@ class UserConstraint:
     unit: str = ""
 
 
+def friction_cone(mu, normal, tangential) -> ca.SX:
+    """``μ N ∓ T ≥ 0`` (``|T| ≤ μ N``), divided by ``μ`` where ``μ > 1``: the same cone,
+    its rows never larger than the forces (``limits.friction: 1e300`` made them
+    1e300 N, and a rounding of ``N`` a violation of 1e299); unchanged for ``μ ≤ 1``."""
+    lo, hi = ca.fmin(mu, 1.0), ca.fmax(mu, 1.0)
+    return ca.vertcat(lo * normal - tangential / hi, lo * normal + tangential / hi)
+
+
 def path_groups(s: PathSample, limits, foot) -> list[Group]:
     """The paper's path constraints at one instant (modes add theirs separately).
 
@@ -89,7 +97,7 @@ def path_groups(s: PathSample, limits, foot) -> list[Group]:
     j = s.joints
     return [
         Group("no_takeoff", Ry, 0.0, INF, unit="N"),
-        Group("friction", ca.vertcat(mu * Ry - Rx, mu * Ry + Rx), 0.0, INF, unit="N"),
+        Group("friction", friction_cone(mu, Ry, Rx), 0.0, INF, unit="N"),
         Group("zmp", s.zmp, -foot.heel, foot.toe, unit="m"),
         Group("torque", s.tau, -limits.torque_max, limits.torque_max, unit="N·m"),
         Group(
@@ -130,7 +138,7 @@ def impact_groups(s: ImpactSample, limits, foot, reach_max: float) -> list[Group
     hip, d = s.hip, s.d
     groups = [
         Group("impulse_normal", Iy, 0.0, INF, unit="N·s"),
-        Group("impulse_friction", ca.vertcat(mu * Iy - Ix, mu * Iy + Ix), 0.0, INF, unit="N·s"),
+        Group("impulse_friction", friction_cone(mu, Iy, Ix), 0.0, INF, unit="N·s"),
         Group("takeoff_velocity", s.takeoff, 0.0, INF, unit="m/s"),
         Group(
             "knee_flexion_at_impact",

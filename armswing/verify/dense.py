@@ -150,7 +150,7 @@ def stance_margins(
     joints = [f"joint {j}" for j in range(1, biped.n + 1)]
     return [
         worst_margin("no_takeoff", Ry, 0.0, INF, "N", tol, t),
-        worst_margin("friction", lim.friction * Ry - np.abs(Rx), 0.0, INF, "N", tol, t),
+        worst_margin("friction", _cone_margin(lim.friction, Ry, Rx), 0.0, INF, "N", tol, t),
         worst_margin("zmp", zmp, -foot.heel, foot.toe, "m", tol, t),
         worst_margin(
             "clearance",
@@ -234,7 +234,7 @@ def contact_impact_margins(
     Ix, Iy, Im = imp.impulse
     out = [
         Margin("impulse_normal", float(Iy), "N·s", tol, when),
-        Margin("impulse_friction", float(lim.friction * Iy - abs(Ix)), "N·s", tol, when),
+        Margin("impulse_friction", float(_cone_margin(lim.friction, Iy, Ix)), "N·s", tol, when),
         worst_margin("takeoff_velocity", imp.takeoff, 0.0, INF, "m/s", tol, None, ["heel", "toe"]),
     ]
     out[-1].time = when
@@ -243,6 +243,12 @@ def contact_impact_margins(
         out.append(worst_margin("impulse_cop", cop, -foot.heel, foot.toe, "m", tol))
         out[-1].time = when
     return out
+
+
+def _cone_margin(mu: float, normal, tangential):
+    """``μ N - |T|``, divided by ``μ`` where ``μ > 1`` (as the optimizer's rows,
+    :func:`armswing.gait.constraints.friction_cone`)."""
+    return min(mu, 1.0) * normal - np.abs(tangential) / max(mu, 1.0)
 
 
 def impact_margins(ref: Reference, config: Config, biped: Biped) -> list[Margin]:
