@@ -99,6 +99,9 @@ def test_the_named_samples():
         ({"name": "hip high"}, "constraints[0].name", "a word"),
         ({"limit": 1}, "constraints[0].limit", "unknown key"),
         ({"kind": "impact", "interior": True}, "constraints[0].interior", "false"),
+        ({"name": "torque"}, "constraints[0].name", "no built-in constraint family"),
+        ({"name": "clearance"}, "constraints[0].name", "no built-in constraint family"),
+        ({"name": "arm_swing"}, "constraints[0].name", "no built-in constraint family"),
     ],
 )
 def test_bad_entries_name_the_key(entry, key, expected):
@@ -109,6 +112,22 @@ def test_bad_entries_name_the_key(entry, key, expected):
     with pytest.raises(ConfigError) as err:
         config_from_dict(data, "c.yaml")
     assert err.value.key == key and expected in str(err.value)
+
+
+def test_the_reserved_names_are_the_built_in_families():
+    """Every family a problem builds is reserved (a new family or mode rule must be
+    added to RESERVED_NAMES), and the Python API refuses them too."""
+    from armswing.config.constraints import RESERVED_NAMES
+
+    built = set()
+    switches = {"grid.samples": 7, "limits.impulse_cop": True, "limits.landing_descent": True}
+    for mode in ("swing", "held", "bound"):
+        problem = GaitProblem(load_config(ROOT / "configs" / f"{mode}_0.8.yaml", switches))
+        built |= {row[1] if row[0] == "impact" else row[2]
+                  for row in problem.transcription("sx").rows if row[0] != "sole"}  # fmt: skip
+    assert built == RESERVED_NAMES
+    with pytest.raises(ValueError, match="built-in constraint family"):
+        problem.add_path_constraint(lambda s: s.hip[1], lower=0.5, name="torque")
 
 
 def test_a_bad_expression_is_one_line_and_exit_2_from_the_cli(tmp_path, capsys):

@@ -28,6 +28,14 @@ from armswing.config.errors import _describe as describe
 #: a constraint's name: a word (it names a family in reports and in result.json)
 _NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}")
 KINDS: tuple[str, ...] = ("path", "impact")
+#: names of the built-in constraint families (the paper's and the arm modes' rules): a
+#: user constraint may not take one, or result.json and the reports would merge the two
+RESERVED_NAMES: frozenset[str] = frozenset({
+    "no_takeoff", "friction", "zmp", "torque", "joint_velocity", "ankle_range",
+    "knee_range", "hip_range", "clearance", "impulse_normal", "impulse_friction",
+    "takeoff_velocity", "knee_flexion_at_impact", "impulse_cop", "landing_descent",
+    "arm_swing", "held_pose_at_impact", "held_rate_after_impact",
+})  # fmt: skip
 MAX_CONSTRAINTS = 100
 
 
@@ -138,6 +146,9 @@ def _entry(entry: object, key: str) -> ConstraintSpec:
     if not isinstance(name, str) or _NAME_RE.fullmatch(name) is None:
         raise ConfigError("<init>", f"{key}.name", "a word of letters, digits and '_' "
                           "starting with a letter (at most 64)", _describe(name))  # fmt: skip
+    if name in RESERVED_NAMES:
+        raise ConfigError("<init>", f"{key}.name", "a name that no built-in constraint "
+                          "family has", repr(name))  # fmt: skip
     kind = entry["kind"]
     if kind not in KINDS:
         raise ConfigError("<init>", f"{key}.kind", "one of 'path', 'impact'", _describe(kind))

@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
+from armswing.config.constraints import RESERVED_NAMES
 from armswing.gait import instants as grids
 from armswing.gait import polynomial
 from armswing.gait.constraints import (
@@ -229,6 +230,8 @@ class GaitProblem:
         lower, upper = float(lower), float(upper)
         if lower > upper:
             raise ValueError(f"constraint {name!r}: lower bound {lower} exceeds upper {upper}")
+        if name in RESERVED_NAMES:
+            raise ValueError(f"constraint {name!r}: the name of a built-in constraint family")
         index = len(self._user_path if kind == "path" else self._user_impact)
         self._reset()
         return UserConstraint(name or f"user_{kind}_{index}", fn, lower, upper, interior, unit)
