@@ -2,8 +2,9 @@
 
     python scripts/merge_sweeps.py OUT SWEEP_DIR [SWEEP_DIR ...] [--verified] [--force]
 
-The sweep folders must hold the same cases (the same plan searched differently,
-e.g. with and without screening). For each case the successful row with the
+The sweep folders must hold the same cases of the same problem (the same plan
+searched differently, e.g. with and without screening: their ``sweep.json`` may
+differ only in ``solver``, ``output`` and ``name``). For each case the successful row with the
 lowest criterion is kept (a case no search solved keeps the first folder's row),
 its case folder is copied into ``OUT/cases/``, and the row gains a ``search``
 column naming the folder it came from. With ``--verified``, a gait whose

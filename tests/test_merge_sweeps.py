@@ -16,7 +16,9 @@ spec.loader.exec_module(merge_sweeps)
 COLUMNS = ["case_id", "mode", "speed", "criterion", "success", "status"]
 
 
-def sweep_folder(root: Path, name: str, criteria: dict[str, float | None]) -> Path:
+def sweep_folder(
+    root: Path, name: str, criteria: dict[str, float | None], friction: float = 0.7, starts: int = 1
+) -> Path:
     folder = root / name
     rows = []
     for case_id, criterion in criteria.items():
@@ -31,6 +33,10 @@ def sweep_folder(root: Path, name: str, criteria: dict[str, float | None]) -> Pa
                "extra_axes": [], "continuation": True, "complete": True,
                "counts": {"cases": len(rows)}, "columns": COLUMNS, "cases": rows}  # fmt: skip
     (folder / "summary.json").write_text(json.dumps(summary))
+    base = {"name": name, "mode": "swing", "limits": {"friction": friction},
+            "solver": {"starts": starts}, "output": {"plots": False}}  # fmt: skip
+    plan = {"name": name, "axes": {"speed": [0.5]}, "base": base}
+    (folder / "sweep.json").write_text(json.dumps(plan))
     return folder
 
 
@@ -59,6 +65,17 @@ def test_different_cases_are_refused_and_nothing_is_written(tmp_path, capsys):
     assert merge_sweeps.main([str(tmp_path / "best"), str(a), str(b)]) == 2
     assert "other cases" in capsys.readouterr().err
     assert not (tmp_path / "best").exists()
+
+
+def test_sweeps_of_different_problems_are_refused(tmp_path, capsys):
+    a = sweep_folder(tmp_path, "a", {"c1": 2.0}, starts=1)
+    b = sweep_folder(tmp_path, "b", {"c1": 1.0}, starts=8)  # searched otherwise: merged
+    assert merge_sweeps.main([str(tmp_path / "best"), str(a), str(b)]) == 0
+    c = sweep_folder(tmp_path, "c", {"c1": 0.5}, friction=0.3)  # another problem
+    assert merge_sweeps.main([str(tmp_path / "best2"), str(a), str(c)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "c solved another problem than a" in err
+    assert "base.limits.friction" in err and not (tmp_path / "best2").exists()
 
 
 def test_existing_output_needs_force(tmp_path):

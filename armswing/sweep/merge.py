@@ -90,11 +90,46 @@ def best_rows(
     return merged
 
 
+#: sections of a sweep's configuration that say how it was searched, not what problem
+SEARCH_SECTIONS = ("name", "output", "solver")
+
+
+def problem_of(folder: Path) -> dict[str, Any]:
+    """What a sweep folder solved: its plan (``sweep.json``) without the search
+    settings (:data:`SEARCH_SECTIONS`, and axes over them).
+
+    Raises
+    ------
+    SweepError
+        When the folder has no readable plan.
+    """
+    path = Path(folder) / "sweep.json"
+    try:
+        plan = json.loads(read_regular_file(path, MAX_FILE_BYTES).decode("utf-8"))
+        base, axes = dict(plan["base"]), dict(plan["axes"])
+    except (OSError, ValueError, RecursionError, KeyError, TypeError) as err:
+        reason = " ".join(str(err).split())[:100]
+        raise SweepError(f"{path}: expected the sweep's plan ({reason})") from None
+    searched = tuple(f"{k}." for k in SEARCH_SECTIONS)
+    return {
+        "base": {k: v for k, v in base.items() if k not in SEARCH_SECTIONS},
+        "axes": {k: v for k, v in axes.items() if not k.startswith(searched)},
+    }
+
+
 def merge(out: Path, folders: Sequence[Path], force: bool = False, verified: bool = False) -> Path:
     """Write the best-of folder ``out`` from the sweep ``folders`` (``verified``:
-    prefer gaits that ``armswing-verify`` re-checked)."""
-    summaries = [load_summary(f) for f in folders]
+    prefer gaits that ``armswing-verify`` re-checked); they must be searches of one
+    problem (:func:`problem_of`: the same model, limits, grid, constraints, axes)."""
+    from armswing.sweep.schedule import _first_difference
+
     names = [f.name for f in folders]
+    problems = [problem_of(f) for f in folders]
+    for name, problem in zip(names[1:], problems[1:], strict=True):
+        difference = _first_difference(problems[0], problem, "")
+        if difference is not None:
+            raise SweepError(f"{name} solved another problem than {names[0]} ({difference})")
+    summaries = [load_summary(f) for f in folders]
     checked = None
     if verified:
         checked = [
