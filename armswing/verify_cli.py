@@ -261,6 +261,9 @@ def render(report) -> str:
         lines += ["", "2.-4. simulation skipped (--no-simulation)"]
     checks = report.checks()
     lines.append("")
+    if report.not_rechecked:
+        lines.append(f"not re-checked: {', '.join(report.not_rechecked)} (added through the "
+                     "Python API: the result holds no function to evaluate)")  # fmt: skip
     if report.passed:
         lines.append(f"verdict: PASS ({len(checks)} checks)")
     else:

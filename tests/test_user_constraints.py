@@ -282,3 +282,24 @@ def test_verify_catches_a_constraint_the_gait_was_not_solved_with(free, tmp_path
     line = next(x for x in capsys.readouterr().out.splitlines() if "hip_high" in x)
     worst = float(line.split()[1])
     assert worst < 0 and math.isclose(-worst, 0.005, rel_tol=0.2, abs_tol=1e-4)  # at its lowest
+
+
+def test_a_python_api_constraint_is_recorded_and_verify_says_it_was_not_re_checked(
+    tmp_path, capsys
+):
+    cfg = load_config(ROOT / "configs" / "bound_0.8.yaml", {**FAST, "constraints": [
+        {"name": "hip_floor", "kind": "path", "expr": "hip_y - 0.5", "lower": 0.0}]})  # fmt: skip
+    problem = GaitProblem(cfg)
+    problem.add_path_constraint(lambda s: s.hip[1], lower=0.5, name="mine", unit="m")
+    result = problem.solve()
+    assert result.success
+    folder = result.write(tmp_path / "api")
+    stored = json.loads((folder / "result.json").read_text())
+    assert stored["api_constraints"] == [  # not the YAML one; JSON writes infinity as null
+        {"name": "mine", "kind": "path", "lower": 0.5, "upper": None, "unit": "m"}
+    ]
+    assert verify_main([str(folder), "--no-simulation"]) == 0
+    out = capsys.readouterr().out
+    assert "not re-checked: mine (added through the Python API" in out
+    report = json.loads((folder / "verify.json").read_text())
+    assert report["not_rechecked"] == ["mine"]

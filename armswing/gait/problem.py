@@ -224,6 +224,18 @@ class GaitProblem:
         """
         self._user_impact.append(self._user(fn, lower, upper, name, "impact", False, unit))
 
+    def api_constraints(self) -> list[dict]:
+        """The constraints added through the Python API as data (their functions
+        cannot be stored): ``name``, ``kind``, ``lower``, ``upper``, ``unit``; those of
+        the configuration's ``constraints`` are recorded there."""
+        written = {spec.name for spec in self.config.constraints}
+        return [
+            {"name": uc.name, "kind": kind, "lower": uc.lower, "upper": uc.upper, "unit": uc.unit}
+            for kind, group in (("path", self._user_path), ("impact", self._user_impact))
+            for uc in group
+            if uc.name not in written
+        ]
+
     def _user(self, fn, lower, upper, name, kind, interior, unit) -> UserConstraint:
         if not callable(fn):
             raise TypeError(f"a {kind} constraint needs a callable, got {type(fn).__name__}")

@@ -90,6 +90,10 @@ class GaitResult:
     """The path family (``family``, ``knots``, ``degree``, ``extra`` corrections per
     joint) and ``coefficients``, the ``(n, 5 + extra)`` path coefficients in
     ``s = t / T`` (:mod:`armswing.gait.paths`); empty in older result files."""
+    api_constraints: list[dict[str, Any]] = field(default_factory=list)
+    """The constraints added through the Python API (``name``, ``kind``, ``lower``,
+    ``upper``, ``unit``): their functions are not stored, so ``armswing-verify``
+    cannot re-check them and says so; empty in older result files."""
     trajectory: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 0)))
     trajectory_t: np.ndarray = field(repr=False, default_factory=lambda: np.empty(0))
     duals: Any = field(default=None, repr=False, compare=False)

@@ -620,6 +620,7 @@ def assemble_result(
         impulse=flat("impulse"), config=_config_at(problem, V),
         paths={**problem.family.to_dict(),
                "coefficients": np.asarray(b.coeffs, dtype=float).tolist()},
+        api_constraints=problem.api_constraints(),
         trajectory=grid.rows, trajectory_t=grid.t,
     )  # fmt: skip
 

@@ -341,6 +341,12 @@ class VerifyReport(Checked):
     map_open: ReturnMap | None = None
     timings: dict[str, float] = field(default_factory=dict)
 
+    @property
+    def not_rechecked(self) -> list[str]:
+        """Constraints the gait was solved with that no check here covers: those added
+        through the Python API (their functions are not in the result)."""
+        return [str(c.get("name")) for c in self.result.api_constraints]
+
     def checks(self) -> list[tuple[str, bool]]:
         """Every pass/fail check by name (feed-forward stability is not one)."""
         out = [(f"dense:{m.name}", m.passed) for m in self.dense]
@@ -382,6 +388,7 @@ class VerifyReport(Checked):
             "criterion": self.criterion.to_dict(),
             "verify_config": self.config.verify.to_dict(),
             "feasibility_tol": self.config.solver.feasibility_tol,
+            "not_rechecked": self.not_rechecked,
             "timings_s": self.timings,
         }
         if self.closed_loop is not None:
