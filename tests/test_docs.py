@@ -79,10 +79,14 @@ def python_blocks() -> list:
 
 
 @pytest.mark.parametrize("code", python_blocks())
-def test_python_block_runs(code: str) -> None:
+def test_python_block_runs(code: str, tmp_path) -> None:
+    """Each block saved as a script, as a user would (``python -c`` hides what a
+    process pool's workers do with a script's unguarded top level), runs cleanly."""
     env = {**os.environ, "MPLBACKEND": "Agg", "OMP_NUM_THREADS": "1"}
+    script = tmp_path / "example.py"
+    script.write_text(code, encoding="utf-8")
     proc = subprocess.run(
-        [sys.executable, "-c", code],
+        [sys.executable, str(script)],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -91,6 +95,7 @@ def test_python_block_runs(code: str) -> None:
         check=False,
     )
     assert proc.returncode == 0, f"stdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
+    assert "Traceback" not in proc.stderr, proc.stderr
 
 
 def test_blocks_are_found() -> None:
