@@ -232,3 +232,40 @@ def test_a_linear_solver_among_the_raw_options_takes_precedence():
     cfg = load_config(CONFIGS / "bound_0.8.yaml", {"solver.ipopt": {"linear_solver": "mumps"}})
     opts = ipopt_options(cfg.solver)
     assert opts["ipopt.linear_solver"] == "mumps" and "ipopt.hsllib" not in opts
+
+
+def test_a_cache_that_cannot_be_used_keeps_the_arrowhead_solver(monkeypatch, tmp_path):
+    """The solver is compiled into a private temporary folder: the same linear solver,
+    the same optimum bit for bit as with a working cache."""
+    import os
+    import tempfile
+
+    cfg = load_config(CONFIGS / "bound_0.8.yaml", {"grid.samples": 11, "solver.build": "sx"})
+
+    def optimum() -> tuple[float, dict]:
+        monkeypatch.setattr(arrowhead, "_ready", {})
+        problem = GaitProblem(cfg)
+        tr = problem.transcription("sx")
+        solver = nlp_solver(problem)
+        sol = solver(x0=nominal_guess(problem, 0.8), p=tr.parameters(0.8),
+                     lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)  # fmt: skip
+        return float(sol["f"]), ipopt_options(cfg.solver)
+
+    monkeypatch.setenv("ARMSWING_CACHE_DIR", str(tmp_path / "good"))
+    good, good_opts = optimum()
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    os.chmod(bad, 0o777)  # not private
+    monkeypatch.setenv("ARMSWING_CACHE_DIR", str(bad))
+    monkeypatch.setattr(arrowhead, "_warned", set())
+    with pytest.warns(RuntimeWarning, match="compiled into .* for this run"):
+        again, opts = optimum()
+    assert opts["ipopt.linear_solver"] == good_opts["ipopt.linear_solver"] == "ma27"
+    private = Path(opts["ipopt.hsllib"])
+    assert private.parent.parent == Path(tempfile.gettempdir()) and private.exists()
+    assert again == good and list(bad.iterdir()) == []  # nothing written into that cache
+    (tmp_path / "file").write_text("a file where the cache folder should be")
+    monkeypatch.setenv("ARMSWING_CACHE_DIR", str(tmp_path / "file"))
+    monkeypatch.setattr(arrowhead, "_ready", {})
+    with pytest.warns(RuntimeWarning, match="compiled into .* for this run"):
+        assert arrowhead.library().parent.parent == Path(tempfile.gettempdir())

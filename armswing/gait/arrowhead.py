@@ -15,16 +15,22 @@ pivot tolerance IPOPT sets, and reports the inertia IPOPT needs. It is **not** H
 MA27, and IPOPT's own log (``print_level`` 5) calls it ``ma27``.
 
 It is compiled once per machine into the library cache (:mod:`armswing.gait.compiled`:
-the same private folder, a digest record beside the library, a file lock); without a
-C compiler, or when that fails, IPOPT's MUMPS is used with a warning.
+the same private folder, a digest record beside the library, a file lock). A cache
+that cannot be used (not private, full, read-only) does not change the linear
+solver: the library is then compiled into a private temporary folder of the process
+(under a second). Only without a working C compiler is IPOPT's MUMPS used, with a
+warning: its answers can differ (another basin or a failed start where arrowhead
+succeeds, docs/usage.md).
 """
 
 from __future__ import annotations
 
+import atexit
 import functools
 import hashlib
 import os
 import platform
+import shutil
 import tempfile
 import warnings
 from pathlib import Path
@@ -60,9 +66,9 @@ def library_key(compiler: str) -> str:
 
 
 def library(log=None) -> Path | None:
-    """The compiled solver (built into the cache on first use), or None with a
-    warning when there is no C compiler, the cache is not private or the build
-    fails (IPOPT then uses MUMPS)."""
+    """The compiled solver (built into the cache on first use, or into a private
+    temporary folder when the cache cannot be used), or None with a warning when
+    there is no C compiler or it fails (IPOPT then uses MUMPS)."""
     compiler = compiled.c_compiler()
     if compiler is None:
         _warn("no C compiler found")
@@ -77,14 +83,40 @@ def library(log=None) -> Path | None:
             folder, key, lambda paths: _build(compiler, key, paths, log), KIND
         )
     except (compiled.CacheError, compiled.BuildError, OSError) as exc:
-        _warn(str(exc))
-        return None
+        lib = _private_build(compiler, key, log, str(exc))
+        if lib is None:
+            return None
     _ready[(where, key)] = lib
     return lib
 
 
+def _private_build(compiler: str, key: str, log, reason: str) -> Path | None:
+    """The solver compiled into a private temporary folder, removed when the process
+    ends (the cache cannot be used: ``reason``); None with a warning when the compiler
+    fails there too."""
+    folder = Path(tempfile.mkdtemp(prefix="armswing-kkt-"))  # 0700
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    try:
+        _build(compiler, key, compiled.entry_paths(folder, key, KIND), log)
+    except (compiled.BuildError, OSError) as exc:
+        _warn(f"{reason}; compiling it in {folder} failed too ({exc})")
+        return None
+    if reason not in _warned:
+        _warned.add(reason)
+        warnings.warn(
+            f"armswing's KKT solver is compiled into {folder} for this run: the library "
+            f"cache cannot be used ({reason})",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    return compiled.entry_paths(folder, key, KIND)["library"]
+
+
 def _build(compiler: str, key: str, paths: dict[str, Path], log) -> None:
-    with tempfile.TemporaryDirectory(prefix="armswing-kkt-") as tmp:
+    folder = paths["library"].parent  # private: nothing of a killed build goes to /tmp
+    with tempfile.TemporaryDirectory(
+        prefix=f"{compiled.BUILD_PREFIX}{os.getpid()}.", dir=folder
+    ) as tmp:
         built = Path(tmp) / paths["library"].name
         compiled.run_compiler(compiler, SOURCE, built, log, flags=CFLAGS)
         compiled.install_library(built, paths, {"key": key, "cflags": list(CFLAGS)})
@@ -95,7 +127,7 @@ def _warn(reason: str) -> None:
         _warned.add(reason)
         warnings.warn(
             f"armswing's KKT solver is not available ({reason}); IPOPT uses MUMPS, "
-            f"1.5-2x slower per start (docs/performance.md)",
+            f"1.5-2x slower per start, and its optima can differ (docs/usage.md)",
             RuntimeWarning,
             stacklevel=3,
         )
