@@ -230,6 +230,9 @@ def opt_main(argv: list[str] | None = None) -> int:
     if not result.success:
         worst = max(result.violations.items(), key=lambda kv: kv[1]["violation"], default=None)
         what = f"; most violated: {worst[0]} by {worst[1]['violation']:.3g}" if worst else ""
+        if worst is not None and not worst[1]["violation"] > 0:  # feasible, yet not a gait
+            best = result.starts[result.best_start] if result.best_start >= 0 else None
+            what = f"; no constraint is violated ({best.reason if best else result.status})"
         print(f"armswing: no feasible optimum ({result.message}){what}", file=sys.stderr)
         return EXIT_NO_OPTIMUM
     return EXIT_OK

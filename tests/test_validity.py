@@ -199,3 +199,29 @@ def test_thorough_search_seeds_across_modes():
     traj = np.asarray(held.trajectory)
     if held.success and np.max(np.abs(traj[:, 6:8] - traj[:, [2]])) <= cfg.arms.theta_max:
         assert result.criterion <= held.criterion * (1 + 1e-6)
+
+
+def test_a_failed_search_reports_the_true_violation_of_its_least_violating_point(
+    monkeypatch,
+):
+    """Without A7 every start's optimum dips below the ground (within the rows'
+    tolerance at the instants, not between them): unmended, the reported point's
+    violation is that depth, under the family that names it, and so is each start's."""
+    import importlib
+
+    solve = importlib.import_module("armswing.gait.solve")
+    monkeypatch.setattr(solve, "mended_between", lambda problem, V, result, *a, **k: result)
+    cfg = load_config(
+        "configs/swing_0.8.yaml",
+        {**FAST, "limits.landing_descent": False, "grid.clearance_factor": 1},
+    )
+    result = GaitProblem(cfg).solve()
+    assert not result.success
+    depths = {s.index: float(s.reason.split()[2]) for s in result.starts if s.reason}
+    assert depths and min(depths.values()) > 1e-4
+    violations = {i: result.starts[i].max_violation for i in depths}
+    for i, depth in depths.items():  # the reason rounds the depth to two digits
+        assert violations[i] == pytest.approx(depth, rel=0.02)
+    best = min(violations, key=violations.get)
+    assert result.best_start == best and result.max_violation == violations[best]
+    assert max(result.violations, key=lambda k: result.violations[k]["violation"]) == "clearance"

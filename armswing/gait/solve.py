@@ -26,7 +26,7 @@ from armswing.gait.duals import WARM_OPTIONS, Duals, WarmStart
 from armswing.gait.guess import starting_points
 from armswing.gait.hessian import lagrangian_hessian
 from armswing.gait.jacobian import constraint_jacobian
-from armswing.gait.records import Candidate, Evaluation, IpoptRun, ScreenRecord
+from armswing.gait.records import Candidate, Evaluation, IpoptRun, ScreenRecord, Violation
 from armswing.gait.result import GaitResult, StartOutcome
 from armswing.gait.trajectory import TrajectoryLayout
 from armswing.gait.validity import CONVERGED, assess
@@ -537,6 +537,9 @@ class _Runner:
             worst, criterion = dense_eval.worst(), grid_eval.criterion
             verdict = assess(problem, x, V, status, dense_eval)
             ok, reason = verdict.success, verdict.reason
+            if not ok and -verdict.lowest_sole > dense_eval.worst():  # the sole's depth
+                dense_eval.violations["clearance"] = Violation(-verdict.lowest_sole, None, "m")
+                worst = -verdict.lowest_sole  # counts: the least violating is chosen by it
         finite = math.isfinite(criterion) and math.isfinite(worst)
         ok = ok and finite
         before_its, before_s = 0, 0.0
