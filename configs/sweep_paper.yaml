@@ -1,5 +1,6 @@
 # The paper's figures 10 and 11: the three arm modes at 11 speeds, 0.2 to 1.2 m/s
-# (33 cases), 51 instants, 8 starts each plus the continuation warm starts.
+# (33 cases), 51 instants, the thorough search (4 x 8 = 32 generated starts each)
+# plus the continuation warm starts.
 #   armswing-sweep configs/sweep_paper.yaml            -> results/sweep_paper/
 # Every key of a single-gait configuration is written out with its default (the
 # schema is armswing/config.py); mode and speed are sweep axes, see docs/sweep.md.
