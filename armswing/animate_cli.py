@@ -29,6 +29,7 @@ from armswing.cli_common import (
 )
 from armswing.gait.result import load_result
 from armswing.plots import trajectory_columns
+from armswing.verify.consistency import incomplete_record
 
 
 def parser() -> argparse.ArgumentParser:
@@ -66,6 +67,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         result = with_result_overrides(load_result(folder), args.sets)
         trajectory_columns(result)
+        if gap := incomplete_record(result, result.period):
+            raise ValueError(f"{folder / 'trajectory.csv'}: {gap}")
     except ConfigError as exc:
         return fail(PROG, str(exc))
     except (OSError, ValueError, TypeError, KeyError) as exc:

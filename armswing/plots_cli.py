@@ -74,8 +74,12 @@ def _sweep(folder: Path, out: str | None, cases: bool) -> list[Path]:
 def _result(folder: Path, out: Path | None = None) -> list[Path]:
     from armswing.gait.result import load_result
     from armswing.plots import gait_figures
+    from armswing.verify.consistency import incomplete_record
 
-    return gait_figures(load_result(folder), out or folder)
+    result = load_result(folder)
+    if result.trajectory_t.size and (gap := incomplete_record(result, result.period)):
+        raise ValueError(f"trajectory.csv: {gap}")
+    return gait_figures(result, out or folder)
 
 
 if __name__ == "__main__":  # pragma: no cover

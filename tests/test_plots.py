@@ -35,7 +35,9 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 def synthetic_result(mode: str = "swing", speed: float = 0.8, samples: int = 21) -> GaitResult:
     """A plausible-looking GaitResult whose trajectory is consistent with the model."""
-    config = config_from_dict({"mode": mode, "speed": speed}).to_dict()
+    config = config_from_dict(
+        {"mode": mode, "speed": speed, "grid": {"samples": samples}}
+    ).to_dict()
     n = 6 if mode == "bound" else 8
     biped = Biped(n, config_from_dict(config).model)
     d = 0.5

@@ -412,3 +412,31 @@ def test_huge_or_nan_params_are_one_line_for_verify_and_export(gait, tmp_path, c
         line = one_line(capsys.readouterr().err)
         assert "params" in line and got in line, line
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_plot_and_animate_refuse_a_trajectory_record_that_is_not_the_step(gait, tmp_path, capsys):
+    """What verify fails (a few rows, reversed times, all NaN) the drawing commands
+    refuse in one line; cells float() takes but the writer never writes are bad input
+    for every reader."""
+    text = (gait / "trajectory.csv").read_text()
+    header, *rows = text.splitlines()
+    nan_rows = [",".join(["nan"] * len(r.split(","))) for r in rows]
+    cases = {
+        "three rows": ("\n".join([header, *rows[:3]]) + "\n", "3 rows, expected"),
+        "reversed": ("\n".join([header, *rows[::-1]]) + "\n", "not strictly increasing"),
+        "all nan": ("\n".join([header, *nan_rows]) + "\n", "not strictly increasing"),
+    }
+    for name, (csv, fragment) in cases.items():
+        folder = copy_with(gait, tmp_path / name.replace(" ", "_"), csv=csv)
+        for main, extra in ((plot_main, []), (animate_main, ["--no-still"])):
+            assert main([str(folder), *extra]) == 2, name
+            line = one_line(capsys.readouterr().err)
+            assert "trajectory.csv" in line and fragment in line, line
+        assert not list(folder.glob("*.png")) and not list(folder.glob("*.gif"))
+    cells = rows[2].split(",")
+    for cell in ("1_000", " 7", "infinity"):
+        odd = "\n".join([header, *rows[:2], ",".join([cells[0], cell, *cells[2:]]), *rows[3:]])
+        folder = copy_with(gait, tmp_path / f"cell{len(cell)}", csv=odd + "\n")
+        for main, extra in ((verify_main, ["--no-simulation"]), (plot_main, [])):
+            assert main([str(folder), *extra]) == 2
+            assert "line 4" in one_line(capsys.readouterr().err)

@@ -20,6 +20,7 @@ import io
 import json
 import math
 import numbers
+import re
 import types
 import typing
 from dataclasses import MISSING, fields
@@ -34,6 +35,9 @@ from armswing.io import read_regular_file
 from armswing.modes import arm_mode, mode_names
 
 __all__ = ["MAX_FILE_BYTES", "ResultFileError", "read_result_folder", "result_from_document"]
+
+#: a number as the result's writer writes one (``nan`` for a non-finite value)
+_CELL = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?(?:nan|inf)", re.IGNORECASE)
 
 #: larger result files are refused unread (a 51-instant result is ~100 kB)
 MAX_FILE_BYTES = 200 * 2**20
@@ -259,21 +263,12 @@ def read_trajectory(path: Path, result: GaitResult) -> tuple[np.ndarray, np.ndar
         if len(row) != len(header):
             got = f"{len(row)} cells"
             raise ResultFileError(str(path), f"line {i}", f"{len(header)} numbers", got)
-        try:
-            table[i - 2] = [float(c) for c in row]
-        except ValueError:
-            bad = next(c for c in row if not _is_float(c))
+        bad = next((c for c in row if not _CELL.fullmatch(c)), None)
+        if bad is not None:  # float() also takes "1_000", " 7 " and "infinity"
             got = _clip(repr(bad), 60)
-            raise ResultFileError(str(path), f"line {i}", "numbers", got) from None
+            raise ResultFileError(str(path), f"line {i}", "numbers", got)
+        table[i - 2] = [float(c) for c in row]
     return table[:, 0], table[:, 1:]
-
-
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def read_result_folder(folder: str | Path) -> GaitResult:

@@ -73,7 +73,7 @@ def record_check(ref: Reference, result: GaitResult, biped: Biped) -> list[Agree
         err = abs(float(a) - b) if a is not None else INF
         out.append(Agreement(f"record {name}", err, EXACT_TOL, unit, "stored vs d / V"))
     table, t = result.trajectory, result.trajectory_t
-    incomplete = _incomplete_record(result, ref.T)
+    incomplete = incomplete_record(result, ref.T)
     if incomplete:  # an incomplete record does not pass
         out.append(Agreement("record trajectory.csv", INF, EXACT_TOL, "", incomplete))
         return out
@@ -100,9 +100,10 @@ def record_check(ref: Reference, result: GaitResult, biped: Biped) -> list[Agree
     return out
 
 
-def _incomplete_record(result: GaitResult, T: float) -> str:
+def incomplete_record(result: GaitResult, T: float) -> str:
     """Why ``trajectory.csv`` does not cover the optimized step ("" when it does):
-    one row per optimized instant, times increasing from 0 to T."""
+    one row per optimized instant, times increasing from 0 to T (``armswing-verify``
+    fails such a record; ``armswing-plot`` and ``armswing-animate`` refuse to draw it)."""
     t = np.asarray(result.trajectory_t, dtype=float).ravel()
     grid = (result.config or {}).get("grid") or {}
     samples = grid.get("samples") if isinstance(grid, dict) else None
