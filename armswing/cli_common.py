@@ -123,20 +123,19 @@ def setting(text: str) -> tuple[str, object]:
     The key is a dotted path of the configuration (``paths.knots``); the value is
     checked with the rest of the configuration, as if written in the file.
     """
-    import yaml
+    from armswing.config import ConfigError
+    from armswing.config.yaml_file import parse_yaml
 
     key, eq, raw = text.partition("=")
     key = key.strip()
     if not eq or not key:
         raise argparse.ArgumentTypeError(f"expected KEY=VALUE (e.g. paths.knots=4), got {text!r}")
-    try:
-        value = yaml.safe_load(raw) if raw.strip() else None
-    except yaml.YAMLError:
+    try:  # as the file reader reads it: 1.0e30 in a mapping is a number too
+        value = parse_yaml(raw, key) if raw.strip() else None
+    except ConfigError as err:
         raise argparse.ArgumentTypeError(
-            f"{key}: the value {raw[:60]!r} is not valid YAML"
+            f"{key}: the value {raw[:60]!r} is not {err.expected} ({err.got})"
         ) from None
-    except RecursionError:
-        raise argparse.ArgumentTypeError(f"{key}: the value is nested too deeply") from None
     if isinstance(value, str) and _NUMBER.match(value) and any(c.isdigit() for c in value):
         value = float(value)  # YAML 1.1 reads 1e-8 as a string; the file reader does not
     return key, value

@@ -142,3 +142,11 @@ def test_the_guard_makes_library_errors_one_line_and_lets_bugs_through(capsys):
         assert len(err) < 300
     with pytest.raises(KeyError):
         bug()
+
+
+def test_set_reads_values_as_the_file_reader_does():
+    from armswing.cli_common import setting
+
+    assert setting("solver.ipopt={nlp_upper_bound_inf: 1.0e30, tol: 1e-8}") == (
+        "solver.ipopt", {"nlp_upper_bound_inf": 1e30, "tol": 1e-8})  # fmt: skip
+    assert setting("solver.feasibility_tol=1.0e-6") == ("solver.feasibility_tol", 1e-6)

@@ -77,6 +77,12 @@ _SafeLoader.add_implicit_resolver(
 )
 
 
+def parse_yaml(text: str, source: str) -> object:
+    """A YAML value (a ``--set`` value) read as a configuration file is: ``1e-8`` and
+    ``1.0e30`` numbers, no tags, nesting bounded; ConfigError naming ``source``."""
+    return _parse_yaml(text.encode("utf-8"), source)
+
+
 def _parse_yaml(raw: bytes, source: str) -> object:
     try:
         text = raw.decode("utf-8-sig")
