@@ -252,24 +252,28 @@ def _render_map(report) -> list[str]:
     return lines
 
 
-def render(report) -> str:
-    """The terminal report of a :class:`~armswing.verify.VerifyReport`."""
+def render(report, engine=None, engine_text: str = "") -> str:
+    """The terminal report of a :class:`~armswing.verify.VerifyReport`, with the MuJoCo
+    replay's part (``engine``, its report, and ``engine_text``) before the one verdict
+    of all the checks."""
     lines = _render_header(report) + _render_dense(report)
     if report.closed_loop is not None:
         lines += _render_closed(report) + _render_open(report) + _render_map(report)
     else:
         lines += ["", "2.-4. simulation skipped (--no-simulation)"]
-    checks = report.checks()
+    if engine_text:
+        lines.append(engine_text)
+    checks = report.checks() + (engine.checks() if engine is not None else [])
+    failures = [name for name, ok in checks if not ok]
     lines.append("")
     if report.not_rechecked:
         lines.append(f"not re-checked: {', '.join(report.not_rechecked)} (added through the "
                      "Python API: the result holds no function to evaluate)")  # fmt: skip
-    if report.passed:
+    if not failures:
         lines.append(f"verdict: PASS ({len(checks)} checks)")
     else:
         lines.append(
-            f"verdict: FAIL ({len(report.failures)} of {len(checks)} checks): "
-            + ", ".join(report.failures)
+            f"verdict: FAIL ({len(failures)} of {len(checks)} checks): " + ", ".join(failures)
         )
     return "\n".join(lines)
 
@@ -323,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     target = Path(args.json) if args.json else folder / "verify.json"
     doc = report.to_dict()
     failures = list(report.failures)
-    engine_text = ""
+    engine, engine_text = None, ""
     if args.engine:
         from armswing.verify.engine import engine_check
 
@@ -335,9 +339,7 @@ def main(argv: list[str] | None = None) -> int:
         failures += engine.failures
         doc["passed"], doc["failures"] = not failures, failures
     print(f"{PROG} {folder}")
-    print(render(report))
-    if engine_text:
-        print(engine_text)
+    print(render(report, engine, engine_text))
     try:
         atomic_write_json(target, doc)
     except OSError as exc:

@@ -440,3 +440,24 @@ def test_plot_and_animate_refuse_a_trajectory_record_that_is_not_the_step(gait, 
         for main, extra in ((verify_main, ["--no-simulation"]), (plot_main, [])):
             assert main([str(folder), *extra]) == 2
             assert "line 4" in one_line(capsys.readouterr().err)
+
+
+def test_the_one_verdict_comes_after_the_engine_replay(gait):
+    """A failing MuJoCo replay: no "verdict: PASS" printed before it, one verdict at
+    the end that counts the engine's checks."""
+    from armswing.verify import verify
+    from armswing.verify_cli import render
+
+    report = verify(load_result(gait), simulate=False)
+    assert report.passed
+
+    class Replay:
+        def checks(self):
+            return [("engine:steps", False), ("engine:slip", True)]
+
+    text = render(report, Replay(), "5. replay in MuJoCo\n   engine verdict: FAIL: engine:steps")
+    lines = text.splitlines()
+    assert "verdict: PASS" not in text and lines.index("5. replay in MuJoCo") < len(lines) - 1
+    checks = len(report.checks()) + 2
+    assert lines[-1] == f"verdict: FAIL (1 of {checks} checks): engine:steps"
+    assert render(report).splitlines()[-1] == f"verdict: PASS ({checks - 2} checks)"
