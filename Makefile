@@ -11,6 +11,7 @@ export MPLBACKEND ?= Agg
 .PHONY: run test lint format sweep sweep-smoke reproduction bench clean
 
 $(STAMP): pyproject.toml
+	@echo "installing armswing and its dependencies into $(VENV) (a minute or two; once)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"

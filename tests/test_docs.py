@@ -227,6 +227,8 @@ def test_makefile_has_run_and_test_targets() -> None:
     makefile = (ROOT / "Makefile").read_text("utf-8")
     assert re.search(r"^run\s*:", makefile, re.MULTILINE)
     assert re.search(r"^test\s*:", makefile, re.MULTILINE)
+    install = makefile.split("$(STAMP): pyproject.toml\n", 1)[1].splitlines()
+    assert install[0].lstrip().startswith("@echo"), "the quiet install says what it does first"
 
 
 def test_docs_are_self_contained() -> None:
