@@ -316,10 +316,13 @@ def main(argv: list[str] | None = None) -> int:
         if sys.stderr.isatty():
             print(f"{PROG}: {message} …", file=sys.stderr, flush=True)
 
-    try:
-        report = verify(
-            result, steps=args.steps, simulate=not args.no_simulation, progress=progress
-        )
+    from armswing.heartbeat import heartbeat
+
+    try:  # in a terminal, a line every few seconds of a long part too
+        with heartbeat(progress if sys.stderr.isatty() else None, "verifying"):
+            report = verify(
+                result, steps=args.steps, simulate=not args.no_simulation, progress=progress
+            )
     except VerifyInputError as exc:
         return fail(PROG, f"{folder}: {exc}")
     except KeyboardInterrupt:

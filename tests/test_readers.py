@@ -461,3 +461,16 @@ def test_the_one_verdict_comes_after_the_engine_replay(gait):
     checks = len(report.checks()) + 2
     assert lines[-1] == f"verdict: FAIL (1 of {checks} checks): engine:steps"
     assert render(report).splitlines()[-1] == f"verdict: PASS ({checks - 2} checks)"
+
+
+def test_verify_in_a_terminal_is_never_silent_for_long(gait, tmp_path, capsys, monkeypatch):
+    import sys
+
+    import armswing.heartbeat as beats
+
+    monkeypatch.setattr(beats.heartbeat.__wrapped__, "__defaults__", (0.05,))  # every
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    folder = copy_with(gait, tmp_path / "tty")
+    assert verify_main([str(folder), "--no-simulation"]) == 0
+    err = capsys.readouterr().err
+    assert "armswing-verify: dense re-check" in err and "still verifying" in err
