@@ -150,3 +150,31 @@ def test_set_reads_values_as_the_file_reader_does():
     assert setting("solver.ipopt={nlp_upper_bound_inf: 1.0e30, tol: 1e-8}") == (
         "solver.ipopt", {"nlp_upper_bound_inf": 1e30, "tol": 1e-8})  # fmt: skip
     assert setting("solver.feasibility_tol=1.0e-6") == ("solver.feasibility_tol", 1e-6)
+
+
+def test_a_feasible_point_that_is_no_gait_is_not_called_violated(tmp_path, capsys, monkeypatch):
+    """IPOPT stopped (its iteration limit) at a point that breaks no constraint: the
+    exit-3 line gives the reason, not "most violated: impulse_normal by 0"."""
+    import dataclasses
+    import importlib
+
+    solve = importlib.import_module("armswing.gait.solve")
+    real = solve.solve
+
+    def stopped(problem, **kwargs):
+        result = real(problem, **kwargs)
+        assert result.success
+        best = result.starts[result.best_start]
+        result.starts[result.best_start] = dataclasses.replace(
+            best, success=False, reason="IPOPT: Maximum_Iterations_Exceeded"
+        )
+        result.success = False
+        result.violations = {k: {**v, "violation": 0.0} for k, v in result.violations.items()}
+        return result
+
+    monkeypatch.setattr(solve, "solve", stopped)
+    path = write_config(tmp_path, grid__samples=11, solver__screen_samples=None)
+    code, _, err = run([path, "--out", tmp_path / "out"], capsys)
+    assert code == 3
+    assert "no constraint is violated (IPOPT: Maximum_Iterations_Exceeded)" in err
+    assert "most violated" not in err
