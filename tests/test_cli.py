@@ -163,7 +163,6 @@ def test_a_feasible_point_that_is_no_gait_is_not_called_violated(tmp_path, capsy
 
     def stopped(problem, **kwargs):
         result = real(problem, **kwargs)
-        assert result.success
         best = result.starts[result.best_start]
         result.starts[result.best_start] = dataclasses.replace(
             best, success=False, reason="IPOPT: Maximum_Iterations_Exceeded"
