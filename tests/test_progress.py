@@ -71,3 +71,19 @@ def test_the_graph_build_is_not_silent(monkeypatch):
     beats = [line for line in lines if "still building the 121-instant NLP's graph" in line]
     assert took > 0.5  # the graph of 121 instants and its derivatives
     assert len(beats) >= int(took / 0.1) // 2  # on time, not all at the end
+
+
+def test_a_long_start_is_not_silent(monkeypatch):
+    import importlib
+
+    import armswing.heartbeat as beats
+    from armswing import GaitProblem, load_config
+
+    solve = importlib.import_module("armswing.gait.solve")
+    monkeypatch.setattr(beats.heartbeat.__wrapped__, "__defaults__", (0.01,))  # every
+    small = {"grid.samples": 11, "solver.build": "sx", "solver.starts": 1,
+             "solver.screen_samples": None}  # fmt: skip
+    cfg = load_config("configs/bound_0.8.yaml", small)
+    lines: list[str] = []
+    solve.solve(GaitProblem(cfg), log=lines.append)
+    assert any(line.startswith("  still solving start 0 (nominal) (") for line in lines), lines

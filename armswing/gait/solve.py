@@ -526,7 +526,8 @@ class _Runner:
                 radius=None) -> None:  # fmt: skip
         problem, V = self.problem, self.V
         solver = nlp_solver(problem, self.log, options, boxed=radius is not None)
-        run = _ipopt(solver, problem.solvers["transcription"], x0, V, duals, radius)
+        with heartbeat(self.log, f"solving start {i} ({origin})"):  # a long start speaks
+            run = _ipopt(solver, problem.solvers["transcription"], x0, V, duals, radius)
         x, status, its, elapsed = run.x, run.status, run.iterations, run.time_s
         criterion, worst = math.nan, math.inf
         grid_eval: Evaluation | None = None
