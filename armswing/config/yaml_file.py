@@ -78,7 +78,7 @@ _SafeLoader.add_implicit_resolver(
 
 
 def parse_yaml(text: str, source: str) -> object:
-    """A YAML value (a ``--set`` value) read as a configuration file is: ``1e-8`` and
+    """A YAML value given on the command line, read as a configuration file is: ``1e-8``
     ``1.0e30`` numbers, no tags, nesting bounded; ConfigError naming ``source``."""
     return _parse_yaml(text.encode("utf-8"), source)
 
