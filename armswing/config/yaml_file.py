@@ -78,8 +78,9 @@ _SafeLoader.add_implicit_resolver(
 
 
 def parse_yaml(text: str, source: str) -> object:
-    """A YAML value given on the command line, read as a configuration file is: ``1e-8``
-    ``1.0e30`` numbers, no tags, nesting bounded; ConfigError naming ``source``."""
+    """A YAML value given on the command line, read as a configuration file is
+    (``1e-8`` and ``1.0e30`` are numbers, no tags, bounded nesting); ConfigError
+    naming ``source``."""
     return _parse_yaml(text.encode("utf-8"), source)
 
 
