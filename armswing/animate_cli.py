@@ -22,12 +22,14 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     positive_float,
     positive_int,
     with_result_overrides,
 )
 from armswing.drawing import trajectory_columns
 from armswing.gait.results.result_file import load_result
+from armswing.verify.consistency import incomplete_record
 
 
 def parser() -> argparse.ArgumentParser:
@@ -46,6 +48,7 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+@guarded("armswing-animate")
 def main(argv: Sequence[str] | None = None) -> int:
     """``armswing-animate RESULT_DIR [--steps K] [--out GIF] [--fps F] [--still PNG]``."""
     try:
@@ -64,6 +67,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         result = with_result_overrides(load_result(folder), args.sets)
         trajectory_columns(result)
+        if gap := incomplete_record(result, result.period):
+            raise ValueError(f"{folder / 'trajectory.csv'}: {gap}")
     except ConfigError as exc:
         return fail(PROG, str(exc))
     except (OSError, ValueError, TypeError, KeyError) as exc:

@@ -20,6 +20,7 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     nonnegative_int,
     positive_float,
     positive_int,
@@ -64,7 +65,7 @@ def opt_parser() -> argparse.ArgumentParser:
 
 def result_folder(config, out: str | None, renamed: bool) -> Path:
     """Where the result goes: ``--out``, or ``<output.folder>/<name>[-<mode>-<speed>]``."""
-    if out:
+    if out is not None:  # '' is refused by the output check, not read as "the default"
         return Path(out)
     name = config.name
     if renamed:
@@ -164,6 +165,7 @@ class _WriteError(Exception):
     """The result folder could not be written (nothing was)."""
 
 
+@guarded(PROG)
 def opt_main(argv: list[str] | None = None) -> int:
     """Entry point of ``armswing-opt``."""
     limit_openmp_threads()
@@ -229,6 +231,9 @@ def opt_main(argv: list[str] | None = None) -> int:
     if not result.success:
         worst = max(result.violations.items(), key=lambda kv: kv[1]["violation"], default=None)
         what = f"; most violated: {worst[0]} by {worst[1]['violation']:.3g}" if worst else ""
+        if worst is not None and not worst[1]["violation"] > 0:  # feasible, yet not a gait
+            best = result.starts[result.best_start] if result.best_start >= 0 else None
+            what = f"; no constraint is violated ({best.reason if best else result.status})"
         print(f"armswing: no feasible optimum ({result.message}){what}", file=sys.stderr)
         return EXIT_NO_OPTIMUM
     return EXIT_OK

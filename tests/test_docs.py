@@ -79,10 +79,14 @@ def python_blocks() -> list:
 
 
 @pytest.mark.parametrize("code", python_blocks())
-def test_python_block_runs(code: str) -> None:
+def test_python_block_runs(code: str, tmp_path) -> None:
+    """Each block saved as a script, as a user would (``python -c`` hides what a
+    process pool's workers do with a script's unguarded top level), runs cleanly."""
     env = {**os.environ, "MPLBACKEND": "Agg", "OMP_NUM_THREADS": "1"}
+    script = tmp_path / "example.py"
+    script.write_text(code, encoding="utf-8")
     proc = subprocess.run(
-        [sys.executable, "-c", code],
+        [sys.executable, str(script)],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -91,6 +95,7 @@ def test_python_block_runs(code: str) -> None:
         check=False,
     )
     assert proc.returncode == 0, f"stdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
+    assert "Traceback" not in proc.stderr, proc.stderr
 
 
 def test_blocks_are_found() -> None:
@@ -222,6 +227,8 @@ def test_makefile_has_run_and_test_targets() -> None:
     makefile = (ROOT / "Makefile").read_text("utf-8")
     assert re.search(r"^run\s*:", makefile, re.MULTILINE)
     assert re.search(r"^test\s*:", makefile, re.MULTILINE)
+    install = makefile.split("$(STAMP): pyproject.toml\n", 1)[1].splitlines()
+    assert install[0].lstrip().startswith("@echo"), "the quiet install says what it does first"
 
 
 def test_docs_are_self_contained() -> None:

@@ -31,7 +31,9 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 def synthetic_result(mode: str = "swing", speed: float = 0.8, samples: int = 21) -> GaitResult:
     """A plausible-looking GaitResult whose trajectory is consistent with the model."""
-    config = config_from_dict({"mode": mode, "speed": speed}).to_dict()
+    config = config_from_dict(
+        {"mode": mode, "speed": speed, "grid": {"samples": samples}}
+    ).to_dict()
     n = 6 if mode == "bound" else 8
     biped = Biped(n, config_from_dict(config).model)
     d = 0.5
@@ -259,3 +261,12 @@ def test_main_custom_paths(swing, tmp_path, capsys):
     )
     assert gif.is_file() and png.is_file()
     assert not (folder / "gait.gif").exists()
+
+
+def test_the_ground_of_a_huge_model_has_a_bounded_number_of_hatches():
+    from armswing.plots import _ground
+
+    for length, hatches in ((1.0, 20), (1e3, 200)):
+        ax = Figure().add_subplot()
+        _ground(ax, 0.0, length)
+        assert len(ax.lines) - 1 == hatches  # the ground line and its hatches

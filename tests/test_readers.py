@@ -193,6 +193,47 @@ def test_unreadable_trajectory_is_bad_input(gait, tmp_path, capsys, content):
         assert "trajectory.csv" in one_line(capsys.readouterr().err)
 
 
+@pytest.mark.parametrize("kind", ["/dev/zero", "fifo", "folder"])
+def test_a_trajectory_that_is_no_regular_file_is_refused_unread(gait, tmp_path, capsys, kind):
+    import os
+    import signal
+
+    from armswing.export_cli import main as export_main
+
+    folder = copy_with(gait, tmp_path / "special")
+    path = folder / "trajectory.csv"
+    path.unlink()
+    {"/dev/zero": lambda: path.symlink_to("/dev/zero"), "fifo": lambda: os.mkfifo(path),
+     "folder": path.mkdir}[kind]()  # fmt: skip
+
+    def hung(signum, frame):
+        raise TimeoutError(f"a reader waited on {kind}")
+
+    import resource
+
+    # a reader of /dev/zero would fill the memory: allow this process 1 GB more
+    status = Path("/proc/self/status").read_text().splitlines()
+    vm = next(line for line in status if line.startswith("VmSize:"))
+    limits = resource.getrlimit(resource.RLIMIT_AS)
+    resource.setrlimit(resource.RLIMIT_AS, (int(vm.split()[1]) * 1024 + 2**30, limits[1]))
+
+    runs = ((verify_main, ["--no-simulation"]), (plot_main, []), (animate_main, ["--no-still"]),
+            (export_main, ["--format", "csv", "--out", str(tmp_path / "x.csv")]))  # fmt: skip
+    previous = signal.signal(signal.SIGALRM, hung)
+    try:
+        for main, extra in runs:
+            signal.alarm(10)
+            assert main([str(folder), *extra]) == 2
+            signal.alarm(0)
+            line = one_line(capsys.readouterr().err)
+            assert "trajectory.csv" in line and "not a regular file" in line
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+        resource.setrlimit(resource.RLIMIT_AS, limits)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["special"]
+
+
 def test_non_numeric_cell_is_bad_input(gait, tmp_path, capsys):
     text = (gait / "trajectory.csv").read_text().splitlines()
     text[3] = "abc" + text[3][text[3].index(",") :]
@@ -351,3 +392,84 @@ def test_animation_of_absurd_length_is_refused(gait, tmp_path, capsys):
     code = animate_main([str(gait), "--steps", "100000", "--out", str(tmp_path / "g.gif")])
     assert code == 2 and "frames" in one_line(capsys.readouterr().err)
     assert not (tmp_path / "g.gif").exists()
+
+
+@pytest.mark.parametrize(
+    ("value", "got"), [(1e308, "got 1e+308 at index 3"), (math.nan, "got nan at index 3")]
+)
+def test_huge_or_nan_params_are_one_line_for_verify_and_export(gait, tmp_path, capsys, value, got):
+    from armswing.export_cli import main as export_main
+
+    def change(data: dict) -> None:
+        data["params"][3] = value  # json writes NaN, which the reader takes as null → NaN
+
+    folder = copy_with(gait, tmp_path / "huge", change)
+    runs = ((verify_main, ["--no-simulation"]),
+            (export_main, ["--format", "csv", "--out", str(tmp_path / "x.csv")]))  # fmt: skip
+    for main, extra in runs:
+        assert main([str(folder), *extra]) == 2
+        line = one_line(capsys.readouterr().err)
+        assert "params" in line and got in line, line
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_plot_and_animate_refuse_a_trajectory_record_that_is_not_the_step(gait, tmp_path, capsys):
+    """What verify fails (a few rows, reversed times, all NaN) the drawing commands
+    refuse in one line; cells float() takes but the writer never writes are bad input
+    for every reader."""
+    text = (gait / "trajectory.csv").read_text()
+    header, *rows = text.splitlines()
+    nan_rows = [",".join(["nan"] * len(r.split(","))) for r in rows]
+    cases = {
+        "three rows": ("\n".join([header, *rows[:3]]) + "\n", "3 rows, expected"),
+        "reversed": ("\n".join([header, *rows[::-1]]) + "\n", "not strictly increasing"),
+        "all nan": ("\n".join([header, *nan_rows]) + "\n", "not strictly increasing"),
+    }
+    for name, (csv, fragment) in cases.items():
+        folder = copy_with(gait, tmp_path / name.replace(" ", "_"), csv=csv)
+        for main, extra in ((plot_main, []), (animate_main, ["--no-still"])):
+            assert main([str(folder), *extra]) == 2, name
+            line = one_line(capsys.readouterr().err)
+            assert "trajectory.csv" in line and fragment in line, line
+        assert not list(folder.glob("*.png")) and not list(folder.glob("*.gif"))
+    cells = rows[2].split(",")
+    for cell in ("1_000", " 7", "infinity"):
+        odd = "\n".join([header, *rows[:2], ",".join([cells[0], cell, *cells[2:]]), *rows[3:]])
+        folder = copy_with(gait, tmp_path / f"cell{len(cell)}", csv=odd + "\n")
+        for main, extra in ((verify_main, ["--no-simulation"]), (plot_main, [])):
+            assert main([str(folder), *extra]) == 2
+            assert "line 4" in one_line(capsys.readouterr().err)
+
+
+def test_the_one_verdict_comes_after_the_engine_replay(gait):
+    """A failing MuJoCo replay: no "verdict: PASS" printed before it, one verdict at
+    the end that counts the engine's checks."""
+    from armswing.verify import verify
+    from armswing.verify_cli import render
+
+    report = verify(load_result(gait), simulate=False)
+    assert report.passed
+
+    class Replay:
+        def checks(self):
+            return [("engine:steps", False), ("engine:slip", True)]
+
+    text = render(report, Replay(), "5. replay in MuJoCo\n   engine verdict: FAIL: engine:steps")
+    lines = text.splitlines()
+    assert "verdict: PASS" not in text and lines.index("5. replay in MuJoCo") < len(lines) - 1
+    checks = len(report.checks()) + 2
+    assert lines[-1] == f"verdict: FAIL (1 of {checks} checks): engine:steps"
+    assert render(report).splitlines()[-1] == f"verdict: PASS ({checks - 2} checks)"
+
+
+def test_verify_in_a_terminal_is_never_silent_for_long(gait, tmp_path, capsys, monkeypatch):
+    import sys
+
+    import armswing.heartbeat as beats
+
+    monkeypatch.setattr(beats.heartbeat.__wrapped__, "__defaults__", (0.05,))  # every
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    folder = copy_with(gait, tmp_path / "tty")
+    assert verify_main([str(folder), "--no-simulation"]) == 0
+    err = capsys.readouterr().err
+    assert "armswing-verify: dense re-check" in err and "still verifying" in err
