@@ -10,13 +10,15 @@ what was expected and what was found, e.g.
 An empty section (``limits:`` with nothing under it) means "all defaults".
 
 Layout: :mod:`~armswing.config.errors` (the error), :mod:`~armswing.config.checks`
-(value checks), :mod:`~armswing.config.base` (the section base class),
+(value checks), :mod:`~armswing.config.body` (the body ``model`` starts from: Table 1,
+a preset or a URDF), :mod:`~armswing.config.base` (the section base class),
 :mod:`~armswing.config.sections` (limits, arms, grid, solver, verify, output),
 :mod:`~armswing.config.run` (:class:`Config`), :mod:`~armswing.config.yaml_file`
 (safe YAML reading), :mod:`~armswing.config.overrides` (dotted key paths) and
 :mod:`~armswing.config.loading` (the entry points). Import from ``armswing.config``.
 """
 
+from armswing.config.body import PRESETS, urdf_beside
 from armswing.config.checks import Check, IpoptOptions, IpoptValue
 from armswing.config.errors import ConfigError
 from armswing.config.loading import apply_overrides, config_from_dict, load_config
@@ -47,6 +49,7 @@ __all__ = [
     "MAX_FILE_BYTES",
     "MAX_SAMPLES",
     "MODES",
+    "PRESETS",
     "QUADRATURES",
     "SEARCHES",
     "Arms",
@@ -69,5 +72,6 @@ __all__ = [
     "config_from_dict",
     "load_config",
     "read_yaml_mapping",
+    "urdf_beside",
     "with_dotted",
 ]

@@ -234,10 +234,14 @@ def _model(value: object, key: str) -> BipedParameters:
         raw = {}
     if not isinstance(raw, Mapping):
         _fail(key, "a mapping of model parameter sections", raw)
+    from armswing.config.body import BODY_KEYS, body_of
+
     defaults = BipedParameters().to_dict()
     clean: dict[str, Any] = {}
     for section, entries in raw.items():
-        path = _check_key(section, key, defaults)
+        path = _check_key(section, key, [*defaults, *BODY_KEYS])
+        if section in BODY_KEYS:
+            continue
         if not isinstance(defaults[section], Mapping):  # gravity
             clean[section] = _positive(entries, path)
             continue
@@ -245,12 +249,14 @@ def _model(value: object, key: str) -> BipedParameters:
             entries = {}
         if not isinstance(entries, Mapping):
             _fail(path, f"a mapping of {section} parameters", entries)
+        check = _non_negative if section == "arm" else _positive  # no arms: bound only
         clean[section] = {
-            name: _positive(number, _check_key(name, path, defaults[section]))
+            name: check(number, _check_key(name, path, defaults[section]))
             for name, number in entries.items()
         }
+    base = body_of(raw, key)
     try:
-        return BipedParameters.from_dict(clean)
+        return base.replaced(clean)
     except Exception as err:
         raise ConfigError(_INIT, key, "valid model parameters", _one_line(str(err))) from None
 

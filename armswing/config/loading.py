@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from armswing.config.base import _build
+from armswing.config.body import urdf_beside
 from armswing.config.errors import ConfigError, _fail
 from armswing.config.overrides import _with_overrides
 from armswing.config.run import Config
@@ -67,6 +68,7 @@ def load_config(
         ``!!python/object``, or invalid content. No other exception escapes.
     """
     source, data = read_yaml_mapping(path)
+    data = urdf_beside(data, source)
     if overrides:
         data = _with_overrides(data, overrides, source)
     return config_from_dict(data, source, Path(source).stem)

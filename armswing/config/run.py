@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import ClassVar
 
 from armswing.config.base import _Section, _section
@@ -87,6 +87,14 @@ class Config(_Section):
 
     def _check_together(self) -> None:
         check_constraint_names(self.constraints, self.n, "constraints")
+        if arm_mode(self.mode).has_arms and min(asdict(self.model.arm).values()) <= 0:
+            raise ConfigError(
+                _INIT,
+                "model.arm",
+                f"arms of positive mass, length, centre of mass and inertia for mode "
+                f"{self.mode!r} (a body without arms walks in bound mode only)",
+                str(asdict(self.model.arm)),
+            )
         screen = self.solver.screen_samples
         if (
             screen is not None

@@ -109,7 +109,17 @@ class BipedParameters:
         KeyError
             On an unknown section or field (the message names it).
         """
-        params = cls()
+        return cls().replaced(overrides)
+
+    def replaced(self, overrides: dict[str, Any] | None = None) -> BipedParameters:
+        """A copy with the entries of ``overrides`` (shaped like :meth:`to_dict`) replaced.
+
+        Raises
+        ------
+        KeyError
+            On an unknown section or field (the message names it).
+        """
+        cls, params = type(self), self
         for key, value in (overrides or {}).items():
             if key == "gravity":
                 params = replace(params, gravity=float(value))

@@ -18,6 +18,7 @@ from armswing.config import (
     ConfigError,
     config_from_dict,
     read_yaml_mapping,
+    urdf_beside,
     with_dotted,
 )
 from armswing.sweep.summary import SUMMARY_FIELDS, SUMMARY_HEAD
@@ -122,6 +123,7 @@ def load_sweep(
         ``sweep.axes.<key>[i]``); :class:`TooManyCasesError` over ``max_cases``.
     """
     source, data = read_yaml_mapping(path)
+    data = urdf_beside(data, source)
     for dotted, value in (overrides or {}).items():
         data = with_dotted(data, str(dotted), value, source)
     return sweep_from_dict(data, source, Path(source).stem, max_cases)
