@@ -13,6 +13,13 @@ re-check judges (:mod:`armswing.verify.dense`), the starting gaits
   as a bound on the absolute difference);
 - ``bound``: 7 links, arms merged into the trunk; nothing to add.
 
+and the anti-phase condition of Collins, Adamczyk and Kuo (2009), shipped beside them:
+
+- ``anti_normal``: 9 links, swing's bound, and at ``T⁻`` the arm on the landing
+  leg's side (``q8``) not behind the trunk, the other (``q7``) not ahead of it, so
+  that each arm swings with the leg on its side (docs/model.md, "The anti-phase
+  condition").
+
 A mode's rules are written once, with arithmetic and indexing only, and serve both
 sides: the optimizer calls them on CasADi expressions of one instant, the re-check on
 numpy arrays over the dense instants (``q[TRUNK]`` is then the trunk angle at every
@@ -24,6 +31,7 @@ read it.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -36,6 +44,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "BUILTIN_MODES",
+    "SHIPPED_MODES",
     "ArmGuess",
     "ArmMode",
     "ImpactRules",
@@ -145,6 +154,10 @@ class ArmMode:
     shoulder_limit : callable or None
         ``arms -> rad``, the bound on ``|q_arm - q_trunk|`` the mode imposes (drawn on
         the shoulder-angle figure, the exported shoulder joints' limit); None: none.
+    arms_swapped : bool
+        The mode labels the arms the other way round from the paper's modes (whose
+        starts put ``q7`` ahead at ``T⁻``): a gait of one, ``q7`` and ``q8`` exchanged,
+        starts the other (the cross-mode mapping does the exchange).
     """
 
     name: str
@@ -155,6 +168,7 @@ class ArmMode:
     guess: ArmGuess
     style: PlotStyle
     shoulder_limit: Callable[[Arms], float] | None = None
+    arms_swapped: bool = False
 
     @property
     def n(self) -> int:
@@ -199,6 +213,14 @@ def held_impact_rules(q: Any, dq: Any, dq_plus: Any, arms: Arms) -> list[ModeRul
     return rules
 
 
+def anti_normal_impact_rules(q: Any, dq: Any, dq_plus: Any, arms: Arms) -> list[ModeRule]:
+    """Anti-normal: at ``T⁻`` ``q7 ≤ q3 ≤ q8``. Arm 1 (``q7``) is on the stance leg's
+    side: the relabelling swaps the arms with the legs, so ``q7`` is always the arm of
+    the stance leg's side (docs/model.md)."""
+    rel = [q[TRUNK] - q[ARM1], q[ARM2] - q[TRUNK]]
+    return [ModeRule("anti_phase_at_impact", rel, 0.0, math.inf, "rad", ("q3-q7", "q8-q3"))]
+
+
 SWING = ArmMode(
     name="swing",
     has_arms=True,
@@ -228,9 +250,23 @@ BOUND = ArmMode(
     style=PlotStyle("tab:green", ":", "arms bound"),
 )
 
+ANTI_NORMAL = ArmMode(
+    name="anti_normal",
+    has_arms=True,
+    description="arms swing in phase with the leg on their side (Collins et al. 2009)",
+    path_rules=swing_path_rules,
+    impact_rules=anti_normal_impact_rules,
+    guess=ArmGuess(-0.25, "impact", lambda arms: 0.8 * arms.theta_max),
+    style=PlotStyle("tab:brown", "-.", "arms anti-normal"),
+    shoulder_limit=lambda arms: arms.theta_max,
+    arms_swapped=True,
+)
+
 #: the paper's modes, always registered, in this order
 BUILTIN_MODES: tuple[str, ...] = ("swing", "held", "bound")
-_REGISTRY: dict[str, ArmMode] = {m.name: m for m in (SWING, HELD, BOUND)}
+#: every mode shipped with armswing (always registered): the paper's and anti-normal
+SHIPPED_MODES: tuple[str, ...] = (*BUILTIN_MODES, "anti_normal")
+_REGISTRY: dict[str, ArmMode] = {m.name: m for m in (SWING, HELD, BOUND, ANTI_NORMAL)}
 
 
 # ------------------------------------------------------------------- the registry
@@ -276,14 +312,14 @@ def register_mode(mode: ArmMode) -> ArmMode:
 
 
 def unregister_mode(name: str) -> None:
-    """Remove an added mode (the paper's three stay).
+    """Remove an added mode (the shipped ones stay).
 
     Raises
     ------
     ValueError
-        For a built-in or unknown mode.
+        For a shipped or unknown mode.
     """
-    if name in BUILTIN_MODES:
+    if name in SHIPPED_MODES:
         raise ValueError(f"arm mode {name!r} is built in and cannot be removed")
     arm_mode(name)
     del _REGISTRY[name]

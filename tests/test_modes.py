@@ -142,7 +142,7 @@ def test_an_added_mode_is_a_choice_only_while_registered(passive):
 # ----------------------------------------------------------------- one set of families
 
 
-@pytest.mark.parametrize("mode", ["swing", "held", "bound", "passive"])
+@pytest.mark.parametrize("mode", ["swing", "held", "bound", "anti_normal", "passive"])
 def test_optimizer_and_recheck_judge_the_same_families(passive, mode):
     config = small_config(mode)
     problem = GaitProblem(config)

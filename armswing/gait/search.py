@@ -14,7 +14,9 @@ the distinct optima a search reached.
 
 The modes' decision vectors map onto each other: held and swing share theirs;
 bound → swing/held locks the arms to the trunk (angle and rate); swing/held →
-bound drops the arm entries (the arms merge into the trunk).
+bound drops the arm entries (the arms merge into the trunk); between a mode whose
+record says ``arms_swapped`` (anti-normal) and one that does not, the two arms
+exchange their entries (the mirrored gait, of the same criterion).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np
 
 from armswing.gait.layout import DecisionLayout
 from armswing.gait.modes import MODES, coordinates
+from armswing.modes import arm_mode
 
 
 @dataclass(frozen=True)
@@ -83,7 +86,7 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
 
     Held and swing share one layout; bound → 9 links locks both arms to the trunk
     (``q7 = q8 = q3`` at ``T⁻`` and mid-step, the same rates); 9 links → bound drops
-    the arms.
+    the arms; into or out of a mode with swapped arms, ``q7`` and ``q8`` exchange.
     """
     x = np.asarray(params, dtype=float)
     n_from, n_to = coordinates(source_mode), coordinates(target_mode)
@@ -92,7 +95,8 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
     if x.shape != (src.size,):
         raise ValueError(f"a {source_mode} decision vector has {src.size} entries, got {x.size}")
     if n_from == n_to:
-        return x.copy()
+        swap = arm_mode(source_mode).arms_swapped != arm_mode(target_mode).arms_swapped
+        return _swap_arms(x, src) if n_to == 8 and swap else x.copy()
     p = src.unpack(x)
     out = np.empty(dst.size)
     q = dst.unpack(np.arange(dst.size))
@@ -106,6 +110,18 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
         out[q.q_mid] = p.q_mid[:6]
     a = src.extra_matrix(x)  # the corrections: the arms' follow the trunk's
     out[q.extra] = (np.vstack([a, a[2], a[2]]) if n_to == 8 else a[:6]).ravel()
+    return out
+
+
+def _swap_arms(x: np.ndarray, layout: DecisionLayout) -> np.ndarray:
+    """``x`` with the two arms' entries exchanged (angles, rates, corrections)."""
+    out = x.copy()
+    idx = layout.unpack(np.arange(layout.size))
+    pairs = [idx.arms, idx.dq_minus[6:], idx.q_mid[6:]]
+    if layout.extra:
+        pairs.append(idx.extra.reshape(8, layout.extra)[6:])
+    for pair in pairs:
+        out[pair[0]], out[pair[1]] = x[pair[1]], x[pair[0]]
     return out
 
 
