@@ -43,6 +43,8 @@ def opt_parser() -> argparse.ArgumentParser:
         "--speed", type=positive_float, help="walking speed (m/s), overrides the config"
     )
     ap.add_argument("--mode", choices=mode_names(), help="arm mode, overrides")
+    ap.add_argument("--urdf", metavar="FILE",
+                    help="the biped of a URDF file: replaces the model section")  # fmt: skip
     ap.add_argument("--starts", type=positive_int, help="number of starts, overrides")
     ap.add_argument("--seed", type=nonnegative_int, help="seed of the starts, overrides")
     ap.add_argument("--search", choices=["quick", "thorough"],
@@ -174,6 +176,8 @@ def opt_main(argv: list[str] | None = None) -> int:
         overrides["speed"] = args.speed
     if args.mode is not None:
         overrides["mode"] = args.mode
+    if args.urdf is not None:
+        overrides["model"] = {"urdf": args.urdf}
     if args.starts is not None:
         overrides["solver.starts"] = args.starts
     if args.seed is not None:
