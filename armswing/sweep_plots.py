@@ -46,8 +46,9 @@ REFERENCE_MODE = "swing"
 _MARKERS = ("o", "s", "^", "D", "v", "P", "*")
 
 #: Human walking at 1.25 m/s, metabolic cost relative to normal arm swing (%):
-#: Collins, Adamczyk and Kuo, Proc. R. Soc. B 276 (2009) 3679-3688.
-HUMAN_RELATIVE: dict[str, float] = {"bound": 7.0, "held": 12.0}
+#: Collins, Adamczyk and Kuo, Proc. R. Soc. B 276 (2009) 3679-3688 (anti-normal:
+#: each arm in phase with its own leg).
+HUMAN_RELATIVE: dict[str, float] = {"bound": 7.0, "held": 12.0, "anti_normal": 26.0}
 HUMAN_SPEED = 1.25
 
 
@@ -226,13 +227,16 @@ def _compared_modes() -> list[str]:
 
 
 def relative_figure(rows: Sequence[Mapping[str, Any]], extra_axes: Sequence[str] = ()) -> Figure:
-    """Criterion of the other modes (held, bound) relative to swing (%), with the human
-    data."""
+    """Criterion of the other modes (held, bound …) relative to swing (%), with the human
+    data of the modes the rows have."""
     fig = _figure()
     ax = fig.add_subplot()
     data = series(relative_rows(rows, extra_axes), "relative_pct", extra_axes)
     _plot(ax, data, extra_axes, modes=_compared_modes())
+    present = {r.get("mode") for r in rows}
     for mode, pct in HUMAN_RELATIVE.items():
+        if mode not in present:
+            continue
         style = _style(mode)
         label = f"human, {style.label} (Collins et al. 2009)"
         ax.plot([HUMAN_SPEED], [pct], color=style.color, marker="*", markersize=12,

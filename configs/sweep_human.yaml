@@ -1,0 +1,68 @@
+# The human study (docs/human.md): the four conditions of Collins, Adamczyk and Kuo
+# (2009) -- normal (swing), bound, held and anti-normal -- on a body of Winter's
+# proportions, 70 kg and 1.75 m, at five speeds from 0.8 to 1.6 m/s (20 cases).
+#   nice armswing-sweep configs/sweep_human.yaml --workers 1   -> results/sweep_human/
+#   python scripts/make_human.py                                -> docs/human.md
+# Every key is written out; mode and speed are sweep axes, see docs/sweep.md.
+
+name: sweep_human
+
+model:                 # Winter's table scaled to this body (docs/model.md, "A human body")
+  preset: human
+  body_mass: 70.0      # kg
+  height: 1.75         # m
+
+limits:
+  friction: 0.7              # μ, Coulomb friction coefficient, > 0
+  torque_max: 300.0          # N·m, |torque| bound at every joint (a 70 kg body, not HYDROiD's 150)
+  velocity_max: 10.0         # rad/s, |relative rate| bound of joints 1-6
+  ankle_range: [-0.7, 0.7]   # rad, ankle dorsiflexion (foot - tibia), [lower, upper]
+  knee_range: [0.0, 2.2]     # rad, knee flexion (femur - tibia)
+  hip_range: [-0.8, 1.6]     # rad, hip flexion (femur - trunk)
+  knee_min_impact: 0.01      # rad, κ_min: knee flexion just before impact >= this, in [0, π)
+  impulse_cop: true          # keep the impact impulse's centre of pressure inside the foot
+  step_length_min: 0.05      # m, >= 0
+  step_length_max: 1.2       # m, > step_length_min
+
+arms:
+  theta_max: 1.0471975511965976   # rad (60°), swing mode: |q_arm - q_trunk| <= theta_max, in (0, π]
+  held_epsilon: 0.04              # rad/s, held mode: |dq_arm+ - dq_trunk+| <= eps; null = no bound
+
+grid:
+  samples: 51                # time samples over the step, >= 5, odd for simpson
+  quadrature: simpson        # simpson | trapezoid
+
+solver:
+  starts: 8                  # multi-start initial guesses, >= 1
+  seed: 0                    # random seed of the start perturbations, >= 0
+  spread: 0.1                # scale of the random start perturbations, >= 0
+  max_iter: 1000             # IPOPT max_iter per start
+  tol: 1.0e-8                # IPOPT tol
+  max_wall_time: 120.0       # s, IPOPT max_wall_time per start
+  feasibility_tol: 1.0e-3    # largest violation (constraint's own unit) on the 10x denser grid
+  screen_samples: 11         # instants of the coarse screening grid every start is solved on first; null = off
+  refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
+  search: thorough           # 4 x 8 starts, >= 4 refinements; the sweep seeds across modes itself
+  build: compiled            # sx | map | compiled (the C libraries are cached)
+  linear_solver: arrowhead   # arrowhead (armswing's own KKT solver) | mumps
+  ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}
+
+verify:                      # closed-loop simulation check of the optimized gait
+  steps: 10                  # steps simulated, >= 1
+  kp: 400.0                  # 1/s², proportional gain, >= 0
+  kd: 40.0                   # 1/s, derivative gain, >= 0
+  dense_factor: 20           # simulation samples per optimization sample, >= 1
+  tube: 0.05                 # allowed state error (rad, rad/s scaled), > 0
+  rtol: 1.0e-9               # integrator relative tolerance
+  atol: 1.0e-9               # integrator absolute tolerance
+
+output:
+  folder: results            # relative folder; the run goes to results/<name>
+  plots: true                # sweep figures into results/sweep_human/figures/
+
+sweep:
+  axes:
+    mode: [swing, held, bound, anti_normal]
+    speed: [0.8, 1.0, 1.25, 1.4, 1.6]   # m/s
+  continuation: true         # warm starts from the neighbouring speeds, both ways
+  cross_mode: true           # then every case starts from the other modes' optima at its speed
