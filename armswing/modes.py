@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any, Literal
 
 from armswing.model.indices import ARM1, ARM2, N_ARMS, N_BOUND, TRUNK
@@ -250,15 +250,14 @@ BOUND = ArmMode(
     style=PlotStyle("tab:green", ":", "arms bound"),
 )
 
-ANTI_NORMAL = ArmMode(
+#: swing's record with the anti-phase rule at the impact and the arms' labels swapped
+ANTI_NORMAL = replace(
+    SWING,
     name="anti_normal",
-    has_arms=True,
     description="arms swing in phase with the leg on their side (Collins et al. 2009)",
-    path_rules=swing_path_rules,
     impact_rules=anti_normal_impact_rules,
-    guess=ArmGuess(-0.25, "impact", lambda arms: 0.8 * arms.theta_max),
+    guess=replace(SWING.guess, nominal_amplitude=-SWING.guess.nominal_amplitude),
     style=PlotStyle("tab:brown", "-.", "arms anti-normal"),
-    shoulder_limit=lambda arms: arms.theta_max,
     arms_swapped=True,
 )
 
