@@ -109,7 +109,7 @@ def _plot(
                     marker=marker, markersize=4, label=_label(key, extra_axes))  # fmt: skip
         if bad:
             label = None if good else _label(key, extra_axes) + " (failed)"
-            ax.plot(*zip(*bad, strict=True), color=style["color"], linestyle="none", marker="x",
+            ax.plot(*zip(*bad, strict=True), color=style.color, linestyle="none", marker="x",
                     markersize=7, label=label)  # fmt: skip
     ax.grid(True, alpha=0.3)
     ax.set_xlabel("walking speed V (m/s)")
