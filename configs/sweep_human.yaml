@@ -15,7 +15,7 @@ model:                 # Winter's table scaled to this body (docs/model.md, "A h
 limits:
   friction: 0.7              # μ, Coulomb friction coefficient, > 0
   torque_max: 300.0          # N·m, |torque| bound at every joint (a 70 kg body, not HYDROiD's 150)
-  velocity_max: 10.0         # rad/s, |relative rate| bound of joints 1-6
+  velocity_max: 20.0         # rad/s, |relative rate| bound of joints 1-6 (HYDROiD's 10 is a motor's bound, not a body's)
   ankle_range: [-0.7, 0.7]   # rad, ankle dorsiflexion (foot - tibia), [lower, upper]
   knee_range: [0.0, 2.2]     # rad, knee flexion (femur - tibia)
   hip_range: [-0.8, 1.6]     # rad, hip flexion (femur - trunk)
