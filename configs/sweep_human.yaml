@@ -49,8 +49,8 @@ solver:
 
 verify:                      # closed-loop simulation check of the optimized gait
   steps: 10                  # steps simulated, >= 1
-  kp: 400.0                  # 1/s², proportional gain, >= 0
-  kd: 40.0                   # 1/s, derivative gain, >= 0
+  kp: 2500.0                 # 1/s², proportional gain: critically damped, the error decays at
+  kd: 100.0                  # 1/s, 50/s, 13 time constants in the study's shortest step (0.27 s)
   dense_factor: 20           # simulation samples per optimization sample, >= 1
   tube: 0.05                 # allowed state error (rad, rad/s scaled), > 0
   rtol: 1.0e-9               # integrator relative tolerance

@@ -3,12 +3,14 @@
     nice armswing-sweep configs/sweep_human.yaml --workers 1
     for c in results/sweep_human/cases/*; do armswing-verify "$c"; done
     python scripts/make_human.py [--sweep DIR] [--csv FILE] [--md FILE] [--figure FILE]
+        [--config FILE]
 
 When the sweep folder holds a ``summary.json``, its cases (with each case's arm
 angles at ``T⁻`` and the verdict of its ``verify.json``) are stored first as the
 CSV (default docs/data/sweep_human.csv); the page is then made from that CSV alone,
 so it can be made again from a checkout without the sweep. Every number on the page
-is computed here from the CSV; the human data are armswing.sweep_plots.HUMAN_RELATIVE.
+is computed here from the CSV (the body and limits read from the sweep file); the
+human data are armswing.sweep_plots.HUMAN_RELATIVE.
 """
 
 from __future__ import annotations
@@ -29,14 +31,16 @@ try:
 except ImportError:  # run from a checkout without installing the package
     sys.path.insert(0, str(ROOT))
 
+import yaml  # noqa: E402
+
 from armswing.io import atomic_write_text  # noqa: E402
 from armswing.sweep_plots import HUMAN_RELATIVE, HUMAN_SPEED  # noqa: E402
 
 CONDITIONS = {"swing": "normal", "bound": "bound", "held": "held", "anti_normal": "anti-normal"}
-COLUMNS = (
-    "mode", "speed", "success", "verified", "criterion", "criterion_arms", "arms_share_pct",
-    "step_length", "period", "arm1_rel_minus", "arm2_rel_minus", "status",
-)  # fmt: skip
+#: the stored CSV's columns: the summary's, and the arms relative to the trunk at T⁻ (rad)
+COLUMNS = ("mode", "speed", "success", "verified", "criterion", "criterion_arms")
+COLUMNS += ("arms_share_pct", "step_length", "period", "arm1_rel_minus", "arm2_rel_minus")
+COLUMNS += ("status",)
 Row = dict[str, Any]
 
 
@@ -162,8 +166,23 @@ def _arms_together(rows: Sequence[Row]) -> list[float]:
     ]
 
 
-def page(rows: Sequence[Row], figure: str | None) -> str:
-    """The markdown of docs/human.md."""
+def study(path: Path) -> dict[str, float]:
+    """The body, the limits and the verification gains of the sweep file ``path``
+    (kg, m, N·m, rad/s, 1/s², 1/s)."""
+    data = yaml.safe_load(path.read_text("utf-8"))
+    model, limits, verify = data["model"], data["limits"], data["verify"]
+    return {
+        "body_mass": model["body_mass"],
+        "height": model["height"],
+        "torque_max": limits["torque_max"],
+        "velocity_max": limits["velocity_max"],
+        "kp": verify["kp"],
+        "kd": verify["kd"],
+    }
+
+
+def page(rows: Sequence[Row], figure: str | None, setup: dict[str, float]) -> str:
+    """The markdown of docs/human.md: ``rows`` of the CSV, ``setup`` of :func:`study`."""
     by = _by(rows)
     speeds = sorted({r["speed"] for r in rows})
     modes = [m for m in CONDITIONS if any(r["mode"] == m for r in rows)]
@@ -190,12 +209,18 @@ def page(rows: Sequence[Row], figure: str | None) -> str:
         "of people walking at 1.25 m/s with their arms swinging normally, bound to the body, "
         "held and swung *anti-normally* (each arm in phase with the leg on its side). This "
         "page asks the planar model the same question: the body is Winter's table scaled to "
-        '70 kg and 1.75 m ([model.md](model.md), "A human body"), the conditions are the '
-        'modes swing, bound, held and anti_normal ([model.md](model.md), "The anti-phase '
-        'condition"), and every gait minimizes the criterion of the torques squared '
-        "(`configs/sweep_human.yaml`, thorough search).",
+        f"{setup['body_mass']:g} kg and {setup['height']:g} m ([model.md](model.md), "
+        '"A human body"), the conditions are the modes swing, bound, held and anti_normal '
+        '([model.md](model.md), "The anti-phase condition"), and every gait minimizes the '
+        "criterion of the torques squared (`configs/sweep_human.yaml`, thorough search). "
+        f"Torques are bounded by {setup['torque_max']:g} N·m and joint rates by "
+        f"{setup['velocity_max']:g} rad/s: HYDROiD's motor limits (150 N·m, 10 rad/s) "
+        "are a robot's, not a body's.",
         f"{len(rows)} cases, {feasible} with a gait, {verified} passed by `armswing-verify` "
-        "(dense re-check, cyclicity, criterion, closed-loop simulation).",
+        "(dense re-check, cyclicity, criterion, closed-loop simulation and its return map), "
+        f"with the sweep file's feedback gains kp = {setup['kp']:g} 1/s² and "
+        f"kd = {setup['kd']:g} 1/s: the default ones are slow against these short steps "
+        "([verification.md](verification.md)).",
         "## Beside the human data",
         f"Cost relative to normal arm swing at V = {v0:g} m/s. Humans: metabolic energy; "
         "the model: the criterion ∫Γᵀ Γ dt / d, which is not metabolic energy: compare "
@@ -248,6 +273,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--csv", type=Path, default=ROOT / "docs" / "data" / "sweep_human.csv")
     ap.add_argument("--md", type=Path, default=ROOT / "docs" / "human.md")
     ap.add_argument("--figure", type=Path, default=ROOT / "docs" / "figures" / "human_relative.png")
+    ap.add_argument("--config", type=Path, default=ROOT / "configs" / "sweep_human.yaml")
     args = ap.parse_args(argv)
     if (args.sweep / "summary.json").is_file():
         write_csv(rows_from_sweep(args.sweep), args.csv)
@@ -257,7 +283,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     rows = read_csv(args.csv)
     write_figure(rows, args.figure)
     figure = Path(os.path.relpath(args.figure, args.md.parent)).as_posix()
-    atomic_write_text(args.md, page(rows, figure))
+    atomic_write_text(args.md, page(rows, figure, study(args.config)))
     return 0
 
 

@@ -3,6 +3,7 @@
 - Winter's fractions make the whole body: the masses add up to the body mass, the
   leg to the hip's height and the trunk to the shoulder's (Figure 4.1); masses scale
   with the body mass, lengths with the height, inertias with ``M H²``.
+- docs/human.md is the page scripts/make_human.py makes of the stored study.
 - Anti-normal is swing with the arms' labels exchanged: the model is symmetric in the
   two arms (dynamics, impact and relabelling commute with the exchange), so a gait
   and its mirror cost the same; the cross-mode mapping exchanges the arms, and the
@@ -10,6 +11,9 @@
 """
 
 from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,6 +33,7 @@ from armswing.model.human import (
 )
 from armswing.modes import arm_mode
 
+ROOT = Path(__file__).resolve().parents[1]
 SMALL = {"grid": {"samples": 11}, "solver": {"build": "sx", "screen_samples": None}}
 
 
@@ -129,3 +134,27 @@ def test_the_cross_mode_mapping_mirrors_the_arms():
     assert min(rule(q_mirror, m.dq_minus, m.dq_minus, config.arms)[0].values) > 0
     locked = parts(convert_params(convert_params(x, "swing", "bound"), "bound", "anti_normal"))
     np.testing.assert_array_equal(locked.arms, [p.trunk, p.trunk])
+
+
+# ------------------------------------------------------------------ the study's page
+
+
+def _make_human():
+    spec = importlib.util.spec_from_file_location("make_human", ROOT / "scripts" / "make_human.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_human_page_is_made_from_the_studys_data():
+    """docs/human.md is what scripts/make_human.py makes of docs/data/sweep_human.csv,
+    and every case of the study has a gait that passed armswing-verify."""
+    script = _make_human()
+    rows = script.read_csv(ROOT / "docs" / "data" / "sweep_human.csv")
+    assert {(r["mode"], r["speed"]) for r in rows} == {
+        (m, v) for m in script.CONDITIONS for v in (0.8, 1.0, 1.25, 1.4, 1.6)
+    }
+    assert all(r["success"] and r["verified"] is True for r in rows)
+    setup = script.study(ROOT / "configs" / "sweep_human.yaml")
+    text = script.page(rows, "figures/human_relative.png", setup)
+    assert text == (ROOT / "docs" / "human.md").read_text("utf-8")
