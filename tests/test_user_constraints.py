@@ -121,8 +121,10 @@ def test_the_reserved_names_are_the_built_in_families():
 
     built = set()
     switches = {"grid.samples": 7, "limits.impulse_cop": True, "limits.landing_descent": True}
-    for mode in ("swing", "held", "bound"):
-        problem = GaitProblem(load_config(ROOT / "configs" / f"{mode}_0.8.yaml", switches))
+    for mode in ("swing", "held", "bound", "anti_normal"):
+        config = "swing" if mode == "anti_normal" else mode
+        problem = GaitProblem(load_config(ROOT / "configs" / f"{config}_0.8.yaml",
+                                          {**switches, "mode": mode}))  # fmt: skip
         built |= {row[1] if row[0] == "impact" else row[2]
                   for row in problem.transcription("sx").rows if row[0] != "sole"}  # fmt: skip
     assert built == RESERVED_NAMES

@@ -38,7 +38,7 @@ RESERVED_NAMES: frozenset[str] = frozenset({
     "no_takeoff", "friction", "zmp", "torque", "joint_velocity", "ankle_range",
     "knee_range", "hip_range", "clearance", "impulse_normal", "impulse_friction",
     "takeoff_velocity", "knee_flexion_at_impact", "impulse_cop", "landing_descent",
-    "arm_swing", "held_pose_at_impact", "held_rate_after_impact",
+    "arm_swing", "held_pose_at_impact", "held_rate_after_impact", "anti_phase_at_impact",
 })  # fmt: skip
 MAX_CONSTRAINTS = 100
 
