@@ -20,6 +20,7 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     nonnegative_int,
     positive_float,
     positive_int,
@@ -44,6 +45,8 @@ def opt_parser() -> argparse.ArgumentParser:
         "--speed", type=positive_float, help="walking speed (m/s), overrides the config"
     )
     ap.add_argument("--mode", choices=mode_names(), help="arm mode, overrides")
+    ap.add_argument("--urdf", metavar="FILE",
+                    help="the biped of a URDF file: replaces the model section")  # fmt: skip
     ap.add_argument("--starts", type=positive_int, help="number of starts, overrides")
     ap.add_argument("--seed", type=nonnegative_int, help="seed of the starts, overrides")
     ap.add_argument("--search", choices=list(PRESETS),
@@ -64,7 +67,7 @@ def opt_parser() -> argparse.ArgumentParser:
 
 def result_folder(config, out: str | None, renamed: bool) -> Path:
     """Where the result goes: ``--out``, or ``<output.folder>/<name>[-<mode>-<speed>]``."""
-    if out:
+    if out is not None:  # '' is refused by the output check, not read as "the default"
         return Path(out)
     name = config.name
     if renamed:
@@ -167,6 +170,7 @@ class _WriteError(Exception):
     """The result folder could not be written (nothing was)."""
 
 
+@guarded(PROG)
 def opt_main(argv: list[str] | None = None) -> int:
     """Entry point of ``armswing-opt``."""
     limit_openmp_threads()
@@ -178,6 +182,8 @@ def opt_main(argv: list[str] | None = None) -> int:
         overrides["speed"] = args.speed
     if args.mode is not None:
         overrides["mode"] = args.mode
+    if args.urdf is not None:
+        overrides["model"] = {"urdf": args.urdf}
     if args.starts is not None:
         overrides["solver.starts"] = args.starts
     if args.seed is not None:
@@ -232,6 +238,9 @@ def opt_main(argv: list[str] | None = None) -> int:
     if not result.success:
         worst = max(result.violations.items(), key=lambda kv: kv[1]["violation"], default=None)
         what = f"; most violated: {worst[0]} by {worst[1]['violation']:.3g}" if worst else ""
+        if worst is not None and not worst[1]["violation"] > 0:  # feasible, yet not a gait
+            best = result.starts[result.best_start] if result.best_start >= 0 else None
+            what = f"; no constraint is violated ({best.reason if best else result.status})"
         print(f"armswing: no feasible optimum ({result.message}){what}", file=sys.stderr)
         return EXIT_NO_OPTIMUM
     return EXIT_OK

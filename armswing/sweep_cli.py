@@ -23,6 +23,7 @@ from armswing.cli_common import (
     OneLineParser,
     add_set_option,
     fail,
+    guarded,
     positive_int,
     set_overrides,
 )
@@ -173,6 +174,7 @@ def dask_executor(scheduler: str | None, workers: int) -> tuple[Executor, Callab
     return client.get_executor(pure=False), close
 
 
+@guarded(PROG)
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``armswing-sweep``."""
     limit_openmp_threads()
@@ -190,9 +192,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         run_sweep,
     )
 
+    def checked(done: int, count: int) -> None:
+        print(f"{PROG}: checked {done} of {count} cases", file=sys.stderr, flush=True)
+
     try:
         plan = load_sweep(
-            args.config, set_overrides(args.sets), max_cases=args.max_cases or MAX_CASES
+            args.config, set_overrides(args.sets), args.max_cases or MAX_CASES, checked
         )
     except TooManyCasesError as exc:
         return fail(PROG, f"{exc}; to run them all, add --max-cases {exc.count}")

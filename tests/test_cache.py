@@ -12,6 +12,7 @@ import re
 import signal
 import stat
 import time
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -267,13 +268,56 @@ def test_a_terminated_background_compile_leaves_nothing_behind(cache, tmp_path, 
     finally:
         if proc.poll() is None:
             proc.kill()
-    time.sleep(0.2)
+    for _ in range(50):  # killed with its process group, then reaped by init
+        try:
+            os.kill(compiler_pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
     with pytest.raises(ProcessLookupError):
         os.kill(compiler_pid, 0)
     assert list(temp.iterdir()) == []  # the code-generation folder is gone
     assert leftovers(cache) == []  # no job file, no failure note
     library = compiled.lookup(tiny_nlp())[0]  # locks free: compiled now
     np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
+
+
+def test_a_killed_background_compile_takes_its_compiler_along(cache, tmp_path, monkeypatch):
+    """SIGKILL of the detached compiler process (no cleanup can run in it): its
+    compiler and the compiler's own passes end with it, nothing goes to /tmp, the job
+    files are gone already and its build folder is removed by the next build."""
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(temp))
+    pid_file = tmp_path / "pass.pid"
+    slow = tmp_path / "slow-cc"  # a driver whose pass (cc1) is a child of its own
+    slow.write_text(f"#!/bin/sh\nsleep 60 &\necho $! > {pid_file}.tmp\n"
+                    f"mv {pid_file}.tmp {pid_file}\nwait\n")  # fmt: skip
+    slow.chmod(0o755)
+    fn = compiled.nlp_function(tiny_nlp())
+    proc = compiled.start_background(fn, compiled.library_key(fn), str(slow))
+    try:
+        for _ in range(600):
+            if pid_file.exists():
+                break
+            time.sleep(0.1)
+        pass_pid = int(pid_file.read_text())
+    finally:
+        proc.kill()
+        proc.wait(timeout=30)
+    for _ in range(100):
+        try:
+            os.kill(pass_pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(pass_pid, signal.SIGKILL)
+        raise AssertionError("the compiler's pass outlived the killed compile")
+    assert list(temp.iterdir()) == []
+    assert not list(cache.glob("*.casadi"))  # the job files were removed once read
+    library = compiled.compiled_or_none(tiny_nlp())  # a build: the dead one's folder goes
+    assert library is not None and leftovers(cache) == []
 
 
 def test_a_foreground_compile_reports_while_the_compiler_runs(cache, tmp_path, monkeypatch):
@@ -287,3 +331,37 @@ def test_a_foreground_compile_reports_while_the_compiler_runs(cache, tmp_path, m
     beats = [line for line in lines if re.fullmatch(r"  still compiling \(\d+ s\)", line)]
     assert len(beats) >= 3  # the compiler took over 0.5 s: a line every 0.1 s
     np.testing.assert_allclose(solve_with(library), [0.5, -0.5], atol=1e-7)
+
+
+def test_the_suite_never_writes_into_the_users_cache():
+    import subprocess
+    import sys
+    import tempfile
+
+    from armswing.gait.backend.cache import cache_dir
+
+    ours = cache_dir()  # the session's folder (conftest), in every subprocess too
+    assert ours.parent == Path(tempfile.gettempdir()) and ours.name.startswith("armswing-test-")
+    assert not str(ours).startswith(str(Path.home() / ".cache"))
+    code = "from armswing.gait.backend.cache import cache_dir; print(cache_dir())"
+    seen = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert seen.stdout.strip() == str(ours)
+
+
+def test_a_planted_library_with_a_matching_record_falls_back_to_sx(cache, small, monkeypatch):
+    """A library of another problem, its record updated to match, passes the record
+    check by design (the cache is private); it must not end the run nor change it."""
+    import importlib
+    from dataclasses import replace
+
+    from armswing import GaitProblem
+
+    solve = importlib.import_module("armswing.gait.backend.ipopt")
+    planted, _ = build(tiny_nlp())
+    monkeypatch.setattr(solve, "lookup", lambda *args, **kwargs: (planted, None))
+    config = replace(small, solver=replace(small.solver, build="compiled"))
+    with pytest.warns(RuntimeWarning, match="cannot be used.*sizes.*using the sx build"):
+        fell_back = GaitProblem(config).solve()
+    plain = GaitProblem(small).solve()
+    assert fell_back.success and plain.success
+    assert fell_back.criterion == pytest.approx(plain.criterion, rel=1e-9)

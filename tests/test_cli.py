@@ -72,8 +72,9 @@ def test_bad_config_exits_2_naming_file_and_key(tmp_path, capsys, changes, key, 
 
 @pytest.mark.parametrize(
     "argv",
-    [["--speed", "-1"], ["--speed", "nan"], ["--starts", "0"], ["--seed", "-3"], ["--mode", "x"]],
-)
+    [["--speed", "-1"], ["--speed", "nan"], ["--starts", "0"], ["--seed", "-3"], ["--mode", "x"],
+     ["--set", "solver.ipopt=" + "[" * 20000], ["--set", "solver.ipopt=" + "{a: " * 5000]],
+)  # fmt: skip
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, argv):
     path = write_config(tmp_path)
     code, _, err = run([path, *argv], capsys)
@@ -114,3 +115,65 @@ def test_infeasible_problem_exits_3_with_result(tmp_path, capsys):
     data = json.loads((tmp_path / "results" / "weak" / "result.json").read_text())
     assert data["success"] is False
     assert data["max_violation"] > data["config"]["solver"]["feasibility_tol"]
+
+
+def test_the_guard_makes_library_errors_one_line_and_lets_bugs_through(capsys):
+    import errno
+
+    from armswing.cli_common import guarded
+    from armswing.config import ConfigError
+
+    @guarded("tool")
+    def full_disk() -> int:
+        raise OSError(errno.ENOSPC, "No space left on device", "/out/" + "x" * 5000)
+
+    @guarded("tool")
+    def bad_key() -> int:
+        raise ConfigError("c.yaml", "grid.samples", "an integer >= 3", "'many'")
+
+    @guarded("tool")
+    def bug() -> int:
+        raise KeyError("a bug is not bad input")
+
+    for main, fragment in ((full_disk, "No space left on device"), (bad_key, "grid.samples")):
+        assert main() == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("tool: error: ") and fragment in err
+        assert len(err) < 300
+    with pytest.raises(KeyError):
+        bug()
+
+
+def test_set_reads_values_as_the_file_reader_does():
+    from armswing.cli_common import setting
+
+    assert setting("solver.ipopt={nlp_upper_bound_inf: 1.0e30, tol: 1e-8}") == (
+        "solver.ipopt", {"nlp_upper_bound_inf": 1e30, "tol": 1e-8})  # fmt: skip
+    assert setting("solver.feasibility_tol=1.0e-6") == ("solver.feasibility_tol", 1e-6)
+
+
+def test_a_feasible_point_that_is_no_gait_is_not_called_violated(tmp_path, capsys, monkeypatch):
+    """IPOPT stopped (its iteration limit) at a point that breaks no constraint: the
+    exit-3 line gives the reason, not "most violated: impulse_normal by 0"."""
+    import dataclasses
+    import importlib
+
+    solve = importlib.import_module("armswing.gait.search.solve")
+    real = solve.solve
+
+    def stopped(problem, **kwargs):
+        result = real(problem, **kwargs)
+        best = result.starts[result.best_start]
+        result.starts[result.best_start] = dataclasses.replace(
+            best, success=False, reason="IPOPT: Maximum_Iterations_Exceeded"
+        )
+        result.success = False
+        result.violations = {k: {**v, "violation": 0.0} for k, v in result.violations.items()}
+        return result
+
+    monkeypatch.setattr(solve, "solve", stopped)
+    path = write_config(tmp_path, grid__samples=11, solver__screen_samples=None)
+    code, _, err = run([path, "--out", tmp_path / "out"], capsys)
+    assert code == 3
+    assert "no constraint is violated (IPOPT: Maximum_Iterations_Exceeded)" in err
+    assert "most violated" not in err

@@ -23,7 +23,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text
+from armswing.gait.results.result_file import MAX_FILE_BYTES
+from armswing.io import atomic_write_folder, atomic_write_json, atomic_write_text, read_regular_file
 from armswing.sweep.errors import SweepError
 from armswing.sweep.summary import case_counts, load_summary, summary_csv
 
@@ -45,7 +46,7 @@ def rechecked(folder: Path, case_id: str) -> bool | None:
     if not path.is_file():
         return None
     try:
-        report = json.loads(path.read_text("utf-8"))
+        report = json.loads(read_regular_file(path, MAX_FILE_BYTES).decode("utf-8"))
     except (OSError, ValueError, RecursionError) as err:
         reason = " ".join(str(err).split())[:100]
         raise SweepError(f"{path}: unreadable report ({reason})") from None
@@ -89,11 +90,46 @@ def best_rows(
     return merged
 
 
+#: sections of a sweep's configuration that say how it was searched, not what problem
+SEARCH_SECTIONS = ("name", "output", "solver")
+
+
+def problem_of(folder: Path) -> dict[str, Any]:
+    """What a sweep folder solved: its plan (``sweep.json``) without the search
+    settings (:data:`SEARCH_SECTIONS`, and axes over them).
+
+    Raises
+    ------
+    SweepError
+        When the folder has no readable plan.
+    """
+    path = Path(folder) / "sweep.json"
+    try:
+        plan = json.loads(read_regular_file(path, MAX_FILE_BYTES).decode("utf-8"))
+        base, axes = dict(plan["base"]), dict(plan["axes"])
+    except (OSError, ValueError, RecursionError, KeyError, TypeError) as err:
+        reason = " ".join(str(err).split())[:100]
+        raise SweepError(f"{path}: expected the sweep's plan ({reason})") from None
+    searched = tuple(f"{k}." for k in SEARCH_SECTIONS)
+    return {
+        "base": {k: v for k, v in base.items() if k not in SEARCH_SECTIONS},
+        "axes": {k: v for k, v in axes.items() if not k.startswith(searched)},
+    }
+
+
 def merge(out: Path, folders: Sequence[Path], force: bool = False, verified: bool = False) -> Path:
     """Write the best-of folder ``out`` from the sweep ``folders`` (``verified``:
-    prefer gaits that ``armswing-verify`` re-checked)."""
-    summaries = [load_summary(f) for f in folders]
+    prefer gaits that ``armswing-verify`` re-checked); they must be searches of one
+    problem (:func:`problem_of`: the same model, limits, grid, constraints, axes)."""
+    from armswing.sweep.schedule import _first_difference
+
     names = [f.name for f in folders]
+    problems = [problem_of(f) for f in folders]
+    for name, problem in zip(names[1:], problems[1:], strict=True):
+        difference = _first_difference(problems[0], problem, "")
+        if difference is not None:
+            raise SweepError(f"{name} solved another problem than {names[0]} ({difference})")
+    summaries = [load_summary(f) for f in folders]
     checked = None
     if verified:
         checked = [

@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 
+from armswing.config.constraints import RESERVED_NAMES
 from armswing.gait.nlp.constraints import (
     Group,
     UserConstraint,
@@ -213,12 +214,26 @@ class GaitProblem:
         """
         self._user_impact.append(self._user(fn, lower, upper, name, "impact", False, unit))
 
+    def api_constraints(self) -> list[dict]:
+        """The constraints added through the Python API as data (their functions
+        cannot be stored): ``name``, ``kind``, ``lower``, ``upper``, ``unit``; those of
+        the configuration's ``constraints`` are recorded there."""
+        written = {spec.name for spec in self.config.constraints}
+        return [
+            {"name": uc.name, "kind": kind, "lower": uc.lower, "upper": uc.upper, "unit": uc.unit}
+            for kind, group in (("path", self._user_path), ("impact", self._user_impact))
+            for uc in group
+            if uc.name not in written
+        ]
+
     def _user(self, fn, lower, upper, name, kind, interior, unit) -> UserConstraint:
         if not callable(fn):
             raise TypeError(f"a {kind} constraint needs a callable, got {type(fn).__name__}")
         lower, upper = float(lower), float(upper)
         if lower > upper:
             raise ValueError(f"constraint {name!r}: lower bound {lower} exceeds upper {upper}")
+        if name in RESERVED_NAMES:
+            raise ValueError(f"constraint {name!r}: the name of a built-in constraint family")
         index = len(self._user_path if kind == "path" else self._user_impact)
         self._reset()
         return UserConstraint(name or f"user_{kind}_{index}", fn, lower, upper, interior, unit)

@@ -2,7 +2,9 @@
 
 The modes' decision vectors map onto each other (:func:`convert_params`): held and
 swing share theirs; bound → swing/held locks the arms to the trunk (angle and rate);
-swing/held → bound drops the arm entries (the arms merge into the trunk). A held
+swing/held → bound drops the arm entries (the arms merge into the trunk); between a
+mode whose record says ``arms_swapped`` (anti-normal) and one that does not, the two
+arms exchange their entries (the mirrored gait, of the same criterion). A held
 optimum whose arms stay within ``θ_max`` of the trunk is feasible for swing, so with
 it as a seed (the ``thorough`` preset, :mod:`armswing.presets`) the swing optimum is
 never dearer than the held one.
@@ -19,6 +21,7 @@ from armswing.gait.nlp.layout import DecisionLayout
 from armswing.gait.nlp.modes import coordinates
 from armswing.gait.results.result import Optimum
 from armswing.model.indices import N_ARMS, N_BOUND, TRUNK
+from armswing.modes import arm_mode
 
 #: two optima of one search are the same when their criteria agree to this
 #: (relative) and their step lengths to DISTINCT_STEP (m)
@@ -33,7 +36,7 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
 
     Held and swing share one layout; bound → 9 links locks both arms to the trunk
     (``q7 = q8 = q3`` at ``T⁻`` and mid-step, the same rates); 9 links → bound drops
-    the arms.
+    the arms; into or out of a mode with swapped arms, ``q7`` and ``q8`` exchange.
     """
     x = np.asarray(params, dtype=float)
     n_from, n_to = coordinates(source_mode), coordinates(target_mode)
@@ -42,7 +45,8 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
     if x.shape != (src.size,):
         raise ValueError(f"a {source_mode} decision vector has {src.size} entries, got {x.size}")
     if n_from == n_to:
-        return x.copy()
+        swap = arm_mode(source_mode).arms_swapped != arm_mode(target_mode).arms_swapped
+        return _swap_arms(x, src) if n_to == N_ARMS and swap else x.copy()
     p = src.unpack(x)
     out = np.empty(dst.size)
     q = dst.unpack(np.arange(dst.size))
@@ -57,6 +61,18 @@ def convert_params(params: Sequence[float], source_mode: str, target_mode: str) 
         out[q.q_int] = p.q_int[:N_BOUND]
     a = src.extra_matrix(x)  # the corrections: the arms' follow the trunk's
     out[q.extra] = (np.vstack([a, a[trunk_twice]]) if n_to == N_ARMS else a[:N_BOUND]).ravel()
+    return out
+
+
+def _swap_arms(x: np.ndarray, layout: DecisionLayout) -> np.ndarray:
+    """``x`` with the two arms' entries exchanged (angles, rates, corrections)."""
+    out = x.copy()
+    idx = layout.unpack(np.arange(layout.size))
+    pairs = [idx.arms, idx.dq_minus[N_BOUND:], idx.q_int[N_BOUND:]]
+    if layout.extra:
+        pairs.append(idx.extra.reshape(N_ARMS, layout.extra)[N_BOUND:])
+    for pair in pairs:
+        out[pair[0]], out[pair[1]] = x[pair[1]], x[pair[0]]
     return out
 
 

@@ -22,7 +22,7 @@ from armswing.gait.backend.ipopt import ipopt_run, nlp_solver
 from armswing.gait.nlp.duals import Duals, WarmStart
 from armswing.gait.nlp.modes import MODES
 from armswing.gait.nlp.problem import GaitProblem
-from armswing.gait.nlp.records import Evaluation
+from armswing.gait.nlp.records import Evaluation, Violation
 from armswing.gait.results.assemble import assemble_result, failed_result
 from armswing.gait.results.records import Candidate, ScreenRecord
 from armswing.gait.results.result import GaitResult, Optimum, StartOutcome
@@ -30,6 +30,7 @@ from armswing.gait.search import branches, optima
 from armswing.gait.search.between import enforce_between, repairable
 from armswing.gait.search.starts import generated_points
 from armswing.gait.search.validity import CONVERGED, assess
+from armswing.heartbeat import heartbeat
 
 #: two screened optima are the same when their decision vectors agree to this
 #: (largest entry difference, in m, rad or rad/s) and their criteria to
@@ -380,7 +381,8 @@ class _Runner:
                 radius=None) -> None:  # fmt: skip
         problem, V = self.problem, self.V
         solver = nlp_solver(problem, self.log, options, radius is not None, self.structured)
-        run = ipopt_run(solver, problem.solvers["transcription"], x0, V, duals, radius)
+        with heartbeat(self.log, f"solving start {i} ({origin})"):  # a long start speaks
+            run = ipopt_run(solver, problem.solvers["transcription"], x0, V, duals, radius)
         x, status, its, elapsed = run.x, run.status, run.iterations, run.time_s
         criterion, worst = math.nan, math.inf
         grid_eval: Evaluation | None = None
@@ -391,6 +393,9 @@ class _Runner:
             worst, criterion = dense_eval.worst(), grid_eval.criterion
             verdict = assess(problem, x, V, status, dense_eval)
             ok, reason = verdict.success, verdict.reason
+            if not ok and -verdict.lowest_sole > dense_eval.worst():  # the sole's depth
+                dense_eval.violations["clearance"] = Violation(-verdict.lowest_sole, None, "m")
+                worst = -verdict.lowest_sole  # counts: the least violating is chosen by it
         finite = math.isfinite(criterion) and math.isfinite(worst)
         ok = ok and finite
         before_its, before_s = 0, 0.0
