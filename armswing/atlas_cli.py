@@ -66,7 +66,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = atlas_parser().parse_args(argv)
     except SystemExit as stop:
         return int(stop.code or 0)
-    from armswing.atlas.build import ANCHOR_EVERY, SPEEDS, make_plan, trace_atlas
+    from armswing.atlas.build import ANCHOR_EVERY, SPEEDS, AtlasPlanError, make_plan, trace_atlas
     from armswing.config import ConfigError, load_config
     from armswing.io import OutputFolderError, check_output_path
     from armswing.modes import mode_names
@@ -133,6 +133,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         code = 128 + stop.signum if isinstance(stop, Interrupted) else EXIT_INTERRUPTED
         return fail(PROG, f"interrupted; the finished tasks are kept in {out}/ (--resume "
                           f"continues)", code)  # fmt: skip
+    except AtlasPlanError as exc:
+        return fail(PROG, f"{exc}; --force replaces it, --out chooses another folder")
     except OSError as exc:
         return fail(PROG, f"cannot write {exc.filename or out}: {exc.strerror or exc}; "
                           f"--resume continues")  # fmt: skip

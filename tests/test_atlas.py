@@ -74,20 +74,20 @@ def _piece(way, anchor, speeds, crits, end="range", joins=None):
             {"points": points, "end": end, "joins": joins})  # fmt: skip
 
 
-def test_assemble_joins_pieces_that_coincide_and_keeps_apart_those_that_meet():
+def test_assemble_joins_pieces_that_coincide_and_keeps_other_optima_apart():
     pieces = [
         _piece("up", [0.5, 0], [0.5, 0.6, 0.7], [5.0, 6.0, 7.0], "joins", [0.7, 0]),
         _piece("down", [0.7, 0], [0.7, 0.6, 0.5], [7.0, 6.0, 5.0], "joins", [0.5, 0]),
         _piece("up", [0.7, 0], [0.7, 0.8], [7.0, 8.0], "fold"),
         _piece("down", [0.5, 0], [0.5, 0.4], [5.0, 4.0]),
         _piece("up", [0.5, 1], [0.5, 0.6], [9.0, 6.5], "fold"),  # another optimum
-        _piece("down", [0.5, 1], [0.5], [9.0]),
+        _piece("down", [0.5, 1], [0.5], [9.0], "fold"),
     ]
-    found = assemble("bound", pieces)
+    found = assemble("bound", pieces, (0.4, 0.9))
     assert [b.id for b in found] == ["bound/1", "bound/2"]
     one, two = found
     assert [p.speed for p in one.points] == [0.4, 0.5, 0.6, 0.7, 0.8]
-    assert one.ends == ("range", "fold") and two.ends == ("range", "fold")
+    assert one.ends == ("range", "fold") and two.ends == ("fold", "fold")
     atlas = Atlas({}, tuple(found))
     assert [b.id for _, b, _ in lowest(atlas, "bound")] == ["bound/1"] * 5
     assert crossings(atlas, "bound") == []

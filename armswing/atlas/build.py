@@ -93,6 +93,10 @@ def make_plan(
                      speeds[::rstep])  # fmt: skip
 
 
+class AtlasPlanError(ValueError):
+    """An atlas folder that holds the tasks of another plan."""
+
+
 @dataclass(frozen=True)
 class Progress:
     """One finished task: ``done`` of ``total``, its key and a line on it."""
@@ -110,9 +114,21 @@ def trace_atlas(
     notify: Callable[[Progress], None] = lambda _p: None,
 ) -> Atlas:
     """Run ``plan`` on ``executor``, keeping each task's outcome in ``folder/parts``
-    (those already there are not run again), and write ``folder/atlas.json``."""
+    (those already there are not run again), and write ``folder/atlas.json``.
+
+    Raises
+    ------
+    AtlasPlanError
+        When ``folder`` holds the tasks of another plan (problem, modes or speeds).
+    """
     parts = folder / "parts"
     parts.mkdir(parents=True, exist_ok=True)
+    stamp = {"digest": plan.digest, "modes": list(plan.modes), "speeds": list(plan.speeds),
+             "anchors": list(plan.anchors), "solver": plan.config["solver"]}  # fmt: skip
+    kept = _stored(parts / "plan.json")
+    if kept is not None and kept != json.loads(json.dumps(stamp)):
+        raise AtlasPlanError(f"{folder} holds the tasks of an atlas of another problem or plan")
+    atomic_write_json(parts / "plan.json", stamp)
     base = {"config": plan.config}
     anchor_specs = {
         f"anchor-{mode}-{V:.3f}": (trace.anchor, {**base, "mode": mode, "speed": V})
@@ -136,7 +152,8 @@ def trace_atlas(
                 follow_specs[f"follow-{mode}-{V:.3f}-{i}-{way}"] = (trace.follow, spec)
     followed = _run(follow_specs, parts, executor, notify, _follow_text, done=len(anchors))
     pieces = [(follow_specs[k][1], v) for k, v in followed.items()]
-    branches = [b for m in plan.modes for b in assemble(m, pieces)]
+    span = (plan.speeds[0], plan.speeds[-1])
+    branches = [b for m in plan.modes for b in assemble(m, pieces, span)]
     radius_specs = {}
     for b in branches:
         at = [[p.speed, list(p.params)] for p in b.points if _on(p.speed, plan.radius_at)]
@@ -252,10 +269,13 @@ def _same(a: dict, b: dict) -> bool:
     )
 
 
-def assemble(mode: str, pieces: Sequence[tuple[dict, dict]]) -> list[Branch]:
+def assemble(
+    mode: str, pieces: Sequence[tuple[dict, dict]], span: tuple[float, float]
+) -> list[Branch]:
     """The branches of ``mode`` from its followed pieces (spec, outcome): pieces that
     coincide at every speed they share are one branch; one that meets another at
-    some speeds but not all stays apart, and its end there says so."""
+    some speeds but not all stays apart, and its end there says so. A branch ends at
+    the ``span``'s ends (``range``) or before them (``fold``, or ``meets <id>``)."""
     own = [(s, o) for s, o in pieces if s["mode"] == mode and o["points"]]
     by_speed = [{round(p["speed"], 9): p for p in o["points"]} for _, o in own]
     parent = list(range(len(own)))
@@ -287,7 +307,10 @@ def assemble(mode: str, pieces: Sequence[tuple[dict, dict]]) -> list[Branch]:
     started = {(tuple(s["anchor"]), s["way"]): i for i, (s, _) in enumerate(own)}
     branches = []
     for k, (members, ordered) in enumerate(drafts):
-        ends = ["range", "range"]
+        ends = [
+            "range" if math.isclose(extreme["speed"], bound) else "fold"
+            for extreme, bound in ((ordered[0], span[0]), (ordered[-1], span[1]))
+        ]
         for side, way, extreme in ((0, "down", ordered[0]), (1, "up", ordered[-1])):
             for i in members:
                 spec, outcome = own[i]
