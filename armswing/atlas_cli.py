@@ -1,7 +1,8 @@
 """``armswing-atlas``: every branch of optimal gaits over speed, and their figures.
 
-Exit codes: 0 done, 2 bad input, 130 (or 128 + the signal) interrupted; the finished
-tasks are kept and ``--resume`` continues.
+Exit codes: 0 done, 1 some tasks failed (the atlas holds the others; ``--resume`` runs
+them again), 2 bad input, 130 (or 128 + the signal) interrupted; the finished tasks are
+kept and ``--resume`` continues.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from armswing.cli_common import (
+    EXIT_FAILED_CHECK,
     EXIT_INTERRUPTED,
     EXIT_OK,
     OneLineParser,
@@ -146,11 +148,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         stopping.__exit__(None, None, None)
     print(f"{len(atlas.branches)} branches in {out}/atlas.json "
           f"({time.perf_counter() - clock:.0f} s)")  # fmt: skip
+    failed = atlas.stamp.get("failed") or []
     if not args.no_plots:
         from armswing.atlas.figures import atlas_figures
 
         for path in atlas_figures(atlas, out):
             print(f"  figure {path}")
+    if failed:
+        print(f"{len(failed)} tasks failed (their errors are in {out}/parts/; --resume runs "
+              f"them again): {', '.join(failed)}")  # fmt: skip
+        return EXIT_FAILED_CHECK
     return EXIT_OK
 
 

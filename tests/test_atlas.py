@@ -175,7 +175,7 @@ def test_cli_draws_the_figures_and_resumes_after_ctrl_c(tmp_path):
     first.send_signal(signal.SIGINT)
     _, err = first.communicate(timeout=120)
     assert first.returncode in (130, 128 + signal.SIGINT) and "--resume" in err
-    kept = sorted(p.name for p in (out / "parts").iterdir())
+    kept = sorted(p.name for p in (out / "parts").iterdir() if p.name != "plan.json")
     assert kept and not (out / "atlas.json").exists()
     again = _run_atlas(args, env)
     assert again.wait(timeout=300) == 2  # the folder exists: --resume or --force
@@ -186,6 +186,7 @@ def test_cli_draws_the_figures_and_resumes_after_ctrl_c(tmp_path):
     assert first.startswith(f"[{len(kept) + 1}/")  # the finished tasks are not run again
     atlas = branches.load_atlas(out / "atlas.json")
     assert atlas.branches and all(b.mode == "bound" for b in atlas.branches)
+    assert atlas.stamp["failed"] == [] and "failed" not in text
     assert (out / "atlas_bound.png").stat().st_size > 0 and (out / "atlas_modes.png").is_file()
 
 

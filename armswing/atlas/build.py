@@ -134,7 +134,8 @@ def trace_atlas(
         f"anchor-{mode}-{V:.3f}": (trace.anchor, {**base, "mode": mode, "speed": V})
         for mode in plan.modes for V in plan.anchors
     }  # fmt: skip
-    anchors = _run(anchor_specs, parts, executor, notify, _anchor_text)
+    failed: list[str] = []
+    anchors = _run(anchor_specs, parts, executor, notify, _anchor_text, failed)
     follow_specs = {}
     for outcome in anchors.values():
         mode, V = outcome["mode"], float(outcome["speed"])
@@ -150,7 +151,7 @@ def trace_atlas(
                         "speeds": speeds, "stops": stops,
                         "anchor": [V, i], "way": way}  # fmt: skip
                 follow_specs[f"follow-{mode}-{V:.3f}-{i}-{way}"] = (trace.follow, spec)
-    followed = _run(follow_specs, parts, executor, notify, _follow_text, done=len(anchors))
+    followed = _run(follow_specs, parts, executor, notify, _follow_text, failed, len(anchors))
     pieces = [(follow_specs[k][1], v) for k, v in followed.items()]
     span = (plan.speeds[0], plan.speeds[-1])
     branches = [b for m in plan.modes for b in assemble(m, pieces, span)]
@@ -161,7 +162,7 @@ def trace_atlas(
         radius_specs[f"radius-{b.id.replace('/', '-')}-{tag}"] = (
             trace.radii, {**base, "mode": b.mode, "points": at, "branch": b.id})  # fmt: skip
     done = len(anchors) + len(followed)
-    found = _run(radius_specs, parts, executor, notify, _radius_text, done=done)
+    found = _run(radius_specs, parts, executor, notify, _radius_text, failed, done)
     for key, outcome in found.items():
         spec = radius_specs[key][1]
         radius = {
@@ -171,7 +172,7 @@ def trace_atlas(
         points = tuple(dataclasses.replace(p, radius=radius.get(round(p.speed, 9), p.radius))
                        for p in branches[k].points)  # fmt: skip
         branches[k] = dataclasses.replace(branches[k], points=points)
-    atlas = Atlas(_stamp(plan), tuple(branches))
+    atlas = Atlas({**_stamp(plan), "failed": failed}, tuple(branches))
     atomic_write_json(folder / "atlas.json", atlas.to_dict())
     return atlas
 
@@ -195,15 +196,17 @@ def _run(
     executor: Executor,
     notify: Callable[[Progress], None],
     describe: Callable[[dict, dict], str],
+    failed: list[str],
     done: int = 0,
 ) -> dict[str, dict]:
-    """Run the tasks not yet in ``parts``; every outcome, by key."""
+    """Run the tasks not yet in ``parts``; the outcomes of those that did not fail, by
+    key (the failed ones' keys are added to ``failed``)."""
     outcomes: dict[str, dict] = {}
     total = done + len(specs)
     futures: dict[Future, str] = {}
     for key, (fn, spec) in specs.items():
         stored = _stored(parts / f"{key}.json")
-        if stored is not None:
+        if stored is not None and "error" not in stored:  # (a failed task runs again)
             outcomes[key] = stored
             done += 1
         else:
@@ -215,6 +218,7 @@ def _run(
         outcomes[key] = outcome
         done += 1
         notify(Progress(done, total, key, describe(specs[key][1], outcome)))
+    failed.extend(k for k in specs if "error" in outcomes[k])
     return {k: outcomes[k] for k in specs if "error" not in outcomes[k]}
 
 

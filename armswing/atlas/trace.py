@@ -59,9 +59,9 @@ def anchor(spec: dict[str, Any]) -> dict[str, Any]:
     V = float(spec["speed"])
     result = solve(problem, speed=V)
     optima = [
-        {"params": o["params"], "criterion": o["criterion"], "step_length": o["step_length"]}
+        {"params": o.params, "criterion": o.criterion, "step_length": o.step_length}
         for o in result.optima
-        if o.get("success") and "params" in o
+        if o.success and o.params is not None
     ]
     return {"mode": spec["mode"], "speed": V, "optima": optima}
 
