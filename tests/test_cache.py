@@ -316,7 +316,7 @@ def test_a_killed_background_compile_takes_its_compiler_along(cache, tmp_path, m
         raise AssertionError("the compiler's pass outlived the killed compile")
     assert list(temp.iterdir()) == []
     assert not list(cache.glob("*.casadi"))  # the job files were removed once read
-    library = compiled.compiled_or_none(tiny_nlp())  # a build: the dead one's folder goes
+    library = compiled.lookup(tiny_nlp())[0]  # a build: the dead one's folder goes
     assert library is not None and leftovers(cache) == []
 
 

@@ -264,7 +264,7 @@ def test_main_custom_paths(swing, tmp_path, capsys):
 
 
 def test_the_ground_of_a_huge_model_has_a_bounded_number_of_hatches():
-    from armswing.plots import _ground
+    from armswing.drawing import _ground
 
     for length, hatches in ((1.0, 20), (1e3, 200)):
         ax = Figure().add_subplot()
