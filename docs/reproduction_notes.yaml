@@ -96,6 +96,27 @@ claim5: |
   amplitude rides on the ±60° bound θ_max at the faster speeds: left free the arms
   would swing further, as the paper also observed.)
 
+atlas: |
+  On the branches the verdicts of claims 1 to 3 are those of the sweep, now at every
+  0.05 m/s from 0.1 to 1.6 m/s, and none of them rests on which branch is lowest: at
+  no speed would the second-lowest branch of either mode reverse an ordering. Claim 1
+  holds from 0.25 m/s up to the end of the range; below it, at 0.1–0.2 m/s, binding
+  the arms is cheaper than swinging them (by up to 2.3 %), the low-speed region the
+  paper implies. Claims 2 and 3 hold wherever held has a gait (up to 1.45 m/s; above
+  it no search of ours found one under the 150 N·m and 10 rad/s limits). Claims 4 and 5
+  fail on the wider range for reasons the sweep's eleven speeds could not show. Above
+  1.1 m/s the lowest swing gaits lie on other branches (swing/3 from 1.25 m/s, then
+  swing/7 and swing/11 near 1.5 m/s), quicker steps whose arms take only 4–7 % of the
+  criterion against 14 % on swing/1; so over the whole range the arms' share does not
+  keep growing with speed. And at 0.1–0.15 m/s the shoulders carry under 1 % of the
+  criterion: at a crawl the optimal arm swing is nearly passive. Held's lowest branch
+  (held/1, short quick steps) is the lowest at every speed and its closed loop with
+  the verification's default gains is unstable from 0.6 m/s up (hollow points): the
+  held comparison rests on gaits the computed-torque controller of `armswing-verify`
+  does not keep without faster gains. The atlas is not the whole landscape: at held
+  1.35 m/s a default search finds a gait (3157.9) below every branch the anchors found,
+  and the search's report says so.
+
 human: |
   With the paper's ε the held mode is far dearer than humans find holding their arms;
   binding the arms costs our robot about as much more as it costs a human. With the ε

@@ -109,6 +109,9 @@ def solve(
     points += [(np.asarray(g, dtype=float), origin) for g, origin in seeds]
     atlas = branches.atlas_of(cfg.solver.atlas) if starts is None else None
     from_atlas = [] if atlas is None else branches.atlas_starts(problem, V, atlas)
+    # the atlas's own optima of this problem and mode are solved on the full grid at once
+    direct = sum(s.branch.mode == problem.mode for s in from_atlas) if (
+        atlas is not None and atlas.matches(cfg)) else 0  # fmt: skip
     labels = {len(points) + j: s.branch.id for j, s in enumerate(from_atlas)}
     points += [(s.x, "atlas") for s in from_atlas]
     quick, k = (starts, starts) if starts is not None else (
@@ -126,10 +129,11 @@ def solve(
 
     run = _Runner(problem, V, log, progress, carry_multipliers, structured_derivatives)
     corrections = problem.family.extra > 0  # (a search there is mended between the instants)
-    neighbours = len(warm) + len(seeds)  # optima of neighbouring problems: refined at once
+    neighbours = len(warm) + len(seeds) + direct  # optima, or nearly: refined at once
     cold = list(range(neighbours, len(points)))
     for i, (x0, origin) in enumerate(points[:neighbours]):
-        plain = problem.plain_problem() if i >= len(warm) else None  # a seed: plain grid first
+        seed = len(warm) <= i < len(warm) + len(seeds)
+        plain = problem.plain_problem() if seed else None  # a seed: plain grid first
         before = None if plain is None else run.pre_solve(plain, x0)
         start = x0 if before is None or not np.all(np.isfinite(before.x)) else before.x
         box = radii.get(i)
