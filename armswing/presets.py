@@ -52,10 +52,10 @@ def preset(solver_cfg) -> SearchPreset:
 def generated_starts(solver_cfg, from_atlas: int = 0) -> tuple[int, int]:
     """How many starts a search generates, beside ``from_atlas`` starts taken from an
     atlas: ``(quick, total)``. The atlas's starts count among ``solver.starts``, of
-    which at least a quarter are generated (``quick``); a preset with more starts
+    which at least half are generated (``quick``); a preset with more starts
     generates ``starts_factor - 1`` times ``solver.starts`` more (``total``)."""
     starts = int(solver_cfg.starts)
-    quick = max(starts - from_atlas, math.ceil(starts / 4))
+    quick = max(starts - from_atlas, math.ceil(starts / 2))
     return quick, quick + (preset(solver_cfg).starts_factor - 1) * starts
 
 

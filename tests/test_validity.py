@@ -155,9 +155,9 @@ def test_presets_scale_the_search():
     quick = load_config("configs/swing_0.8.yaml").solver
     thorough = load_config("configs/swing_0.8.yaml", {"solver.search": "thorough"}).solver
     assert generated_starts(quick) == (8, 8) and generated_starts(thorough) == (8, 32)
-    # starts taken from an atlas count among the quick search's, a quarter stay generated
-    assert generated_starts(quick, 3) == (5, 5) and generated_starts(quick, 9) == (2, 2)
-    assert generated_starts(thorough, 9) == (2, 26)
+    # starts taken from an atlas count among the quick search's, half stay generated
+    assert generated_starts(quick, 3) == (5, 5) and generated_starts(quick, 9) == (4, 4)
+    assert generated_starts(thorough, 9) == (4, 28)
     assert refinements(thorough) >= 4 and refinements(quick) == quick.refine
 
 

@@ -271,7 +271,7 @@ def atlas_report(problem, V: float, atlas: Atlas, result, labels: dict[int, str]
     for a matching atlas, an optimum it misses), and each lower branch of the mode at
     ``V`` the search did not reach, with why (``lower``)."""
     matches = atlas.matches(problem.config)
-    own = atlas.at(problem.mode, V)
+    own = [(b, p) for b, p in atlas.at(problem.mode, V) if math.isclose(p.speed, V, abs_tol=1e-9)]
     branch = labels.get(result.best_start) if result.success else None
     if matches and result.success:
         branch = next((b.id for b, p in own if _same_optimum(p, result)), None)

@@ -116,7 +116,7 @@ def solve(
     points += [(s.x, "atlas") for s in from_atlas]
     quick, k = (starts, starts) if starts is not None else (
         presets.generated_starts(cfg.solver, len(from_atlas)))  # fmt: skip
-    quick_end = len(points) + quick  # the quick search's starts
+    first_generated, quick_end = len(points), len(points) + quick  # the quick search's
     if k > 0:
         points += generated_points(problem, V, k, rng_seed, cfg.solver.spread, quick)
     if not points:
@@ -149,12 +149,15 @@ def solve(
         screened = {i: run.screen(screen, points[i][0]) for i in cold}
         chosen, reasons = refine_choice(screened, presets.refinements(cfg.solver))
         searches = [(chosen, cold)]
+        count = presets.refinements(dataclasses.replace(cfg.solver, search="quick"))
         if quick_end < len(points):  # more starts than a quick search: do what it does too
             quick_cold = [i for i in cold if i < quick_end]
-            count = presets.refinements(dataclasses.replace(cfg.solver, search="quick"))
             searches.append(
                 (_also_refined(screened, quick_cold, count, chosen, reasons), quick_cold)
             )
+        if first_generated > neighbours:  # beside the atlas's: the generated ones alone too
+            own = [i for i in cold if first_generated <= i < quick_end]
+            searches.append((_also_refined(screened, own, count, chosen, reasons), own))
         for i in chosen:
             run.refine(i, points[i][1], screened[i])
         for i in cold:
