@@ -129,14 +129,14 @@ epsilon: |
   The held curve is the one assumption-sensitive result of the study. ε = 0.04 rad/s
   (the paper's value) makes held 1.9 to 4.2 times as dear as bound above 0.2 m/s in the
   paper sweep; ε = 0.4 rad/s brings it within 3–32 % of bound, and with no ε bound it
-  lies within about 1–10 % of bound. These sweeps use the quick search (4 starts), and
-  it shows twice. Their ε = 0.04 column repeats the paper sweep's held optima up to
-  0.5 m/s but not above: from 0.6 m/s on it reports the previous edition's dearer held
-  optima (564 against 324 N²·m·s at 0.6 m/s, 1054 against 643 at 0.8), the basins the
-  thorough search found and the quick one missed. And at 0.2 m/s the looser bounds
-  report 12.2 N²·m·s, dearer than the 9.00 found *with* ε = 0.04, although dropping a
-  constraint can only lower the optimum. Both are search gaps, not properties of the
-  problem; the verdicts (2) and (3) hold for every ε either way.
+  lies within about 1–10 % of bound. These sweeps use the quick search (4 starts)
+  starting from the atlas. The previous edition's quick sweeps showed two search gaps
+  here (from 0.6 m/s on the ε = 0.04 column reported held optima 40–70 % above the
+  thorough search's, and at 0.2 m/s the looser bounds reported 12.2 N²·m·s, above the
+  9.00 found *with* ε = 0.04, although dropping a constraint can only lower the
+  optimum); starting from the atlas, both are gone: the ε = 0.04 column is the paper
+  sweep's at every speed, and no looser bound is dearer than a tighter one. The
+  verdicts (2) and (3) hold for every ε.
 
 step: |
   Not re-run for this edition (the sweeps of the previous edition predate the A7 rules
