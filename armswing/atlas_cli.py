@@ -117,16 +117,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     stopping = stopping_on_signals()
     stopping.__enter__()
     try:
-        if args.scheduler or args.local_cluster:
-            from armswing.sweep_cli import MissingDaskError, dask_executor
+        from armswing.sweep_cli import MissingDaskError, cluster_executor
 
-            try:
-                executor, close = dask_executor(args.scheduler, workers)
-            except MissingDaskError as exc:
-                return fail(PROG, str(exc))
-            except (OSError, TimeoutError) as exc:
-                return fail(PROG, f"cannot reach the Dask scheduler {args.scheduler}: {exc}")
-        else:
+        try:
+            executor, close = cluster_executor(args, workers)
+        except MissingDaskError as exc:
+            return fail(PROG, str(exc))
+        if executor is None:
             executor = process_pool(workers)
         atlas = trace_atlas(plan, out, executor, notify)
     except KeyboardInterrupt as stop:

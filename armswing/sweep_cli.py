@@ -139,7 +139,7 @@ def _duration(seconds: float) -> str:
 
 
 class MissingDaskError(RuntimeError):
-    """The Dask options without dask[distributed] installed."""
+    """The Dask options without dask[distributed] installed, or without a scheduler."""
 
 
 def dask_executor(scheduler: str | None, workers: int) -> tuple[Executor, Callable[[], None]]:
@@ -175,6 +175,25 @@ def dask_executor(scheduler: str | None, workers: int) -> tuple[Executor, Callab
 
 
 @guarded(PROG)
+def cluster_executor(
+    args: argparse.Namespace, workers: int
+) -> tuple[Executor | None, Callable[[], None] | None]:
+    """The Dask executor and its closing function the ``--scheduler`` or
+    ``--local-cluster`` option asks for, or ``(None, None)`` without either.
+
+    Raises
+    ------
+    MissingDaskError
+        When ``distributed`` is missing or the scheduler cannot be reached (one line).
+    """
+    if not (args.scheduler or args.local_cluster):
+        return None, None
+    try:
+        return dask_executor(args.scheduler, workers)
+    except (OSError, TimeoutError) as exc:
+        raise MissingDaskError(f"cannot reach the Dask scheduler {args.scheduler}: {exc}") from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``armswing-sweep``."""
     limit_openmp_threads()
@@ -214,13 +233,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     stopping = stopping_on_signals()  # Ctrl-C and SIGTERM: workers stopped, cases kept
     stopping.__enter__()
     try:
-        if args.scheduler or args.local_cluster:
-            try:
-                executor, close = dask_executor(args.scheduler, workers)
-            except MissingDaskError as exc:
-                return fail(PROG, str(exc))
-            except (OSError, TimeoutError) as exc:
-                return fail(PROG, f"cannot reach the Dask scheduler {args.scheduler}: {exc}")
+        try:
+            executor, close = cluster_executor(args, workers)
+        except MissingDaskError as exc:
+            return fail(PROG, str(exc))
         outcome = run_sweep(plan, out, executor=executor, workers=workers, resume=args.resume,
                             force=args.force, progress=progress)  # fmt: skip
     except SweepError as exc:
