@@ -118,7 +118,7 @@ def _solve_and_write(config, claim, plots: bool, quiet: bool, init=None):
             "" if config.solver.atlas == "none" else f" from the atlas ({config.solver.atlas}) and"
         )
         print(f"{config.name}: mode {config.mode}, {config.solver.search} search,{atlas} "
-              f"{generated_starts(config.solver)[1]} generated starts at most, "
+              f"up to {generated_starts(config.solver)[1]} generated starts, "
               f"speed {config.speed:g} m/s", flush=True)  # fmt: skip
 
     def log(line: str) -> None:

@@ -74,6 +74,7 @@ solver:
   screen_samples: 11         # instants of the coarse screening grid every start is solved on first; null = off
   refine: 2                  # best distinct screened optima re-solved on the full grid, >= 1
   search: quick              # quick | thorough (4x starts, >= 4 refinements, other modes' optima as starts)
+  atlas: shipped            # shipped | none | an atlas file: the default search starts from its gaits (docs/atlas.md)
   build: compiled           # sx | map | compiled (C, compiled once, cached)
   linear_solver: arrowhead   # arrowhead (armswing's own KKT solver) | mumps
   ipopt: {}                  # raw IPOPT options passed through, e.g. {print_level: 0}

@@ -18,7 +18,7 @@ from armswing.gait.paths.polynomial import coefficients, evaluate
 from armswing.gait.results.criterion import criterion_shares
 from armswing.trajectory import TrajectoryLayout
 
-FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}
+FAST = {"grid.samples": 21, "solver.atlas": "none", "solver.starts": 2, "solver.build": "sx"}
 RESULT_KEYS = {
     "mode", "n", "speed", "step_length", "period", "criterion", "criterion_arms", "success",
     "status", "solve_time_s", "iterations", "solve_time_total_s", "starts", "max_violation",

@@ -16,7 +16,7 @@ from armswing.gait.results.criterion import criterion_shares
 from armswing.verify.consistency import criterion_check
 from armswing.verify.reference import reference_from_result
 
-FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}
+FAST = {"grid.samples": 21, "solver.atlas": "none", "solver.starts": 2, "solver.build": "sx"}
 
 
 def test_even_instants_and_weights_are_the_papers():

@@ -20,7 +20,9 @@ def small_config(folder: Path) -> Path:
     data = yaml.safe_load((ROOT / "configs" / "bound_0.8.yaml").read_text())
     data["name"] = "small"
     data["grid"]["samples"] = 15
-    data["solver"].update(starts=1, build="sx", screen_samples=None, feasibility_tol=1e-2)
+    data["solver"].update(
+        starts=1, build="sx", screen_samples=None, feasibility_tol=1e-2, atlas="none"
+    )
     data["output"]["plots"] = False
     path = folder / "small.yaml"
     path.write_text(yaml.safe_dump(data))

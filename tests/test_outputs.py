@@ -25,7 +25,9 @@ def small_config(folder: Path, name: str = "out", samples: int = 21, starts: int
     data = yaml.safe_load((ROOT / "configs" / "bound_0.8.yaml").read_text())
     data["name"] = name
     data["grid"]["samples"] = samples
-    data["solver"].update(starts=starts, build="sx", screen_samples=None, feasibility_tol=1e-2)
+    data["solver"].update(
+        starts=starts, build="sx", screen_samples=None, feasibility_tol=1e-2, atlas="none"
+    )
     data["output"]["plots"] = False
     path = folder / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))

@@ -13,7 +13,7 @@ from armswing.heartbeat import heartbeat
 
 ipopt_module = importlib.import_module("armswing.gait.backend.ipopt")
 
-FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
+FAST = {"grid.samples": 21, "solver.atlas": "none", "solver.starts": 3, "solver.build": "sx"}
 
 
 def test_every_screened_start_is_reported_in_order_with_its_own_numbers():
@@ -82,7 +82,7 @@ def test_a_long_start_is_not_silent(monkeypatch):
     solve = importlib.import_module("armswing.gait.search.solve")
     monkeypatch.setattr(beats.heartbeat.__wrapped__, "__defaults__", (0.01,))  # every
     small = {"grid.samples": 11, "solver.build": "sx", "solver.starts": 1,
-             "solver.screen_samples": None}  # fmt: skip
+             "solver.screen_samples": None, "solver.atlas": "none"}  # fmt: skip
     cfg = load_config("configs/bound_0.8.yaml", small)
     lines: list[str] = []
     solve.solve(GaitProblem(cfg), log=lines.append)

@@ -11,7 +11,7 @@ import pytest
 from armswing import GaitProblem, load_config
 from armswing.io import atomic_write_folder, atomic_write_json
 
-FAST = {"grid.samples": 21, "solver.starts": 1, "solver.build": "sx"}
+FAST = {"grid.samples": 21, "solver.atlas": "none", "solver.starts": 1, "solver.build": "sx"}
 
 
 def test_wall_time_limit_is_honoured():

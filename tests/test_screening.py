@@ -19,7 +19,7 @@ from armswing.gait.backend import ipopt
 from armswing.gait.results.records import ScreenRecord
 from armswing.gait.search.solve import CONVERGED, refine_choice
 
-FAST = {"grid.samples": 21, "solver.starts": 3, "solver.build": "sx"}
+FAST = {"grid.samples": 21, "solver.atlas": "none", "solver.starts": 3, "solver.build": "sx"}
 
 
 def record(criterion: float, x: list[float], status: str = "Solve_Succeeded") -> ScreenRecord:
@@ -97,7 +97,8 @@ def test_screening_record_survives_the_result_file(screened_and_direct, tmp_path
     # the typed optima come back equal, written as before (no key for an unmended one)
     assert back.optima == result.optima and back.optima[0].constraint_instants is None
     written = json.loads((tmp_path / "r" / "result.json").read_text())["optima"]
-    assert set(written[0]) == {"criterion", "step_length", "success", "reason", "starts", "origins"}
+    keys = {"criterion", "step_length", "success", "reason", "starts", "origins", "params"}
+    assert set(written[0]) == keys and len(written[0]["params"]) == 16  # bound: 3n - 2
 
 
 def test_failed_refinements_fall_back_to_full_grid_solves(monkeypatch):

@@ -33,7 +33,7 @@ CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 SMALL = {
     "name": "small",
     "grid": {"samples": 21},
-    "solver": {"starts": 1, "feasibility_tol": 1.0e-2, "build": "sx"},  # sx: no C compiler
+    "solver": {"starts": 1, "feasibility_tol": 1.0e-2, "build": "sx", "atlas": "none"},  # sx
     "output": {"plots": False},
     # the continuation tests count starts: the cross-mode pass is tested on its own
     "sweep": {

@@ -21,7 +21,13 @@ from armswing.gait.results.result_file import load_result
 from armswing.verify_cli import main as verify_main
 
 ROOT = Path(__file__).resolve().parents[1]
-FAST = {"grid.samples": 21, "solver.starts": 1, "solver.build": "sx", "output.plots": False}
+FAST = {
+    "grid.samples": 21,
+    "solver.atlas": "none",
+    "solver.starts": 1,
+    "solver.build": "sx",
+    "output.plots": False,
+}
 
 
 # ----------------------------------------------------------------- the expression language

@@ -17,7 +17,7 @@ from armswing.gait.search.starts import GaitFeatures, feature_starts, gait_from_
 from armswing.gait.search.validity import assess, clearance_tolerance, verification_instants
 from armswing.presets import generated_starts, refinements
 
-FAST = {"grid.samples": 21, "solver.starts": 2, "solver.build": "sx"}
+FAST = {"grid.samples": 21, "solver.atlas": "none", "solver.starts": 2, "solver.build": "sx"}
 
 
 @pytest.fixture(scope="module")

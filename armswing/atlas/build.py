@@ -114,7 +114,7 @@ def trace_atlas(
     notify: Callable[[Progress], None] = lambda _p: None,
 ) -> Atlas:
     """Run ``plan`` on ``executor``, keeping each task's outcome in ``folder/parts``
-    (those already there are not run again), and write ``folder/atlas.json``.
+    (those already there are not run again), and write ``atlas.json`` there.
 
     Raises
     ------
