@@ -22,9 +22,9 @@ from armswing.cli_common import (
     add_set_option,
     fail,
     positive_float,
-    positive_int,
     set_overrides,
 )
+from armswing.sweep_cli import MissingDaskError, add_cluster_options, cluster_executor
 from armswing.threads import limit_openmp_threads
 
 PROG = "armswing-atlas"
@@ -46,12 +46,7 @@ def atlas_parser() -> argparse.ArgumentParser:
     ap.add_argument("--anchor-every", type=positive_float, default=None, metavar="DV",
                     help="spacing of the anchor speeds, m/s (default: 0.15)")  # fmt: skip
     ap.add_argument("--out", help="atlas folder (default: <output.folder>/atlas)")
-    ap.add_argument("--workers", type=positive_int, help="worker processes (default: the cores)")
-    where = ap.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run on the Dask cluster of this scheduler")  # fmt: skip
-    where.add_argument("--local-cluster", action="store_true",
-                       help="run on a local Dask cluster of --workers processes")  # fmt: skip
+    add_cluster_options(ap)
     again = ap.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true",
                        help="keep the finished tasks in the folder, run the others")  # fmt: skip
@@ -117,8 +112,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     stopping = stopping_on_signals()
     stopping.__enter__()
     try:
-        from armswing.sweep_cli import MissingDaskError, cluster_executor
-
         try:
             executor, close = cluster_executor(args, workers)
         except MissingDaskError as exc:

@@ -43,13 +43,7 @@ def sweep_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("config", help="sweep file: a configuration plus a 'sweep:' section")
     ap.add_argument("--out", help="sweep folder (default: <output.folder>/<name>)")
-    ap.add_argument("--workers", type=positive_int,
-                    help="worker processes (default: the core count)")  # fmt: skip
-    where = ap.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run on the Dask cluster of this scheduler")  # fmt: skip
-    where.add_argument("--local-cluster", action="store_true",
-                       help="run on a local Dask cluster of --workers processes")  # fmt: skip
+    add_cluster_options(ap)
     again = ap.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true",
                        help="keep the cases already in the folder, run the others")  # fmt: skip
@@ -175,6 +169,17 @@ def dask_executor(scheduler: str | None, workers: int) -> tuple[Executor, Callab
 
 
 @guarded(PROG)
+def add_cluster_options(ap: argparse.ArgumentParser) -> None:
+    """``--workers``, and ``--scheduler`` or ``--local-cluster`` (:func:`cluster_executor`)."""
+    ap.add_argument("--workers", type=positive_int,
+                    help="worker processes (default: the core count)")  # fmt: skip
+    where = ap.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run on the Dask cluster of this scheduler")  # fmt: skip
+    where.add_argument("--local-cluster", action="store_true",
+                       help="run on a local Dask cluster of --workers processes")  # fmt: skip
+
+
 def cluster_executor(
     args: argparse.Namespace, workers: int
 ) -> tuple[Executor | None, Callable[[], None] | None]:
