@@ -18,6 +18,8 @@ from armswing.atlas import trace
 from armswing.atlas.analysis import branch_count, coverage, crossings, lowest, lowest_changes
 from armswing.atlas.build import assemble
 from armswing.config import load_config
+from armswing.gait.nlp.duals import Duals
+from armswing.gait.nlp.transcription import Transcription
 from armswing.gait.search import branches
 from armswing.gait.search.branches import (
     Atlas,
@@ -28,6 +30,7 @@ from armswing.gait.search.branches import (
     problem_digest,
 )
 from armswing.gait.search.starts import generated_points
+from armswing.gait.solver.arclength import FOLD_TOL, KKTSystem
 from armswing.gait.solver.ipopt import solver_of
 
 
@@ -100,8 +103,10 @@ def test_assemble_joins_pieces_that_coincide_and_keeps_other_optima_apart():
     assert crossings(atlas, "bound") == []
 
 
-def test_a_fold_joins_two_branches_by_their_turning_point_and_a_merge_names_its_branch():
-    back = _leg([0.8, 0.7], [12.0, 14.0], "merged", [0.7, 1])
+def test_a_fold_joins_two_branches_by_their_turning_points_and_a_merge_names_its_branch():
+    """A piece that turns twice (up to a fold at 0.81, back as saddles to one at 0.64)
+    goes on up as another branch; each names the other at its fold."""
+    on = _leg([0.7, 0.8, 0.9], [12.0, 13.0, 14.0], "range") | {"fold_back": [0.64, 0.641]}
     pieces = [
         _piece(
             "up",
@@ -110,16 +115,19 @@ def test_a_fold_joins_two_branches_by_their_turning_point_and_a_merge_names_its_
             [5.0, 6.0, 7.0, 8.0],
             "fold",
             fold=[0.81, 0.813],
-            turned=back,
+            turned=on,
         ),
         _piece("down", [0.5, 0], [0.5], [5.0], "range"),
-        _piece("up", [0.7, 1], [0.7], [14.0], "merged", [0.8, 0]),  # the far half's anchor
-        _piece("down", [0.7, 1], [0.7, 0.6, 0.5], [14.0, 15.0, 16.0], "range"),
+        _piece("up", [0.8, 1], [0.8], [13.0], "merged", [0.9, 0]),  # the far branch's anchor
+        _piece("down", [0.8, 1], [0.8, 0.7], [13.0, 12.0], "merged", [0.7, 0]),
     ]
     one, two = assemble("bound", pieces, (0.5, 0.9))
     assert one.ends == ("range", "fold bound/2") and one.folds[1] == (0.81, 0.813)
-    assert two.ends == ("range", "fold bound/1") and two.folds[1] == (0.81, 0.813)
-    assert [p.speed for p in two.points] == [0.5, 0.6, 0.7, 0.8]
+    assert two.ends == ("fold bound/1", "range") and two.folds[0] == (0.64, 0.641)
+    assert [p.speed for p in two.points] == [0.7, 0.8, 0.9]
+    lone = [_piece("up", [0.5, 0], [0.5, 0.6], [5.0, 6.0], "fold", fold=[0.61, 0.62])]
+    (three,) = assemble("bound", lone, (0.5, 0.9))
+    assert three.ends == ("range", "fold") and three.folds[1] == (0.61, 0.62)
 
 
 def test_crossings_lie_between_gaits_and_a_failed_point_is_a_gap():
@@ -146,48 +154,50 @@ def test_crossings_lie_between_gaits_and_a_failed_point_is_a_gap():
 
 
 class _Optimum:
-    """A solve's result on the toy fold ``V = 1 - t²`` (decision vector ``(t, 0, …)``)."""
+    """A minimizer's result on the toy S-curve ``x³ - 3x = V`` (its minima: |x| > 1)."""
 
-    def __init__(self, V, t):
-        self.params, self.duals = [t] + [0.0] * 15, None
-        self.criterion, self.criterion_arms, self.step_length = 1.0 + t, 0.0, 0.3 + 0.1 * t
+    def __init__(self, V, x):
+        self.params, self.duals = [x], Duals(np.empty(0), np.zeros(1), ())
+        self.criterion, self.criterion_arms, self.step_length = 10.0 + x, 0.0, 0.3 + 0.01 * x
         self.period, self.success, self.status = 1.0, True, "Solve_Succeeded"
 
 
-def test_following_goes_round_a_fold_and_locates_it(monkeypatch):
-    """Newton's method on ``1 - t² - V = 0`` from the start stands in for IPOPT:
-    following up from V = 0.5 on the half t < 0 meets the turning point at V = 1,
-    locates it to MIN_STEP, and follows the other half (t > 0) back down."""
+def test_following_goes_round_two_folds_by_arclength(monkeypatch):
+    """min x⁴/4 - 3x²/2 - V x: Newton on the minima stands in for IPOPT, and fails
+    past the fold at V = -2 going down; the KKT points, followed by arclength, turn
+    there, go back up as maxima to the second fold at V = 2, and the minimum there
+    (x < -1) is followed on down by the minimizer."""
+    x, p = ca.SX.sym("x"), ca.SX.sym("p", 1)
+    toy = Transcription(x=x, p=p, f=x**4 / 4 - 1.5 * x**2 - p[0] * x, g=ca.SX(0, 1),
+                        lbg=np.empty(0), ubg=np.empty(0), lbx=np.array([-10.0]),
+                        ubx=np.array([10.0]), p_fixed=np.empty(0))  # fmt: skip
+    system = (KKTSystem(toy), ())
 
-    def solve(problem, V, x0, duals, radius=None):
-        t = float(x0[0])
-        if V > 1.0:
-            return None
-        for _ in range(60):
-            t -= (1 - t * t - V) / (-2 * t) if t else 1.0
-        return _Optimum(V, t)
+    def minimize(problem, V, x0, duals, radius=None):
+        x = float(x0[0])
+        for _ in range(40):
+            if 3 * x * x - 3 <= 0:
+                return None  # not a minimum's basin
+            x -= (x**3 - 3 * x - V) / (3 * x * x - 3)
+        return _Optimum(V, x) if abs(x**3 - 3 * x - V) < 1e-12 else None
 
     monkeypatch.setattr(trace, "_problem", lambda config, mode: None)
-    monkeypatch.setattr(trace, "_solve", solve)
+    monkeypatch.setattr(trace, "_solve", minimize)
+    monkeypatch.setattr(trace, "_kkt_system", lambda problem: system)
     monkeypatch.setattr(trace, "_near", lambda problem, x, p: abs(x[0] - p[0]) <= 0.1)
-    grid = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
-    start = [-(0.5**0.5)] + [0.0] * 15
-    out = trace.follow({"config": {}, "mode": "bound", "speed": 0.5, "params": start,
+    monkeypatch.setattr(trace, "SPEED_RANGE", (-5.0, 5.0))
+    grid = [1.5, 0.5, -0.5, -1.5, -2.5]
+    out = trace.follow({"config": {}, "mode": "bound", "speed": 1.5, "params": [2.1],
                         "speeds": grid, "grid": grid})  # fmt: skip
-    assert out["end"] == "fold" and out["fold"][0] <= 1.0 <= out["fold"][1]
-    assert out["fold"][1] - out["fold"][0] == pytest.approx(trace.MIN_STEP)
-    back = out["turned"]
-    assert back["end"] == "range" and [p["speed"] for p in back["points"]][-1] == 0.5
-    assert all(p["params"][0] > 0 for p in back["points"])
-    np.testing.assert_allclose([p["params"][0] for p in back["points"]],
-                               [(1 - p["speed"]) ** 0.5 for p in back["points"]])  # fmt: skip
-    # an anchor just below the fold: the first step fails, a step back gives the secant
-    near = 1.0 - trace.MIN_STEP / 3
-    out = trace.follow({"config": {}, "mode": "bound", "speed": near,
-                        "params": [-((1 - near) ** 0.5)] + [0.0] * 15,
-                        "speeds": [near, 1.05], "grid": [0.9, near, 1.05]})  # fmt: skip
-    assert out["end"] == "fold" and out["fold"][0] <= 1.0 <= out["fold"][1]
-    assert [p["speed"] for p in out["turned"]["points"]] == [0.9], out["turned"]
+    assert out["end"] == "fold" and [p["speed"] for p in out["points"]] == grid[:4]
+    low, high = out["fold"]
+    assert low - FOLD_TOL <= -2.0 <= high + FOLD_TOL and high - low <= 2 * FOLD_TOL
+    on = out["turned"]
+    assert on["fold_back"][0] - FOLD_TOL <= 2.0 <= on["fold_back"][1] + FOLD_TOL
+    assert on["end"] == "range" and [p["speed"] for p in on["points"]] == grid
+    for point in on["points"]:
+        assert point["params"][0] < -1.0
+        assert point["params"][0] ** 3 - 3 * point["params"][0] == pytest.approx(point["speed"])
 
 
 def test_following_a_branch_obeys_the_envelope_theorem():

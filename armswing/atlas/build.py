@@ -5,7 +5,7 @@ The plan: thorough searches at the anchor speeds find the distinct optima
 (:func:`armswing.atlas.trace.anchor`); each is followed up and down the speed
 (:func:`armswing.atlas.trace.follow`) until the range ends, it reaches another
 anchor's optimum (whose own following takes over), or it ends for a stated reason
-(a located fold, beyond which the other half is followed; the solver; no gait).
+(a located fold, where the speed turns back; the solver; no gait).
 The followed pieces that are the same optimum wherever they overlap are one branch
 (:func:`assemble`); the anchors' searches are the atlas's coverage
 (:func:`armswing.atlas.analysis.coverage`).
@@ -334,8 +334,9 @@ def _same(a: dict, b: dict) -> bool:
 
 @dataclass
 class _Half:
-    """One stretch of a followed piece in one direction: a piece's first, or the other
-    half after a fold (``turned_from``: the half it turned from)."""
+    """One stretch of a followed piece: a piece's first, or the minimum its saddle half
+    turned into at a second fold (``turned_from``: the half before the folds,
+    ``fold_in``: the second fold's bracket)."""
 
     spec: dict
     way: str
@@ -351,11 +352,10 @@ def _halves(pieces: Sequence[tuple[dict, dict]], mode: str) -> list[_Half]:
         if spec["mode"] != mode:
             continue
         way, anchor, previous, fold_in = spec["way"], tuple(spec["anchor"]), None, None
-        while outcome is not None:
+        while outcome is not None:  # a turned half goes on the same way from a second fold
             out.append(_Half(spec, way, outcome, anchor, previous, fold_in))
-            previous, fold_in = len(out) - 1, outcome.get("fold")
-            outcome, anchor = outcome.get("turned"), None
-            way = "down" if way == "up" else "up"
+            previous, outcome, anchor = len(out) - 1, outcome.get("turned"), None
+            fold_in = outcome.get("fold_back") if outcome is not None else None
     return out
 
 
@@ -377,7 +377,8 @@ def assemble(
     where they touch does not make them one. Each end says why the branch
     ends there (:data:`armswing.gait.search.branches.END_WORDS`): ``range`` at the
     ``span``'s ends, else the word of the piece that ended there (``solver``,
-    ``not_gait``, ``fold <id>``: the branch turns back as ``<id>``, ``merged <id>``:
+    ``not_gait``, ``fold``: the speed turns back and the branch goes on as saddle
+    points, ``fold <id>``: which turn into the minima of ``<id>`` at a second fold, ``merged <id>``:
     it reached an optimum of another anchor that lies on ``<id>``)."""
     halves = _halves(pieces, mode)
     live = [k for k, h in enumerate(halves) if h.outcome["points"]]
@@ -469,7 +470,8 @@ def _end_of(h: _Half, halves, by_anchor, group_of, g: int, name) -> list[tuple[s
             ),
             None,
         )
-        return [(f"fold {name(turned)}", h.outcome.get("fold"))]
+        word = "fold" if turned is None else f"fold {name(turned)}"
+        return [(word, h.outcome.get("fold"))]
     if end in ("merged", "joins"):
         target = tuple(h.outcome["joins"]) if h.outcome.get("joins") else None
         last = h.outcome["points"][-1]

@@ -17,13 +17,17 @@ says why it ended (:data:`ENDS`):
 - ``not_gait``: two atlas speeds in a row gave optima that are not gaits (one alone
   is a gap and following goes on);
 - ``fold``: the speed along the branch turns back. Where a step of :data:`MIN_STEP`
-  fails at ``V``, a solve at ``V - MIN_STEP`` (in the direction followed) from
-  points beyond the last one along the secant finds the other half: an optimum near
-  the last (the jump test) that lies *ahead* along the secant. The turning point then
-  lies between ``V`` and ``V + MIN_STEP``: it is located to :data:`MIN_STEP`. The
-  other half is followed back (``turned``), up to :data:`MAX_TURNS` turns a piece;
-- ``solver``: none of the above: the smallest step did not converge near the
-  prediction and no other half was found.
+  fails, the branch's KKT points are followed on by pseudo-arclength in
+  (decision vector, speed) (:mod:`armswing.gait.solver.arclength`) from the last
+  optimum, through any change of the active set. A fold is where the tangent's speed
+  component changes sign, located to :data:`armswing.gait.solver.arclength.FOLD_TOL`;
+  beyond it the branch is saddle points, which IPOPT does not return. Where they turn
+  once more into minima (a second fold), that minimum is followed on the way the piece
+  went (``turned``, up to :data:`MAX_TURNS` a piece);
+- ``solver``: the KKT points could not be followed either (the corrector failed at
+  its smallest step, or they left the range without turning). Where they pass the
+  failed step still minima, IPOPT goes on from there: the failure was IPOPT's, not
+  the branch's end.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from armswing.gait.paths.families import family_of
 from armswing.gait.results.reference import reference_from_result
 from armswing.gait.search.optima import DISTINCT
 from armswing.gait.search.validity import CONVERGED
+from armswing.gait.solver.arclength import KKTSystem, Passage
 from armswing.model.biped import Biped
 from armswing.verify.poincare import return_map
 from armswing.verify.simulation import HybridSimulator, step_gains
@@ -52,8 +57,7 @@ JUMP_POSE = 0.1
 JUMP_RATE = 0.5
 #: two solutions at one speed closer than this (largest entry) are one point
 SAME_POINT = 1e-4
-#: the smallest continuation step (m/s); a branch that cannot go on by it ends there,
-#: and a fold is located to it
+#: the smallest continuation step (m/s); where it fails, the KKT points are followed
 MIN_STEP = 0.05 / 16
 #: an anchor's gait is solved again within this box (rad, m, rad/s) about itself, so
 #: that it stays that gait (without its multipliers IPOPT may drift to a neighbour);
@@ -61,11 +65,10 @@ MIN_STEP = 0.05 / 16
 ANCHOR_BOX = 0.05
 #: the words a followed piece ends with
 ENDS = ("range", "merged", "not_gait", "fold", "solver")
-#: the turning points one following task goes round at most
+#: the second folds one following task goes on from at most
 MAX_TURNS = 2
-#: the multiples of the last secant (scaled to a step of MIN_STEP) tried as starts of
-#: the other half at a fold
-TURN_GUESSES = (1.0, 2.0, 4.0)
+#: how far beyond a failed step (m/s) the KKT points must stay minima for IPOPT to go on
+PASS_SPAN = 2 * MIN_STEP
 #: the size of the perturbation whose growth checks the radius (rad, rad/s)
 RADIUS_STEP = 1e-4
 #: the time constants of the feedback's error per step (``verify.step_gains``'s rule)
@@ -83,6 +86,10 @@ SMALL_RADIUS = 0.2
 
 #: the problems of this process, by configuration and mode (built once per worker)
 _PROBLEMS: dict[str, GaitProblem] = {}
+#: their KKT systems and rows' names, by problem (built at a branch's first failure)
+_SYSTEMS: dict[int, tuple[KKTSystem, tuple]] = {}
+#: the speeds (m/s) KKT points are followed within
+SPEED_RANGE = (0.05, 2.5)
 
 
 def _problem(config: dict[str, Any], mode: str) -> GaitProblem:
@@ -113,14 +120,15 @@ def follow(spec: dict[str, Any]) -> dict[str, Any]:
     ``spec``: ``config``, ``mode``, ``speed`` and ``params`` (the optimum), ``speeds``
     (the atlas's speeds the branch is recorded at, in the direction followed, the
     first being ``speed``), ``grid`` (every speed of the atlas, for a half that comes
-    back from a fold; default ``speeds``) and ``stops`` (speed -> list of
+    on from a second fold; default ``speeds``) and ``stops`` (speed -> list of
     ``[criterion, step_length]``: other known optima where following ends if the
     branch reaches one).
 
     Returns ``points`` (dicts as :class:`armswing.gait.branches.AtlasPoint`), ``end``
     (one of :data:`ENDS`), ``joins`` (the optimum reached, as ``[speed, index]``, or
-    None), ``fold`` (``[V, V + MIN_STEP]``, the located turning point, or None) and
-    ``turned`` (the other half after a fold: an outcome of the same form, or None).
+    None), ``fold`` (the turning point's speed bracket, or None) and ``turned`` (the
+    minimum the saddle half turns into at a second fold, followed on the same way: an
+    outcome of the same form, with that fold's bracket as ``fold_back``, or None).
     """
     problem = _problem(spec["config"], spec["mode"])
     speeds = [float(v) for v in spec["speeds"]]
@@ -148,6 +156,7 @@ def follow(spec: dict[str, Any]) -> dict[str, Any]:
 
 
 def _ending(points: list, end: str, joins=None, fold=None, turned=None) -> dict[str, Any]:
+    """A piece's outcome (:func:`follow`)."""
     return {"points": points, "end": end, "joins": joins, "fold": fold, "turned": turned}
 
 
@@ -158,19 +167,28 @@ def _leg(
     point at each; the outcome as :func:`follow` returns it."""
     for target in targets:
         reached = _walk(problem, trail, target)
-        if reached is None:
-            if len(trail) < 2:  # stuck at the first point: a secant from a step back
-                _step_back(problem, trail, target)
-            other = _turn(problem, trail) if turns > 0 else None
-            if other is None:
+        while reached is None:  # the smallest step failed: follow the KKT points on
+            V, r = trail[-1]
+            passage = _beyond(problem, V, r, target)
+            if passage is None or (not passage.folds and passage.kind != "through"):
                 return _ending(points, "solver")
-            V, (Vb, r) = trail[-1][0], other
-            way = math.copysign(1.0, target - V)
-            fold = sorted([V, V + way * MIN_STEP])
-            back = [v for v in grid if (Vb - v) * way >= 0]
-            back.sort(key=lambda v: -way * v)
-            turned = _leg(problem, [trail[-1], (Vb, r)], [], back, grid, stops, turns - 1)
-            return _ending(points, "fold", fold=fold, turned=turned)
+            if passage.kind == "through":
+                resumed = _resume(problem, passage.last)
+                if resumed is None:
+                    return _ending(points, "solver")
+                trail[:] = [trail[-1], resumed]
+                reached = _walk(problem, trail, target)
+                continue
+            turned, way = None, math.copysign(1.0, target - V)
+            if passage.resumed is not None and turns > 0:
+                again = _resume(problem, passage.resumed)
+                if again is not None:
+                    on = sorted(
+                        (v for v in grid if (v - again[0]) * way > 0), key=lambda v: way * v
+                    )
+                    turned = _leg(problem, [again], [], on, grid, stops, turns - 1)
+                    turned["fold_back"] = list(passage.folds[1])
+            return _ending(points, "fold", fold=list(passage.fold), turned=turned)
         points.append(_point(reached, target))
         hit = _known(points[-1], stops.get(round(target, 9), []))
         if hit is not None:
@@ -180,38 +198,38 @@ def _leg(
     return _ending(points, "range")
 
 
-def _step_back(problem, trail: list, target: float) -> None:
-    """Put a point :data:`MIN_STEP` behind ``trail``'s only one (away from
-    ``target``) before it, so that a secant exists to look for a fold along."""
-    V, r = trail[-1]
-    back = V - math.copysign(MIN_STEP, target - V)
-    x = np.asarray(r.params, float)
-    b = _solve(problem, back, x, r.duals)
-    if b is not None and _near(problem, np.asarray(b.params, float), x):
-        trail.insert(0, (back, b))
+def _beyond(problem, V: float, result, target: float) -> Passage | None:
+    """The branch's KKT points followed from the optimum ``result`` at ``V`` towards
+    ``target`` (:meth:`KKTSystem.follow`), or None when that optimum is not a regular
+    KKT point (no multipliers, or a singular Jacobian)."""
+    if result.duals is None:
+        return None
+    system, rows = _kkt_system(problem)
+    lam_g, lam_x = result.duals.onto(rows, system.n)
+    x = np.asarray(result.params, float)
+    try:
+        start = system.start(x, V, np.concatenate([lam_g, lam_x]), target - V)
+    except ArithmeticError:
+        return None
+    return system.follow(start, PASS_SPAN, SPEED_RANGE)
 
 
-def _turn(problem, trail: list):
-    """The other half of a fold beyond ``trail``'s last point: ``(speed, result)`` at
-    ``MIN_STEP`` back from it, or None (no turning point found)."""
-    if len(trail) < 2:
+def _resume(problem, point) -> tuple[float, Any] | None:
+    """IPOPT's optimum at a KKT point's speed from its decision vector, as a trail
+    entry, when it is that point (the jump test)."""
+    r = _solve(problem, point.V, point.x, None)
+    if r is None or not _near(problem, np.asarray(r.params, float), point.x):
         return None
-    (V1, r1), (V2, r2) = trail[-2], trail[-1]
-    x1, x2 = np.asarray(r1.params, float), np.asarray(r2.params, float)
-    secant = (x2 - x1) * math.sqrt(MIN_STEP / abs(V2 - V1))
-    if not np.any(secant):
-        return None
-    Vb = V2 - math.copysign(MIN_STEP, V2 - V1)
-    for alpha in TURN_GUESSES:
-        guess = x2 + alpha * secant
-        r = _solve(problem, Vb, guess, r2.duals)
-        if r is None:
-            continue
-        x = np.asarray(r.params, float)
-        ahead = float(np.dot(x - x2, secant)) > 0.0  # beyond the last point, not behind
-        if ahead and _near(problem, x, x2) and np.max(np.abs(x - x2)) > SAME_POINT:
-            return Vb, r
-    return None
+    return point.V, r
+
+
+def _kkt_system(problem) -> tuple[KKTSystem, tuple]:
+    """The KKT system of ``problem``'s NLP and its rows' names (built once per
+    problem and process)."""
+    if id(problem) not in _SYSTEMS:
+        tr = problem.transcription("sx")
+        _SYSTEMS[id(problem)] = (KKTSystem(tr), tr.rows)
+    return _SYSTEMS[id(problem)]
 
 
 def _walk(problem, trail: list, target: float):

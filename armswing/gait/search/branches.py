@@ -103,8 +103,9 @@ class AtlasPoint:
 class Branch:
     """One local optimum followed along the speed: its points by increasing speed and
     why it ends below and above (``ends``, :data:`END_WORDS`: ``"range"``,
-    ``"solver"``, ``"not_gait"``, ``"merged <id>"``, ``"fold <id>"``: the speed
-    turns back and the branch goes on as ``<id>``), and for a fold the speed bracket
+    ``"solver"``, ``"not_gait"``, ``"merged <id>"``, ``"fold"``: the speed
+    turns back and the branch goes on as saddle points, ``"fold <id>"``: which turn
+    into the minima of ``<id>`` at a second fold), and for a fold the speed bracket
     ``[low, high]`` where it turns (``folds``, None on a side without a fold)."""
 
     id: str
