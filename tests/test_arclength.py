@@ -37,7 +37,7 @@ def test_a_fold_of_minima_is_located_and_its_other_half_is_saddles():
     """min x³/3 - V x: the stationary points x² = V are minima for x > 0 and maxima
     for x < 0; going down in V from x = 1, the speed turns at exactly V = 0."""
     system = KKTSystem(_nlp(X**3 / 3 - P[0] * X, X, P))
-    start = system.start(np.array([1.0]), 1.0, np.zeros(1), -1.0)
+    start = system.start(np.array([1.0]), 1.0, -1.0)
     assert start.minimum and start.tangent[-1] < 0
     out = system.follow(start, 2.0, (-1.0, 2.0))
     assert out.kind == "range" and len(out.folds) == 1
@@ -50,7 +50,7 @@ def test_a_fold_of_minima_is_located_and_its_other_half_is_saddles():
 def test_a_branch_that_turns_twice_resumes_as_a_minimum():
     """∂f/∂x = x³ - 3x - V: minima for |x| > 1, folds at (x, V) = (1, -2) and (-1, 2)."""
     system = KKTSystem(_nlp(X**4 / 4 - 1.5 * X**2 - P[0] * X, X, P))
-    start = system.start(np.array([2.0]), 2.0, np.zeros(1), -1.0)
+    start = system.start(np.array([2.0]), 2.0, -1.0)
     out = system.follow(start, 5.0, (-5.0, 5.0), max_steps=1000)
     assert out.kind == "fold" and len(out.folds) == 2
     (a, b), (c, d) = out.folds
@@ -65,11 +65,11 @@ def test_active_set_events_enter_and_leave_with_the_right_multiplier():
     multiplier 2 (V - 1); followed both ways through V = 1."""
     x = ca.SX.sym("x", 2)
     system = KKTSystem(_nlp((x[0] - P[0]) ** 2 + x[1] ** 2, x, P, x[0], [1.0]))
-    up = system.follow(system.start(np.zeros(2), 0.0, np.zeros(3), 1.0), 2.0, (-5.0, 5.0))
+    up = system.follow(system.start(np.zeros(2), 0.0, 1.0), 2.0, (-5.0, 5.0))
     assert up.kind == "through" and up.events == 1
     assert list(up.last.active) == [0] and up.last.x[0] == pytest.approx(1.0)
     assert up.last.lam[0] == pytest.approx(2 * (up.last.V - 1.0), rel=1e-9)
-    start = system.start(np.array([1.0, 0.0]), 2.0, np.array([2.0, 0.0, 0.0]), -1.0)
+    start = system.start(np.array([1.0, 0.0]), 2.0, -1.0)
     down = system.follow(start, 2.0, (-5.0, 5.0))
     assert down.kind == "through" and down.events == 1 and down.last.active.size == 0
     assert down.last.x[0] == pytest.approx(down.last.V)
@@ -81,8 +81,7 @@ def gait():
     result = solve(problem, speed=0.8)
     tr = problem.transcription("sx")
     system = KKTSystem(tr)
-    lam_g, lam_x = result.duals.onto(tr.rows, tr.lbx.size)
-    start = system.start(np.asarray(result.params), 0.8, np.concatenate([lam_g, lam_x]), 1.0)
+    start = system.start(np.asarray(result.params), 0.8, 1.0)
     return problem, result, start, system
 
 

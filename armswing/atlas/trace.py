@@ -40,7 +40,7 @@ import numpy as np
 
 from armswing.config import config_from_dict
 from armswing.gait import GaitProblem, solve
-from armswing.gait.nlp.duals import WarmStart
+from armswing.gait.nlp.duals import Duals, WarmStart
 from armswing.gait.paths.families import family_of
 from armswing.gait.results.reference import reference_from_result
 from armswing.gait.search.optima import DISTINCT
@@ -201,23 +201,24 @@ def _leg(
 def _beyond(problem, V: float, result, target: float) -> Passage | None:
     """The branch's KKT points followed from the optimum ``result`` at ``V`` towards
     ``target`` (:meth:`KKTSystem.follow`), or None when that optimum is not a regular
-    KKT point (no multipliers, or a singular Jacobian)."""
-    if result.duals is None:
-        return None
-    system, rows = _kkt_system(problem)
-    lam_g, lam_x = result.duals.onto(rows, system.n)
-    x = np.asarray(result.params, float)
+    KKT point."""
+    system, _ = _kkt_system(problem)
     try:
-        start = system.start(x, V, np.concatenate([lam_g, lam_x]), target - V)
+        start = system.start(np.asarray(result.params, float), V, target - V)
     except ArithmeticError:
         return None
     return system.follow(start, PASS_SPAN, SPEED_RANGE)
 
 
 def _resume(problem, point) -> tuple[float, Any] | None:
-    """IPOPT's optimum at a KKT point's speed from its decision vector, as a trail
-    entry, when it is that point (the jump test)."""
-    r = _solve(problem, point.V, point.x, None)
+    """IPOPT's optimum at a KKT point's speed from its decision vector and
+    multipliers (within :data:`ANCHOR_BOX`), as a trail entry, when it is that point
+    (the jump test)."""
+    system, rows = _kkt_system(problem)
+    lam = np.zeros(system.rows)
+    lam[point.active] = point.lam
+    duals = Duals(lam[: len(rows)], lam[len(rows) :], rows)
+    r = _solve(problem, point.V, point.x, duals, ANCHOR_BOX)
     if r is None or not _near(problem, np.asarray(r.params, float), point.x):
         return None
     return point.V, r

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+import scipy.linalg
 
 #: a row within this (times 1 + |bound|) of its bound is active at a start
 ACTIVE_TOL = 1e-6
@@ -39,14 +40,19 @@ ACTIVE_TOL = 1e-6
 MULTIPLIER_TOL = 1e-9
 #: Newton's corrector converges when its last update is below this (largest entry)
 NEWTON_TOL = 1e-9
-#: Newton iterations at most per corrector
-NEWTON_MAX = 8
+#: Newton iterations at most per corrector, and at a start (IPOPT's multipliers can be
+#: far from the active set's own where they are large)
+NEWTON_MAX, START_NEWTON = 8, 30
+#: a start's KKT point must lie within this (largest entry) of the minimizer
+START_DRIFT = 1e-3
 #: the first, smallest and largest arclength steps (in (x, V), rad, m, rad/s and m/s)
 FIRST_STEP, MIN_STEP, MAX_STEP = 0.01, 1e-5, 0.05
 #: a fold's speed bracket is bisected until it is this wide (m/s)
 FOLD_TOL = 1e-6
 #: an eigenvalue of the reduced Hessian below -this (times its largest) is negative
 INERTIA_TOL = 1e-9
+#: rows whose gradients add less than this (relative) to the others' span are dependent
+RANK_TOL = 1e-8
 #: active-set events one continuation goes through at most
 MAX_EVENTS = 8
 
@@ -141,28 +147,42 @@ class KKTSystem:
         J[n:, :n], J[n:, -1] = dG[active, :n], dG[active, n]
         return np.concatenate([grad.ravel(), G[active] - bound]), J, G, f, dgrad[:, :n], dG
 
-    def start(self, x: np.ndarray, V: float, lam_rows: np.ndarray, direction: float) -> KKTPoint:
-        """The curve's point at a converged minimizer's ``x`` and multipliers
-        ``lam_rows`` (of ``G``: IPOPT's ``lam_g`` then ``lam_x``), corrected at fixed
-        ``V`` with the rows within :data:`ACTIVE_TOL` of a bound active; its tangent
-        points to increasing speed when ``direction > 0``."""
-        _, G, _, _, _ = self.evaluate(np.asarray(x, float), V, np.empty(0, int), np.empty(0))
+    def start(self, x: np.ndarray, V: float, direction: float) -> KKTPoint:
+        """The curve's point at a minimizer's ``x`` (IPOPT's, converged), corrected at
+        fixed ``V``: the rows within :data:`ACTIVE_TOL` of a bound whose gradients are
+        independent are the active set (the others, dependent on them, stay at their
+        bounds to first order), their multipliers the least-squares ones. Its tangent
+        points to increasing speed when ``direction > 0``.
+
+        Raises
+        ------
+        ArithmeticError
+            When Newton's corrector does not converge (the point is not regular), or
+            converges away from ``x`` (by more than :data:`START_DRIFT`).
+        """
+        x = np.asarray(x, float)
+        grad, G, _, dG, _ = self.evaluate(x, V, np.empty(0, int), np.empty(0))
         G = G.ravel()
-        scale = ACTIVE_TOL * (1.0 + np.abs(np.where(np.isfinite(self.lower), self.lower, 0.0)))
-        at_lo = np.abs(G - self.lower) <= scale
-        scale = ACTIVE_TOL * (1.0 + np.abs(np.where(np.isfinite(self.upper), self.upper, 0.0)))
-        at_hi = np.abs(G - self.upper) <= scale
-        active = np.where(at_lo | at_hi)[0]
+        at_lo = np.abs(G - self.lower) <= ACTIVE_TOL * (1.0 + np.abs(_finite(self.lower)))
+        at_hi = np.abs(G - self.upper) <= ACTIVE_TOL * (1.0 + np.abs(_finite(self.upper)))
+        near = np.where(at_lo | at_hi)[0]
+        active = np.sort(near[_independent(dG[near, : self.n])])
         bound = np.where(at_lo[active], self.lower[active], self.upper[active])
-        z = np.concatenate([np.asarray(x, float), np.asarray(lam_rows, float)[active], [V]])
+        J = dG[active, : self.n]
+        lam = np.linalg.lstsq(J.T, -grad.ravel(), rcond=None)[0] if active.size else active
+        z = np.concatenate([x, lam, [V]])
         seed = np.zeros(z.size)
         seed[-1] = math.copysign(1.0, direction)
-        corrected = self._correct(z, active, bound, seed, fixed_speed=True)
-        if corrected is None:
-            raise ArithmeticError("the minimizer is not a regular KKT point")
-        return corrected
+        point = self._correct(z, active, bound, seed, fixed_speed=True, iterations=START_NEWTON)
+        if point is None:
+            raise ArithmeticError("Newton's corrector did not converge at the minimizer")
+        if np.max(np.abs(point.x - x)) > START_DRIFT:
+            raise ArithmeticError("the KKT point lies away from the minimizer")
+        return point
 
-    def _correct(self, z, active, bound, tangent, fixed_speed=False, anchor=None):
+    def _correct(
+        self, z, active, bound, tangent, fixed_speed=False, anchor=None, iterations=NEWTON_MAX
+    ):
         """Newton from ``z`` on ``F = 0`` plus the pseudo-arclength row
         ``tangent · (z - anchor) = 0`` in ``(x, V)`` (or ``V`` fixed); the point with its
         new tangent, or None (no convergence)."""
@@ -174,7 +194,7 @@ class KKTSystem:
             row[-1] = 1.0
         else:
             row = tangent * metric
-        for _ in range(NEWTON_MAX):
+        for _ in range(iterations):
             F, J, G, f, H, dG = self.equations(z, active, bound)
             if not np.all(np.isfinite(F)) or not np.all(np.isfinite(J)):
                 return None
@@ -307,6 +327,22 @@ class KKTSystem:
         # the turning point's speed lies beyond both bracketing speeds by O(step²)
         turn = max(V_lo, V_hi) if way > 0 else min(V_lo, V_hi)
         return (min(V_lo, V_hi, turn), max(V_lo, V_hi, turn))
+
+
+def _finite(values: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(values), values, 0.0)
+
+
+def _independent(J: np.ndarray) -> np.ndarray:
+    """Indices of a largest set of rows of ``J`` with independent gradients (pivoted
+    QR of ``Jᵀ`` on the rows scaled to unit norm)."""
+    if J.shape[0] == 0:
+        return np.empty(0, int)
+    scaled = J / np.maximum(np.linalg.norm(J, axis=1, keepdims=True), 1e-300)
+    _, R, order = scipy.linalg.qr(scaled.T, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(R))
+    rank = int(np.sum(diag > RANK_TOL * max(diag[0], 1e-300)))
+    return order[:rank]
 
 
 def _z(point: KKTPoint) -> np.ndarray:
