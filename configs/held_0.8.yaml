@@ -86,8 +86,9 @@ solver:
 
 verify:                      # closed-loop simulation check of the optimized gait
   steps: 10                  # steps simulated, >= 1
-  kp: 400.0                  # 1/s², proportional gain, >= 0
-  kd: 40.0                   # 1/s, derivative gain, >= 0
+  kp: null                   # 1/s², proportional gain, >= 0; null: scaled to the step, (N/T)²
+  kd: null                   # 1/s, derivative gain, >= 0; null (with kp): scaled, 2 N/T
+  time_constants: 10.0       # N, the error's time constants per step under the scaled gains, > 0
   dense_factor: 20           # simulation samples per optimization sample, >= 1
   tube: 0.05                 # allowed state error (rad, rad/s scaled), > 0
   rtol: 1.0e-9               # integrator relative tolerance

@@ -14,9 +14,10 @@ intro: |
   where the atlas's branch swing/2 holds one 0.09 % lower (the result's
   `search.atlas` says so). Each claim says whether its verdict depends on which
   optimum a search finds. The held optima at 0.8–1.2 m/s meet every constraint on
-  `armswing-verify`'s dense grid, but under its default gains their return map has a
-  radius above 1; with gains scaled to the step's duration the atlas's return maps
-  (below) are all stable.
+  `armswing-verify`'s dense grid, but under the sweep's fixed gains (kp = 400, kd = 40,
+  `armswing-verify`'s default until the gains were scaled to the step) their return
+  map has a radius above 1; with gains scaled to the step's duration, now the
+  default, the atlas's return maps (below) are all stable.
 
   The paper prints curves, not numbers, so the comparison is claim by claim. Values
   it leaves out are documented assumptions (docs/model.md, A1–A7), and the
@@ -74,8 +75,8 @@ atlas: |
 
   No branch ends at a fold the tracing could locate, though some `solver` ends may be
   folds it cannot see (docs/atlas.md). No return map under the scaled gains is
-  unstable: the instability of held's short steps is the default gains', not the
-  gaits'.
+  unstable: the instability of held's short steps is that of the sweep's fixed
+  gains, not the gaits'.
 
 human: |
   Binding the arms costs more than swinging them for the robot as for people: the

@@ -307,16 +307,14 @@ def test_cli_bad_input_is_one_line(tmp_path):
     assert not (tmp_path / "a").exists()
 
 
-def test_return_map_radius_is_confirmed_by_the_simulated_growth(monkeypatch):
+def test_return_map_radius_is_confirmed_by_the_simulated_growth():
     """A perturbation along the leading eigenvector of the linearized step map grows
     (or decays) per simulated step as the spectral radius says; the gains follow the
     step's duration (2 time constants per step here: a radius near 1)."""
-    config = load_config(
-        SHIPPED / "held_0.8.yaml", {"solver.build": "sx", "solver.atlas": "none"}
-    ).to_dict()
+    overrides = {"solver.build": "sx", "solver.atlas": "none", "verify.time_constants": 2.0}
+    config = load_config(SHIPPED / "held_0.8.yaml", overrides).to_dict()
     problem = trace._problem(config, "held")
     gait = solve(problem, speed=0.6)
-    monkeypatch.setattr(trace, "GAIN_TIME_CONSTANTS", 2.0)
     radius, growth = trace.closed_loop_radius(problem, gait)
     assert 0.5 < radius < 1.5, radius
     assert growth == pytest.approx(radius, rel=0.15) and trace.radius_agrees(radius, growth)

@@ -218,6 +218,10 @@ BAD_CASES = {
     "folder with ..": (BASE + "output:\n  folder: results/../..\n", "output.folder"),
     "absolute folder": (BASE + "output:\n  folder: /tmp/results\n", "output.folder"),
     "non-string key": (BASE + "limits:\n  1: 2\n", "limits"),
+    "kp without kd": (BASE + "verify:\n  kp: 900.0\n", "verify.kd"),
+    "kd without kp": (BASE + "verify:\n  kp: null\n  kd: 60.0\n", "verify.kp"),
+    "kp negative": (BASE + "verify:\n  kp: -1.0\n  kd: 40.0\n", "verify.kp"),
+    "time_constants zero": (BASE + "verify:\n  time_constants: 0\n", "verify.time_constants"),
 }
 
 
@@ -232,6 +236,21 @@ def test_bad_case(tmp_path: Path, case: str) -> None:
     assert message.startswith(str(tmp_path / "case.yaml"))
     if key:
         assert f": {key}: expected " in message
+
+
+def test_one_gain_without_the_other_names_the_missing_key(tmp_path: Path) -> None:
+    """The gains are a fixed pair or both scaled to the step (null): one of them alone
+    is one line naming the missing key, what goes with it and the alternative."""
+    with pytest.raises(ConfigError) as err:
+        load_text(tmp_path, BASE + "verify:\n  kp: 900.0\n")
+    assert str(err.value) == (
+        f"{tmp_path / 'case.yaml'}: verify.kd: expected a number >= 0 with verify.kp "
+        "(900.0), or both null (scaled to the step by verify.time_constants), got null"
+    )
+    fixed = load_text(tmp_path, BASE + "verify:\n  kp: 900.0\n  kd: 60.0\n").verify
+    assert (fixed.kp, fixed.kd) == (900.0, 60.0)
+    scaled = load_text(tmp_path, BASE).verify
+    assert (scaled.kp, scaled.kd, scaled.time_constants) == (None, None, 10.0)
 
 
 DOCUMENT_ERRORS = {

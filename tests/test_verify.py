@@ -110,6 +110,13 @@ def test_full_verification_passes_on_swing(swing_full):
     assert cl["contact_ok"]
     assert doc["return_map_feedback"]["spectral_radius"] < 1.0
     assert len(doc["return_map_feedback"]["moduli"]) == 16
+    T = doc["period"]  # the gains used, scaled to the step by default, are recorded
+    assert doc["verify_config"]["kp"] is None and doc["verify_config"]["time_constants"] == 10
+    assert cl["kp"] == pytest.approx((10 / T) ** 2) and cl["kd"] == pytest.approx(20 / T)
+    assert cl["gains"].startswith("scaled to T by the step rule")
+    assert f"(kp = {cl['kp']:.4g} 1/s², kd = {cl['kd']:.4g} 1/s)," in out
+    assert f"   gains {cl['gains']}," in out
+    assert doc["feed_forward"]["kp"] == doc["feed_forward"]["kd"] == 0.0
     for section in ("1. Dense re-check", "2. Hybrid simulation", "3. Feed-forward alone",
                     "4. Linearized return map", "verdict: PASS"):  # fmt: skip
         assert section in out
@@ -247,6 +254,16 @@ def test_invalid_stored_config_is_bad_input(gaits, tmp_path, capsys):
     assert "limits.friction" in err
 
 
+@pytest.mark.slow
+def test_one_gain_set_alone_is_bad_input(gaits, capsys):
+    """The stored gains are null (scaled to the step): ``--set verify.kp`` alone is no
+    fixed pair, and the error names the missing key."""
+    assert main([str(gaits["bound"]), "--no-simulation", "--set", "verify.kp=900"]) == 2
+    err = capsys.readouterr().err
+    _one_error_line(err)
+    assert "verify.kd: expected a number >= 0 with verify.kp (900.0)" in err
+
+
 def test_bad_steps_flag_is_rejected(tmp_path):
     with pytest.raises(SystemExit) as info:
         main([str(tmp_path), "--steps", "0"])
@@ -296,6 +313,86 @@ def test_step_gains_are_critically_damped_and_decay_per_step():
         assert kd * kd == pytest.approx(4.0 * kp, rel=1e-12)  # a double root
         assert error_decay_rate(kp, kd) * period == pytest.approx(10.0, rel=1e-6)
     assert error_decay_rate(0.0, 0.0) == 0.0  # feed-forward alone: nothing decays
+
+
+def test_feedback_gains_are_scaled_to_the_step_unless_fixed():
+    """Both gains null (the default): the step rule, kp = (N/T)², kd = 2N/T, whose
+    error decays N/T; a fixed pair is returned as given at every step duration."""
+    from armswing.config import Verify
+    from armswing.verify.simulation import error_decay_rate, feedback_gains, gains_rule
+
+    default = Verify()
+    assert (default.kp, default.kd, default.time_constants) == (None, None, 10.0)
+    for period in (0.18, 0.46, 1.3):
+        for n in (2.0, 10.0, 25.0):
+            kp, kd = feedback_gains(Verify(time_constants=n), period)
+            assert kp == pytest.approx((n / period) ** 2, rel=1e-12)
+            assert kd == pytest.approx(2.0 * n / period, rel=1e-12)
+            assert error_decay_rate(kp, kd) == pytest.approx(n / period, rel=1e-6)
+        assert feedback_gains(Verify(kp=400.0, kd=40.0, time_constants=3.0), period) == (
+            400.0,
+            40.0,
+        )
+        assert feedback_gains(Verify(kp=0.0, kd=0.0), period) == (0.0, 0.0)
+    short, long = feedback_gains(default, 0.18), feedback_gains(default, 0.46)
+    assert short[0] / long[0] == pytest.approx((0.46 / 0.18) ** 2)  # faster for shorter
+    assert gains_rule(default, 0.18).startswith("scaled to T by the step rule kp = (10/T)²")
+    fixed = gains_rule(Verify(kp=400.0, kd=40.0), 0.18)  # 20/s over 0.18 s
+    assert fixed == "fixed (verify.kp, verify.kd): 3.6 time constants of the error per step"
+    assert gains_rule(Verify(kp=400.0, kd=40.0), 0.46).startswith(
+        "fixed (verify.kp, verify.kd): 9.2"
+    )
+
+
+def _tracking_error_at_touchdown(gait: Path, overrides: dict) -> tuple[float, np.ndarray, float]:
+    """The step period, the joint-angle error ``q - q_ref`` over the initial one and
+    the time, at the touchdown of a step started with every joint angle off by
+    ``E0`` (the sign whose touchdown comes before ``T``, where the reference is not
+    clamped)."""
+    result = load_result(gait)
+    config = result_config(result)
+    config = config_from_dict(
+        {**config.to_dict(), "verify": {**config.verify.to_dict(), **overrides}}
+    )
+    biped = Biped(config.n, config.model)
+    ref = reference_from_result(result, biped)
+    sim = HybridSimulator(ref, biped, config)
+    for sign in (1.0, -1.0):
+        x0 = ref.x_star.copy()
+        x0[: ref.n] += sign * E0
+        o = sim.step(x0, feedback=True, diagnose=False)
+        assert o.touchdown is not None
+        if o.touchdown <= ref.T:
+            q_ref = ref.at(o.touchdown)[0][0]
+            return ref.T, (o.x_minus[: ref.n] - q_ref) / (sign * E0), o.touchdown
+    raise AssertionError("neither perturbation touched down before T")
+
+
+#: the initial joint-angle error of :func:`_tracking_error_at_touchdown` (rad)
+E0 = 1e-3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fixed", [False, True], ids=["scaled", "fixed 400, 40"])
+def test_a_short_step_decays_the_error_as_the_gains_rule_says(gaits, fixed):
+    """The held gait's step is short (T about 0.18 s). Under computed torque every
+    joint's error obeys ë + kd ė + kp e = 0, so a start off by e0 (at rest relative
+    to the reference) is e0 (1 + λt) exp(-λt) at t, λ = kd / 2 when critically damped:
+    with the gains scaled to T, (1 + 10) exp(-10) = 5e-4 at T; with the fixed pair
+    400, 40 (λ = 20/s, 3.6 time constants) about 0.13. The simulation of the hybrid
+    model measures it at the touchdown (the event located by the integrator, on this
+    gait about 5 % before T)."""
+    from armswing.verify.simulation import error_decay_rate
+
+    over = {"kp": 400.0, "kd": 40.0} if fixed else {}
+    T, ratio, t = _tracking_error_at_touchdown(gaits["held"], over)
+    assert 0.15 < T < 0.22 and t > 0.9 * T
+    rate = 20.0 if fixed else 10.0 / T
+    kp, kd = (400.0, 40.0) if fixed else (rate**2, 2 * rate)
+    assert error_decay_rate(kp, kd) == pytest.approx(rate)
+    expected = (1.0 + rate * t) * math.exp(-rate * t)
+    # measured: within 1e-7 (scaled) and 5e-7 (fixed) of it, relative
+    assert ratio == pytest.approx(np.full(ratio.size, expected), rel=1e-5)
 
 
 class _LinearStep:

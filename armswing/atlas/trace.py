@@ -28,7 +28,6 @@ says why it ended (:data:`ENDS`):
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Any
 
@@ -43,7 +42,7 @@ from armswing.gait.search.optima import DISTINCT
 from armswing.gait.search.validity import CONVERGED
 from armswing.model.biped import Biped
 from armswing.verify.poincare import return_map
-from armswing.verify.simulation import HybridSimulator, step_gains
+from armswing.verify.simulation import HybridSimulator
 
 #: a continuation step is kept when its optimum lies within this of the prediction:
 #: positions and angles (m, rad) …
@@ -68,8 +67,6 @@ MAX_TURNS = 2
 TURN_GUESSES = (1.0, 2.0, 4.0)
 #: the size of the perturbation whose growth checks the radius (rad, rad/s)
 RADIUS_STEP = 1e-4
-#: the time constants of the feedback's error per step (``verify.step_gains``'s rule)
-GAIN_TIME_CONSTANTS = 10.0
 #: the simulated steps over which a perturbation's growth is measured
 GROWTH_STEPS = 4
 #: a perturbation smaller than this (rad, rad/s) is below the integrator's noise
@@ -296,12 +293,13 @@ def radii(spec: dict[str, Any]) -> dict[str, Any]:
 
 
 def closed_loop_radius(problem, result) -> tuple[float | None, float | None]:
-    """The closed loop's return map at a gait, with the gains of the step's duration.
+    """The closed loop's return map at a gait, with ``armswing-verify``'s gains.
 
-    The loop is ``armswing-verify``'s computed-torque feedback with the gains of
-    :func:`armswing.verify.simulation.step_gains` for the gait's period (critically
-    damped, :data:`GAIN_TIME_CONSTANTS` time constants per step), so that its radius
-    is a property of the gait, not of gains made for another step duration.
+    The loop is ``armswing-verify``'s computed-torque feedback with the configuration's
+    gains (:func:`armswing.verify.simulation.feedback_gains`): by default scaled to the
+    gait's period (critically damped, ``verify.time_constants`` time constants per
+    step), so that its radius is a property of the gait, not of gains made for another
+    step duration.
 
     Returns the spectral radius of the linearized step map (central differences of
     the whole simulated step: stance, touchdown event, impact map; ``armswing-verify``'s
@@ -310,12 +308,8 @@ def closed_loop_radius(problem, result) -> tuple[float | None, float | None]:
     differences use one step, :data:`RADIUS_STEP`; the simulation is their check.
     """
     biped = Biped(problem.n, problem.config.model)
-    kp, kd = step_gains(float(result.period), GAIN_TIME_CONSTANTS)
-    config = dataclasses.replace(
-        problem.config, verify=dataclasses.replace(problem.config.verify, kp=kp, kd=kd)
-    )
     ref = reference_from_result(result, biped, family_of(problem.config))
-    sim = HybridSimulator(ref, biped, config)
+    sim = HybridSimulator(ref, biped, problem.config)
     rmap = return_map(sim, True, steps=(RADIUS_STEP,))
     value = rmap.spectral_radius
     if rmap.failed or not math.isfinite(value):

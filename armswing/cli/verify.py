@@ -13,6 +13,7 @@ replay in MuJoCo (:mod:`armswing.verify.engine`) to the report and the verdict.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -169,7 +170,8 @@ def _render_closed(report) -> list[str]:
     lines = [
         "",
         f"2. Hybrid simulation, {cl.requested} steps: feed-forward + computed torque "
-        f"(kp = {v.kp:g} 1/s², kd = {v.kd:g} 1/s),",
+        f"(kp = {cl.kp:.4g} 1/s², kd = {cl.kd:.4g} 1/s),",
+        f"   gains {cl.gains},",
         f"   DOP853 rtol {v.rtol:g} atol {v.atol:g}, touchdown event, impact map, relabelling",
         "   error: scaled state distance max(|q - q_ref|∞, T |dq - dq_ref|∞) in rad, "
         f"tube {v.tube:g}",
@@ -189,15 +191,19 @@ def _render_closed(report) -> list[str]:
         f"{_mark(inside)}; contact conditions along the simulated motion "
         f"{_mark(cl.contact_ok)}"
     )
-    from armswing.verify.simulation import error_decay_rate, step_gains
+    from armswing.config import Verify
+    from armswing.verify.simulation import error_decay_rate, feedback_gains
 
-    rate = error_decay_rate(v.kp, v.kd)
+    rate = error_decay_rate(cl.kp, cl.kd)
     if not (inside and cl.contact_ok) and 0.0 < rate * T < SLOW_LOOP:
-        kp, kd = step_gains(T)
+        n = max(v.time_constants, Verify.time_constants)
+        scaled = dataclasses.replace(v, kp=None, kd=None, time_constants=n)
+        kp, kd = feedback_gains(scaled, T)
         lines.append(
             f"   note: the feedback's error decays as exp(-t / {1 / rate:.2g} s), slow against "
-            f"the step (T = {T:.3g} s); faster gains, e.g. --set verify.kp={kp:.0f}.0 "
-            f"--set verify.kd={kd:.0f}.0, tell whether the gait can be held at all"
+            f"the step (T = {T:.3g} s); the gains scaled to the step, --set verify.kp=null "
+            f"--set verify.kd=null --set verify.time_constants={n:g} (kp = {kp:.4g}, "
+            f"kd = {kd:.4g}), tell whether the gait can be held at all"
         )
     worst = {}
     for o in cl.steps:

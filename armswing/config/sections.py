@@ -310,10 +310,16 @@ class Verify(_Section):
 
     steps: int = 10
     """Number of steps simulated; >= 1."""
-    kp: float = 400.0
-    """1/s², proportional gain of the computed-torque controller; >= 0."""
-    kd: float = 40.0
-    """1/s, derivative gain; >= 0."""
+    kp: float | None = None
+    """1/s², proportional gain of the computed-torque controller; >= 0, or None (YAML
+    null, the default): scaled to the gait's step by ``time_constants``. Given
+    together with ``kd``: a fixed pair, the same at every step duration."""
+    kd: float | None = None
+    """1/s, derivative gain; >= 0, or None (YAML null) with ``kp``."""
+    time_constants: float = 10.0
+    """The tracking error's time constants per step under the gains scaled to the
+    step's duration ``T`` (docs/verification.md, "The gains"): critically damped,
+    ``kp = (N/T)²``, ``kd = 2 N/T``; > 0."""
     dense_factor: int = 20
     """Simulation output samples per optimization sample; >= 1."""
     tube: float = 0.05
@@ -329,14 +335,26 @@ class Verify(_Section):
     _KEY: ClassVar[str] = "verify"
     _CHECKS: ClassVar[dict[str, Check]] = {
         "steps": _integer(1, MAX_COUNT),
-        "kp": _non_negative,
-        "kd": _non_negative,
+        "kp": _number("a number >= 0, or null", lambda x: x >= 0, allow_none=True),
+        "kd": _number("a number >= 0, or null", lambda x: x >= 0, allow_none=True),
+        "time_constants": _positive,
         "dense_factor": _integer(1, 1000),
         "tube": _positive,
         "rtol": _positive,
         "atol": _positive,
         "early_contact_tol": _non_negative,
     }
+
+    def _check_together(self) -> None:
+        if (self.kp is None) != (self.kd is None):
+            given, missing = ("kp", "kd") if self.kd is None else ("kd", "kp")
+            raise ConfigError(
+                _INIT,
+                f"verify.{missing}",
+                f"a number >= 0 with verify.{given} ({getattr(self, given)!r}), or both "
+                "null (scaled to the step by verify.time_constants)",
+                "null",
+            )
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -11,7 +11,8 @@ constraint vector. Four parts:
    adaptive quadrature (:func:`criterion_check`).
 2. **Hybrid simulation** (:class:`HybridSimulator`): forward dynamics from the
    optimized initial state under feed-forward plus computed-torque feedback, a
-   touchdown event, the impact map and the relabelling, step after step.
+   touchdown event, the impact map and the relabelling, step after step; the
+   gains scaled to the step's duration unless fixed (:func:`feedback_gains`).
 3. **Feed-forward alone**: the same without feedback, until the state leaves the
    tube around the orbit (reported, never pass/fail).
 4. **Linearized return map** (:func:`return_map`): the Jacobian of the step map
@@ -30,7 +31,8 @@ Modules
 ``consistency``
     Cyclicity, the stored record and the criterion.
 ``simulation``
-    :class:`HybridSimulator` and :func:`state_distance`.
+    :class:`HybridSimulator`, its gains (:func:`feedback_gains`) and
+    :func:`state_distance`.
 ``poincare``
     The linearized return map (:func:`return_map`).
 ``report``
@@ -92,6 +94,8 @@ from armswing.verify.simulation import (
     TOUCHDOWN_AFTER,
     TOUCHDOWN_BEFORE,
     HybridSimulator,
+    feedback_gains,
+    gains_rule,
     state_distance,
 )
 
@@ -122,6 +126,8 @@ __all__ = [
     "cyclicity_check",
     "dense_check",
     "dense_samples",
+    "feedback_gains",
+    "gains_rule",
     "impact_margins",
     "impact_quantities",
     "path_margins",
@@ -183,7 +189,8 @@ def verify(
     tube, T = config.verify.tube, ref.T
     clock = time.perf_counter()
     say(f"closed-loop simulation, {steps} steps")
-    report.closed_loop = SimulationSummary(True, sim.run(steps, True), steps, tube, T)
+    gains = {"kp": sim.kp, "kd": sim.kd, "gains": gains_rule(config.verify, T)}
+    report.closed_loop = SimulationSummary(True, sim.run(steps, True), steps, tube, T, **gains)
     say("feed-forward simulation")
     report.open_loop = SimulationSummary(False, sim.run(steps, False, tube), steps, tube, T)
     timings["simulation"] = time.perf_counter() - clock

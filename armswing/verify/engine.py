@@ -11,7 +11,8 @@ The controller, on the actuated joints ``θ`` (MJCF coordinates), is
 
     τ = S Γ_ref(t) + M_c(θ) (kp (θ_ref(t) - θ) + kd (θ̇_ref(t) - θ̇)) + G_c(θ) - G_c(θ_ref)
 
-with ``kp``, ``kd`` of ``verify`` (1/s², 1/s), ``M_c`` and ``G_c`` the engine's
+with ``kp``, ``kd`` (1/s², 1/s) of ``verify`` for the step's period
+(:func:`~armswing.verify.simulation.feedback_gains`), ``M_c`` and ``G_c`` the engine's
 inertia and gravity torques of the joints with the stance foot held (``M_c`` the
 joints' own block while that foot is not flat): the gains mean what they mean in
 the project's own simulation. ``t`` is the time since the step's touchdown, clamped
@@ -44,7 +45,12 @@ from armswing.gait.results.reference import Reference
 from armswing.model.biped import Biped
 from armswing.verify.dense import dense_instants
 from armswing.verify.engine_report import FPS, LOADED, EngineReplay, EngineStep, render
-from armswing.verify.simulation import TOUCHDOWN_AFTER, TOUCHDOWN_BEFORE
+from armswing.verify.simulation import (
+    TOUCHDOWN_AFTER,
+    TOUCHDOWN_BEFORE,
+    feedback_gains,
+    gains_rule,
+)
 
 EXTRA = "pip install 'armswing[engine]'"
 #: share of the sole the stance ankle's torque may move the ZMP over
@@ -213,7 +219,8 @@ class _Controller:
     def __init__(self, eng: _Engine, samples: StepSamples, config: Config, feedback: bool):
         v, foot = config.verify, config.model.foot
         self.eng, self.samples = eng, samples
-        self.kp, self.kd = (v.kp, v.kd) if feedback else (0.0, 0.0)
+        self.kp, self.kd = feedback_gains(v, samples.period) if feedback else (0.0, 0.0)
+        self.gains = gains_rule(v, samples.period) if feedback else "none (feed-forward alone)"
         self.tmax = config.limits.torque_max
         self.foot, self.gravity = foot, config.model.gravity
 
@@ -332,8 +339,8 @@ def replay(
         The optimized step (:func:`~armswing.export.gait.step_samples`); a test may
         corrupt its torques.
     config : Config
-        The result's configuration: model, friction, torque limit, ``verify`` gains,
-        steps and tube.
+        The result's configuration: model, friction, torque limit, ``verify`` gains
+        (:func:`~armswing.verify.simulation.feedback_gains`), steps and tube.
     biped : Biped
         The model, for the reference's coordinates only.
     feedback : bool
@@ -425,6 +432,7 @@ def replay(
         ctrl.kp,
         ctrl.kd,
         config.solver.feasibility_tol,
+        gains=ctrl.gains,
     )
     rep.frames, rep.model = frames, m
     return rep

@@ -85,6 +85,7 @@ class EngineReplay(Checked):
     kp: float
     kd: float
     clearance_tol: float = 1e-3
+    gains: str = ""
     frames: list[np.ndarray] = field(default_factory=list, repr=False)
     model: Any = field(default=None, repr=False)
     gif: str | None = None
@@ -138,6 +139,7 @@ class EngineReplay(Checked):
                 "contact_timeconst": self.timeconst,
                 "kp": self.kp,
                 "kd": self.kd,
+                "gains": self.gains,
                 "tolerances": {
                     "touchdown": self.touchdown_tol,
                     "slip": SLIP_TOL,
@@ -167,7 +169,8 @@ def render(rep: EngineReplay) -> str:
         f"5. MuJoCo replay, {rep.requested} steps: the exported MJCF on a floor, soft "
         f"contacts (time constant {rep.timeconst * 1e3:g} ms, step {rep.timestep * 1e3:g} ms),",
         f"   friction μ = {rep.friction:g}; feed-forward + joint PD "
-        f"(kp = {rep.kp:g} 1/s², kd = {rep.kd:g} 1/s, scaled by the stance inertia)",
+        f"(kp = {rep.kp:.4g} 1/s², kd = {rep.kd:.4g} 1/s, scaled by the stance inertia),",
+        f"   gains {rep.gains}",
         f"   {'step':>4} {'leg':>3}  {'touchdown':>9}  {'minus T':>8}  {'2-supp ms':>9}  "
         f"{'slip mm':>7}  {'rot mrad':>8}  {'|Fx|/Fz':>7}  {'CoP mm':>6}  {'vs ZMP mm':>9}  "
         f"{'track rad':>9}",

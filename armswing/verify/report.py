@@ -188,13 +188,18 @@ class StepOutcome:
 
 @dataclass
 class SimulationSummary:
-    """A multi-step run with one controller."""
+    """A multi-step run with one controller: its gains ``kp`` (1/s²), ``kd`` (1/s)
+    and how they were chosen (``gains``, words of
+    :func:`~armswing.verify.simulation.gains_rule`)."""
 
     feedback: bool
     steps: list[StepOutcome]
     requested: int
     tube: float
     period: float
+    kp: float = 0.0
+    kd: float = 0.0
+    gains: str = "none (feed-forward alone)"
 
     @property
     def steps_in_tube(self) -> int:
@@ -235,6 +240,9 @@ class SimulationSummary:
         left = self.left_tube
         return {
             "feedback": self.feedback,
+            "kp": self.kp,
+            "kd": self.kd,
+            "gains": self.gains,
             "requested_steps": self.requested,
             "simulated_steps": len(self.steps),
             "steps_in_tube": self.steps_in_tube,

@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from armswing.config import Config
+from armswing.config import Config, Verify
 from armswing.gait.results.reference import Reference
 from armswing.model.biped import Biped
 from armswing.verify.dense import (
@@ -44,11 +44,34 @@ def error_decay_rate(kp: float, kd: float) -> float:
     return (kd - math.sqrt(disc)) / 2.0 if disc > 0.0 else kd / 2.0
 
 
-def step_gains(period: float, per_step: float = 10.0) -> tuple[float, float]:
+def step_gains(period: float, per_step: float) -> tuple[float, float]:
     """Critically damped gains ``(kp, kd)`` whose error decays ``per_step`` time
     constants in a step of ``period`` seconds."""
     rate = per_step / period
     return rate * rate, 2.0 * rate
+
+
+def feedback_gains(verify: Verify, period: float) -> tuple[float, float]:
+    """The computed-torque gains ``(kp, kd)`` of ``armswing-verify`` for a step of
+    ``period`` seconds: the fixed pair ``verify.kp``, ``verify.kd`` when given, else
+    (the default) :func:`step_gains` with ``verify.time_constants``, so that the
+    error decays as many time constants in a short step as in a long one."""
+    if verify.kp is not None and verify.kd is not None:
+        return float(verify.kp), float(verify.kd)
+    return step_gains(period, verify.time_constants)
+
+
+def gains_rule(verify: Verify, period: float) -> str:
+    """How :func:`feedback_gains` chose the gains for ``period``, in words for reports."""
+    if verify.kp is None:
+        n = f"{verify.time_constants:g}"
+        return (
+            f"scaled to T by the step rule kp = ({n}/T)², kd = 2·{n}/T: critically "
+            f"damped, {n} time constants of the error per step"
+        )
+    kp, kd = feedback_gains(verify, period)
+    per_step = error_decay_rate(kp, kd) * period
+    return f"fixed (verify.kp, verify.kd): {per_step:.3g} time constants of the error per step"
 
 
 def state_distance(x: np.ndarray, x_ref: np.ndarray, n: int, period: float) -> np.ndarray:
@@ -74,13 +97,15 @@ class HybridSimulator:
     biped : Biped
         The model (its CasADi functions are composed once here).
     config : Config
-        Gains, integrator tolerances, dense factor, grid, feasibility tolerance.
+        Gains (:func:`feedback_gains` for the reference's period; :attr:`kp`,
+        :attr:`kd`), integrator tolerances, dense factor, grid, feasibility tolerance.
     """
 
     def __init__(self, ref: Reference, biped: Biped, config: Config) -> None:
         self.ref, self.biped, self.config = ref, biped, config
         v = config.verify
         self.rtol, self.atol = v.rtol, v.atol
+        self.kp, self.kd = feedback_gains(v, ref.T)
         self.count = dense_instants(config)
         self._build()
         self.search_from = self._search_start()
@@ -135,8 +160,7 @@ class HybridSimulator:
         self._mapped: dict[int, ca.Function] = {}
 
     def _gains(self, feedback: bool) -> tuple[float, float, float]:
-        v = self.config.verify
-        return (v.kp, v.kd, 1.0) if feedback else (0.0, 0.0, 0.0)
+        return (self.kp, self.kd, 1.0) if feedback else (0.0, 0.0, 0.0)
 
     def step(
         self, x0: np.ndarray, feedback: bool = True, index: int = 1, diagnose: bool = True
