@@ -260,6 +260,8 @@ def test_mujoco_replay_walks_and_reports(swing_gait, tmp_path):
         assert step["tracking_error"] <= engine["tolerances"]["tracking"]
         assert step["friction_ratio"] <= engine["friction"] + 1e-6  # MuJoCo's cone
     assert [s["stance_leg"] for s in engine["steps"]] == [1, 2, 1]
+    assert engine["kp"] == pytest.approx((10 / T) ** 2) and engine["kd"] == pytest.approx(20 / T)
+    assert engine["gains"].startswith("scaled to T by the step rule")  # part 2's gains
     assert "5. MuJoCo replay" in buf.getvalue()
     if engine["gif"] is None:  # no OpenGL on this machine: one line says so
         assert "no GIF: no OpenGL for offscreen rendering" in buf.getvalue()

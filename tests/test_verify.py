@@ -395,6 +395,27 @@ def test_a_short_step_decays_the_error_as_the_gains_rule_says(gaits, fixed):
     assert ratio == pytest.approx(np.full(ratio.size, expected), rel=1e-5)
 
 
+@pytest.mark.slow
+def test_a_failed_slow_fixed_pair_is_told_the_scaled_gains(gaits, tmp_path):
+    """Fixed gains 400, 40 damp the held step's error 3.6 time constants: when that
+    loop fails, the report says so and gives the gains the step rule makes for T."""
+    target = tmp_path / "v.json"
+    buf = io.StringIO()
+    fixed = ["--set", "verify.kp=400", "--set", "verify.kd=40"]
+    with contextlib.redirect_stdout(buf):
+        code = main([str(gaits["held"]), "--steps", "2", *fixed, "--json", str(target)])
+    out, doc = buf.getvalue(), json.loads(target.read_text("utf-8"))
+    T = doc["period"]
+    assert code == 1 and not doc["closed_loop"]["contact_ok"]
+    assert doc["closed_loop"]["gains"] == (
+        f"fixed (verify.kp, verify.kd): {20 * T:.3g} time constants of the error per step"
+    )
+    assert (
+        "--set verify.kp=null --set verify.kd=null --set verify.time_constants=10 "
+        f"(kp = {(10 / T) ** 2:.4g}, kd = {20 / T:.4g})"
+    ) in out
+
+
 class _LinearStep:
     """A stand-in for HybridSimulator: the step map x -> x* + A (x - x*), touching
     down at T, except that a perturbation of the first component by more than
