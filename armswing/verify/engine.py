@@ -45,6 +45,7 @@ from armswing.gait.results.reference import Reference
 from armswing.model.biped import Biped
 from armswing.verify.dense import dense_instants
 from armswing.verify.engine_report import FPS, LOADED, EngineReplay, EngineStep, render
+from armswing.verify.report import NO_FEEDBACK
 from armswing.verify.simulation import (
     TOUCHDOWN_AFTER,
     TOUCHDOWN_BEFORE,
@@ -220,7 +221,7 @@ class _Controller:
         v, foot = config.verify, config.model.foot
         self.eng, self.samples = eng, samples
         self.kp, self.kd = feedback_gains(v, samples.period) if feedback else (0.0, 0.0)
-        self.gains = gains_rule(v, samples.period) if feedback else "none (feed-forward alone)"
+        self.gains = gains_rule(v, samples.period) if feedback else NO_FEEDBACK
         self.tmax = config.limits.torque_max
         self.foot, self.gravity = foot, config.model.gravity
 

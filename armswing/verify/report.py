@@ -186,6 +186,10 @@ class StepOutcome:
         }
 
 
+#: the ``gains`` of a run without feedback
+NO_FEEDBACK = "none (feed-forward alone)"
+
+
 @dataclass
 class SimulationSummary:
     """A multi-step run with one controller: its gains ``kp`` (1/s²), ``kd`` (1/s)
@@ -199,7 +203,7 @@ class SimulationSummary:
     period: float
     kp: float = 0.0
     kd: float = 0.0
-    gains: str = "none (feed-forward alone)"
+    gains: str = NO_FEEDBACK
 
     @property
     def steps_in_tube(self) -> int:
