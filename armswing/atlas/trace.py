@@ -68,6 +68,8 @@ ENDS = ("range", "merged", "not_gait", "fold", "solver")
 MAX_TURNS = 2
 #: how far beyond a failed step (m/s) the KKT points must stay minima for IPOPT to go on
 PASS_SPAN = 2 * MIN_STEP
+#: the KKT passages one atlas speed is reached by at most
+MAX_PASSES = 8
 #: the size of the perturbation whose growth checks the radius (rad, rad/s)
 RADIUS_STEP = 1e-4
 #: the simulated steps over which a perturbation's growth is measured
@@ -163,10 +165,12 @@ def _leg(
     """Follow ``trail`` through ``targets`` (atlas speeds in one direction), keeping a
     point at each; the outcome as :func:`follow` returns it."""
     for target in targets:
-        reached = _walk(problem, trail, target)
+        reached, passes = _walk(problem, trail, target), 0
         while reached is None:  # the smallest step failed: follow the KKT points on
             V, r = trail[-1]
-            passage = _beyond(problem, V, r, target)
+            passes += 1
+            span = min(PASS_SPAN, abs(target - V))  # never beyond the target
+            passage = _beyond(problem, V, r, target, span) if passes <= MAX_PASSES else None
             if passage is None or (not passage.folds and passage.kind != "through"):
                 return _ending(points, "solver")
             if passage.kind == "through":
@@ -174,7 +178,8 @@ def _leg(
                 if resumed is None:
                     return _ending(points, "solver")
                 trail[:] = [trail[-1], resumed]
-                reached = _walk(problem, trail, target)
+                at_target = math.isclose(resumed[0], target, abs_tol=1e-12)
+                reached = resumed[1] if at_target else _walk(problem, trail, target)
                 continue
             turned, way = None, math.copysign(1.0, target - V)
             if passage.resumed is not None and turns > 0:
@@ -195,7 +200,7 @@ def _leg(
     return _ending(points, "range")
 
 
-def _beyond(problem, V: float, result, target: float) -> Passage | None:
+def _beyond(problem, V: float, result, target: float, span: float) -> Passage | None:
     """The branch's KKT points followed from the optimum ``result`` at ``V`` towards
     ``target`` (:meth:`KKTSystem.follow`), or None when that optimum is not a regular
     KKT point."""
@@ -204,7 +209,7 @@ def _beyond(problem, V: float, result, target: float) -> Passage | None:
         start = system.start(np.asarray(result.params, float), V, target - V)
     except ArithmeticError:
         return None
-    return system.follow(start, PASS_SPAN, SPEED_RANGE)
+    return system.follow(start, span, SPEED_RANGE)
 
 
 def _resume(problem, point) -> tuple[float, Any] | None:

@@ -83,9 +83,10 @@ class KKTPoint:
 class Passage:
     """What following the curve from a minimum in one direction of speed met first.
 
-    ``kind``: ``"through"`` (it went :attr:`span` beyond the start still a minimum:
-    the speed does not turn there), ``"fold"`` (the speed turned back: ``folds`` are
-    the speed brackets of its turning points, and ``resumed`` the first minimum after
+    ``kind``: ``"through"`` (it went ``span`` beyond the start still a minimum: the
+    speed does not turn there; ``last`` is the point at exactly that speed),
+    ``"fold"`` (the speed turned back: ``folds`` are the speed brackets of its turning
+    points, and ``resumed`` the first minimum after
     the saddle half turned again, or None), ``"range"`` (it left the speed range) or
     ``"failed"`` (the corrector did not converge at the smallest step). ``last`` is the
     last point reached, ``events`` the active-set changes passed, ``steps`` the
@@ -253,8 +254,19 @@ class KKTSystem:
             if not speeds[0] <= point.V <= speeds[1]:
                 return passage("range")
             if not folds and (point.V - start.V) * way >= span and point.minimum:
+                exact = self._at_speed(point, start.V + way * span)
+                if exact is None:
+                    return passage("failed")
+                point = exact
                 return passage("through")
         return passage("fold" if folds else "failed")
+
+    def _at_speed(self, point: KKTPoint, V: float) -> KKTPoint | None:
+        """The curve's point at speed ``V`` near ``point`` (Newton at fixed speed from
+        ``point``'s tangent line)."""
+        t = point.tangent
+        z = _z(point) + t * (V - point.V) / t[-1]
+        return self._correct(z, point.active, point.bound, t, fixed_speed=True)
 
     def _step(self, point: KKTPoint, ds: float) -> KKTPoint | None:
         z = _z(point)
