@@ -73,8 +73,8 @@ atlas: |
   (the crossings above), whose arms take a smaller share; at the slowest speeds the
   arms' share falls under 1 %, a nearly passive swing.
 
-  No branch ends at a fold the tracing could locate, though some `solver` ends may be
-  folds it cannot see (docs/atlas.md). No return map under the scaled gains is
+  The folds located by the arclength continuation are named in the ends table above; at
+  a `solver` end the branch's KKT points could not be followed either (docs/atlas.md). No return map under the scaled gains is
   unstable: the instability of held's short steps is that of the sweep's fixed
   gains, not the gaits'.
 

@@ -78,13 +78,13 @@ def _covered(atlas: Atlas) -> dict[str, list[float]]:
 def _ends_table(atlas: Atlas, modes: list[str]) -> list[str]:
     lines = [
         "| mode | branches | ends: range | fold | merged | solver | not a gait | "
-        "one-point branches | folds located (m/s) |",
+        "one-point branches | folds located to 1e-6 m/s (branch, speed) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for mode in modes:
         own = atlas.of_mode(mode)
         words = [e.split()[0] for b in own for e in b.ends]
-        folds = sorted({f"{f[0]:.4f}–{f[1]:.4f}" for b in own for f in b.folds if f})
+        folds = sorted({f"{b.id} {(f[0] + f[1]) / 2:.5f}" for b in own for f in b.folds if f})
         lines.append(
             f"| {mode} | {len(own)} | {words.count('range')} | {words.count('fold')} | "
             f"{words.count('merged')} | {words.count('solver')} | {words.count('not_gait')} | "

@@ -231,6 +231,17 @@ def test_thorough_starts_begin_with_the_quick_ones():
         assert oa == ob and np.array_equal(a, b)
 
 
+@pytest.mark.parametrize(("mode", "V"), [("swing", 0.2), ("bound", 0.15)])
+def test_the_default_search_at_an_atlas_speed_ends_no_higher_than_the_atlas(mode, V):
+    """At a speed of the shipped atlas, the default search solves its own points there
+    within a box about themselves, so it ends at its lowest gait there or lower."""
+    atlas = branches.load_atlas(branches.SHIPPED)
+    gaits = [p for _, p in atlas.at(mode, V) if p.success]
+    result = solve(GaitProblem(load_config(SHIPPED / f"{mode}_0.8.yaml")), speed=V)
+    assert result.success
+    assert result.criterion <= min(p.criterion for p in gaits) * (1 + 1e-6)
+
+
 def test_shipped_atlas_is_of_the_default_problem_and_its_points_are_optima():
     """The shipped atlas is stamped with the default configuration's problem, and
     sampled points of it, perturbed, are solved back to themselves."""

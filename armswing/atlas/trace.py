@@ -42,6 +42,7 @@ from armswing.gait import GaitProblem, solve
 from armswing.gait.nlp.duals import Duals, WarmStart
 from armswing.gait.paths.families import family_of
 from armswing.gait.results.reference import reference_from_result
+from armswing.gait.search.branches import POINT_BOX
 from armswing.gait.search.optima import DISTINCT
 from armswing.gait.search.validity import CONVERGED
 from armswing.gait.solver.arclength import KKTSystem, Passage
@@ -58,10 +59,9 @@ JUMP_RATE = 0.5
 SAME_POINT = 1e-4
 #: the smallest continuation step (m/s); where it fails, the KKT points are followed
 MIN_STEP = 0.05 / 16
-#: an anchor's gait is solved again within this box (rad, m, rad/s) about itself, so
-#: that it stays that gait (without its multipliers IPOPT may drift to a neighbour);
-#: one that still is not (the identity rule) is not followed
-ANCHOR_BOX = 0.05
+#: an anchor's gait is solved again within this box about itself, so that it stays
+#: that gait; one that still is not (the identity rule) is not followed
+ANCHOR_BOX = POINT_BOX
 #: the words a followed piece ends with
 ENDS = ("range", "merged", "not_gait", "fold", "solver")
 #: the second folds one following task goes on from at most

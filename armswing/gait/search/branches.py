@@ -45,6 +45,10 @@ LATER_KEYS: dict[tuple[str, ...], Any] = {
 END_WORDS = ("range", "solver", "not_gait", "merged", "fold")
 #: two starting points closer than this (largest entry difference) are one start
 SAME_START = 1e-3
+#: an atlas point of the problem's own, at its own speed, is an optimum: it is solved
+#: again within this box about itself (rad, m, rad/s), so that it stays that optimum
+#: (IPOPT, started without multipliers, may drift to a neighbour)
+POINT_BOX = 0.05
 
 
 class AtlasFileError(ValueError):
