@@ -10,14 +10,14 @@ intro: |
   modes' optima. Every gait meets the validity rules A7 of docs/model.md: the swing
   foot lands, and stays above the ground on the dense verification grid.
 
-  No search of this project has found a valid gait below ours but at swing 0.2 m/s,
-  where the atlas's branch swing/2 holds one 0.09 % lower (the result's
-  `search.atlas` says so). Each claim says whether its verdict depends on which
-  optimum a search finds. The held optima at 0.8–1.2 m/s meet every constraint on
-  `armswing-verify`'s dense grid, but under the sweep's fixed gains (kp = 400, kd = 40,
-  `armswing-verify`'s default until the gains were scaled to the step) their return
-  map has a radius above 1; with gains scaled to the step's duration, now the
-  default, the atlas's return maps (below) are all stable.
+  At every speed of the sweep its optimum is no higher than the atlas's lowest gait of
+  that mode (the search solves the atlas's own points at their speed, docs/atlas.md;
+  a test checks the stored summary against the shipped atlas). Each claim says whether
+  its verdict depends on which optimum a search finds. Under the sweep's fixed gains
+  (kp = 400, kd = 40, `armswing-verify`'s default until the gains were scaled to the
+  step) held's short steps are not held by the loop (at 0.8 m/s its return map has a
+  radius above 1); with gains scaled to the step's duration, now the default, the
+  atlas's return maps (below) are all stable.
 
   The paper prints curves, not numbers, so the comparison is claim by claim. Values
   it leaves out are documented assumptions (docs/model.md, A1–A7), and the
@@ -28,10 +28,10 @@ claim1: |
   Above 0.5 m/s every search we ran found the same swing and bound optima, to a part
   in a thousand; below, the verdict depends on the search. At
   0.2 m/s each mode has a quick short step and a slow, longer one in which the swing
-  foot skims the ground. The slow one is better in every mode, but swing and bound
-  reach it only from held's optimum (the cross-mode pass). On it bound is
-  *cheaper* than swing, the low-speed region the paper implies; on the quick steps
-  the two are level.
+  foot skims the ground. The slow one is better in every mode, and the searches reach
+  it from the atlas's points (the summary's `best_origin`). On it bound is *cheaper*
+  than swing, the low-speed region the paper implies; on the quick steps the two are
+  level.
 
 claim2: |
   Above 0.2 m/s this does not depend on the search. The gap's size is set almost
@@ -91,24 +91,21 @@ epsilon: |
   sweep's, and no looser bound is dearer than a tighter one.
 
 step: |
-  Not re-run for this edition (the sweeps of the previous edition predate the A7 rules
-  and the thorough search; its summary is kept as docs/data/sensitivity_step.csv).
-  There, ruling out steps shorter than 0.3 m changed nothing above 0.6 m/s and made the
-  slow gaits much dearer, bound more than swing. Both optima at 0.2 m/s take steps
-  shorter than 0.3 m, so with that bound the low-speed region where bound is cheaper
-  would disappear; this is to be confirmed by the re-run.
+  Ruling out steps shorter than 0.3 m changes nothing for swing from 0.6 m/s up and
+  little for bound there; at and below 0.5 m/s both become dearer, the more the
+  slower. With that bound swing is below bound at every speed of the
+  sweep: the low-speed region where bound is cheaper needs the short steps.
 
 kappa: |
-  Not re-run for this edition (the previous edition's summary is kept as
-  docs/data/sensitivity_kappa.csv). There, forcing more knee flexion at impact (κ_min
-  from 0.01 to 0.06 rad, Assumption A4) made swing and bound dearer by roughly a tenth
-  to a sixth from 0.4 m/s up and left the held optima unchanged at and above 0.6 m/s;
-  the ordering swing < bound < held was the same for both values above 0.2 m/s.
+  Forcing more knee flexion at impact (κ_min from 0.01 to 0.06 rad, Assumption A4)
+  makes every mode dearer at every speed, held the most. The ordering
+  swing < bound < held is the same for both values above 0.2 m/s; at 0.2 m/s the
+  cheapest mode changes from bound (κ_min = 0.01) to swing (0.06).
 
 conclusion: |
   Does swinging the arms save energy? In this model, yes, above the slowest speeds:
   there swinging arms give a lower torque criterion than bound or held ones, and the
   shoulders do a real share of the work (claims 1, 3 and 5 hold on the sweep,
   independent of the search). At 0.2 m/s binding the arms is slightly cheaper, on
-  the slow gait only the thorough search finds: the paper's low-speed region
-  appears. Holding the arms costs more than binding them at every speed.
+  the slow gait the atlas holds: the paper's low-speed region appears, and it needs
+  steps shorter than 0.3 m. Holding the arms costs more than binding them at every speed.

@@ -12,6 +12,8 @@ from armswing import GaitProblem, solve
 from armswing.config import load_config
 from armswing.gait.nlp.duals import WarmStart
 from armswing.gait.nlp.transcription import Transcription
+from armswing.gait.search.branches import POINT_BOX, load_atlas
+from armswing.gait.search.branches import SHIPPED as SHIPPED_ATLAS
 from armswing.gait.solver.arclength import FOLD_TOL, KKTSystem
 
 
@@ -109,5 +111,29 @@ def test_following_the_gait_passes_active_set_changes_onto_ipopts_optimum(gait):
     r = solve(problem, speed=out.last.V, starts=0, initial_guesses=[WarmStart(out.last.x)])
     assert r.success
     assert np.max(np.abs(np.asarray(r.params) - out.last.x)) <= 5e-3
-    assert out.last.V == pytest.approx(0.85, abs=1e-12)
+    assert abs(out.last.V - 0.85) <= 1e-12
     assert r.criterion == pytest.approx(out.last.objective, rel=1e-4)
+
+
+def test_a_fold_of_the_shipped_atlas_is_found_again_where_the_minima_end():
+    """The shipped atlas's first located fold, computed again from its branch's point
+    nearest to it: the speed turns there (to FOLD_TOL), the minimum becomes a saddle of
+    index 1."""
+    atlas = load_atlas(SHIPPED_ATLAS)
+    branch, side, fold = next(
+        (b, k, f) for b in atlas.branches for k, f in enumerate(b.folds) if f is not None
+    )
+    point = branch.points[0 if side == 0 else -1]
+    config = load_config(SHIPPED / f"{branch.mode}_0.8.yaml", {"solver.build": "sx"})
+    problem = GaitProblem(config)
+    warm = [WarmStart(point.params, None, POINT_BOX)]
+    result = solve(problem, speed=point.speed, starts=0, initial_guesses=warm)
+    system = KKTSystem(problem.transcription("sx"))
+    way = -1.0 if side == 0 else 1.0
+    start = system.start(np.asarray(result.params), point.speed, way)
+    assert start.minimum
+    out = system.follow(start, 1.0, (0.05, 2.5), max_steps=200)
+    assert out.folds, out.kind
+    low, high = out.fold
+    assert high - low <= FOLD_TOL and low <= fold[1] + 1e-5 and high >= fold[0] - 1e-5
+    assert out.last.negative == 1  # beyond it: a saddle, which IPOPT does not return

@@ -393,3 +393,21 @@ def test_coverage_flags_a_search_below_the_lowest_branch():
     found = coverage(Atlas({}, (b,)), anchors)
     assert [(c["speed"], c["below"]) for c in found] == [(0.5, False), (0.6, True), (0.7, False)]
     assert found[1]["lowest"] == 6.0 and found[1]["branch"] == "bound/1"
+
+
+def test_the_stored_paper_sweep_is_nowhere_above_the_shipped_atlas():
+    """docs/data/sweep_paper.csv (what docs/reproduction.md is written from) is, at
+    every case, no higher than the shipped atlas's lowest gait of that mode and speed:
+    the search solves the atlas's own points there (docs/reproduction.md says so)."""
+    import csv
+
+    atlas = branches.load_atlas(branches.SHIPPED)
+    path = SHIPPED.parent / "docs" / "data" / "sweep_paper.csv"
+    rows = [r for r in csv.DictReader(path.open()) if r["success"] == "true"]
+    assert len(rows) == 33
+    for r in rows:
+        V = float(r["speed"])
+        on_grid = [p for b, p in atlas.at(r["mode"], V) if p.success and
+                   np.any(np.isclose(b.speeds, V, atol=1e-9))]  # fmt: skip
+        assert on_grid, r["case_id"]
+        assert float(r["criterion"]) <= min(p.criterion for p in on_grid) * (1 + 1e-6), r
