@@ -78,7 +78,7 @@ def run(mode: str, overrides: dict, search: dict, atlas: str | None) -> dict:
     tic = time.perf_counter()
     result = solve(GaitProblem(cfg))
     wall = time.perf_counter() - tic
-    branch = (result.search.get("atlas") or {}).get("branch")
+    branch = (result.search.atlas or {}).get("branch")
     return {"criterion": result.criterion if result.success else None, "wall_s": wall,
             "ipopt_s": result.solve_time_total_s, "branch": branch}  # fmt: skip
 

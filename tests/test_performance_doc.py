@@ -62,3 +62,18 @@ def test_the_atlas_table_counts_are_the_stored_ones():
     worse = [dict(r, runs={**r["runs"], "default": {**r["runs"]["default"], "criterion": None}})
              for r in rows[:1]] + rows[1:]  # fmt: skip
     assert atlas_counts(worse)["default"] != counts["default"]  # a changed result shows
+
+
+def test_the_atlas_benchmark_runs_a_case():
+    """benchmarks/bench_atlas.py still runs against the library (a case of its own)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "bench_atlas", ROOT / "benchmarks" / "bench_atlas.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    mode, overrides = bench.CASES[0]
+    out = bench.run(mode, overrides, bench.SEARCHES["default"], None)
+    assert out["criterion"] is not None and out["criterion"] > 0
+    assert set(out) == {"criterion", "wall_s", "ipopt_s", "branch"}
