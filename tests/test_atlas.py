@@ -385,6 +385,20 @@ def test_every_branch_of_a_crowded_mode_has_its_own_style():
     assert len({(c, m) for c, _, m in styles}) == 40  # colour and marker alone too
 
 
+def test_the_figure_marks_each_located_fold_and_says_so():
+    from armswing.figures.atlas import mode_figure
+
+    b = Branch("bound/1", "bound", (_point(0.5, [0.0] * 16, 5.0), _point(0.6, [0.0] * 16, 6.0)),
+               ("range", "fold"), (None, (0.6312, 0.6312)))  # fmt: skip
+    fig = mode_figure(Atlas({}, (b,)), "bound")
+    top = fig.axes[0]
+    bars = [ln for ln in top.get_lines() if ln.get_marker() == "|"]
+    assert len(bars) == 1 and list(bars[0].get_xdata()) == [0.6312]
+    assert list(bars[0].get_ydata()) == [6.0]  # at the end's criterion
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert any(t.startswith("bar: fold") for t in texts)
+
+
 def test_coverage_flags_a_search_below_the_lowest_branch():
     b = Branch("bound/1", "bound", (_point(0.5, [0.0] * 16, 5.0), _point(0.6, [0.0] * 16, 6.0)))
     anchors = [{"mode": "bound", "speed": 0.5, "optima": [{"criterion": 5.0}]},

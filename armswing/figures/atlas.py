@@ -8,7 +8,8 @@ one line per branch, each its own colour, line style and marker
 crossing of the lowest branch is a dotted line; large markers where the return map
 was computed: filled when the closed loop is stable, hollow when unstable (radius
 >= 1), red-edged when the simulated growth does not confirm the radius; points that
-are not gaits (A7 or the dense check) black crosses. The legend says all this.
+are not gaits (A7 or the dense check) black crosses; a located fold a bar in the
+branch's colour. The legend says all this.
 ``atlas_modes.png``: the lowest criterion of each mode against speed.
 Agg canvas, no pyplot.
 """
@@ -90,6 +91,10 @@ def mode_figure(atlas: Atlas, mode: str) -> Figure:
                 ms=3,
                 label=branch.id if ax is axes[0] else None,
             )
+            for side, fold in enumerate(branch.folds):  # at the end's value: C there
+                if fold is not None:
+                    end = 0 if side == 0 else -1
+                    ax.plot(sum(fold) / 2, y[end], "|", color=colour, ms=14, mew=2.0)
             for p, value in zip(branch.points, y, strict=True):
                 if not p.success:
                     ax.plot(p.speed, value, "x", color="black", ms=7, mew=1.2)
@@ -137,6 +142,10 @@ def mode_figure(atlas: Atlas, mode: str) -> Figure:
             "red edge: radius not confirmed by simulation",
         ),
         (Line2D([], [], ls="", marker="x", ms=7, mew=1.2, color="black"), "×: not a gait"),
+        (
+            Line2D([], [], ls="", marker="|", ms=14, mew=2.0, color="gray"),
+            "bar: fold (the speed turns back there)",
+        ),
     ]
     fig.legend(
         handles + [h for h, _ in keys],
