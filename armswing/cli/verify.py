@@ -13,7 +13,6 @@ replay in MuJoCo (:mod:`armswing.verify.engine`) to the report and the verdict.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -192,13 +191,12 @@ def _render_closed(report) -> list[str]:
         f"{_mark(cl.contact_ok)}"
     )
     from armswing.config import Verify
-    from armswing.verify.simulation import error_decay_rate, feedback_gains
+    from armswing.verify.simulation import error_decay_rate, step_gains
 
     rate = error_decay_rate(cl.kp, cl.kd)
     if not (inside and cl.contact_ok) and 0.0 < rate * T < SLOW_LOOP:
         n = max(v.time_constants, Verify.time_constants)
-        scaled = dataclasses.replace(v, kp=None, kd=None, time_constants=n)
-        kp, kd = feedback_gains(scaled, T)
+        kp, kd = step_gains(T, n)
         lines.append(
             f"   note: the feedback's error decays as exp(-t / {1 / rate:.2g} s), slow against "
             f"the step (T = {T:.3g} s); the gains scaled to the step, --set verify.kp=null "

@@ -114,8 +114,8 @@ def solve(
         else 0
     )
     labels = {len(points) + j: s.branch.id for j, s in enumerate(from_atlas)}
-    for j, s in enumerate(from_atlas[:direct]):  # an optimum at its own speed: boxed
-        if s.branch.mode == problem.mode and np.any(np.isclose(s.branch.speeds, V, atol=1e-9)):
+    for j, s in enumerate(from_atlas[:direct]):  # the mode's own, at a speed of theirs: boxed
+        if np.any(np.isclose(s.branch.speeds, V, atol=1e-9)):
             radii[len(points) + j] = branches.POINT_BOX
     points += [(s.x, "atlas") for s in from_atlas]
     quick, k = (

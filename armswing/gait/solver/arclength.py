@@ -61,8 +61,8 @@ MAX_EVENTS = 8
 class KKTPoint:
     """A point of the curve: the decision vector, the speed, the active rows (indices
     into ``G = (g, x)``) with their bounds and multipliers, the unit tangent in ``z``
-    (arclength in ``(x, V)``), the number of negative reduced-Hessian eigenvalues and
-    the objective."""
+    (arclength in ``(x, V)``), the number of negative reduced-Hessian eigenvalues, the
+    objective and every row's value ``G`` there."""
 
     x: np.ndarray
     V: float
@@ -72,6 +72,7 @@ class KKTPoint:
     tangent: np.ndarray
     negative: int
     objective: float
+    G: np.ndarray
 
     @property
     def minimum(self) -> bool:
@@ -212,7 +213,7 @@ class KKTSystem:
                 if t is None:
                     return None
                 negative = _negative_eigenvalues(H, dG[active, :n])
-                return KKTPoint(z[:n], float(z[-1]), active, bound, z[n:-1], t, negative, f)
+                return KKTPoint(z[:n], float(z[-1]), active, bound, z[n:-1], t, negative, f, G)
         return None
 
     def follow(
@@ -280,8 +281,7 @@ class KKTSystem:
         """The first rule ``point`` breaks: ``("enters", row)`` (an inactive row beyond
         its bound) or ``("leaves", position in the active set)`` (a multiplier of the
         wrong sign), or None."""
-        _, G, _, _, _ = self.evaluate(point.x, point.V, point.active, point.lam)
-        G = G.ravel()
+        G = point.G
         outside = np.maximum(self.lower - G, G - self.upper)
         outside[point.active] = -np.inf
         row = int(np.argmax(outside))
@@ -300,9 +300,7 @@ class KKTSystem:
         quantity, and continued with the new set."""
         kind, which = event
         if kind == "enters":
-            _, G0, _, _, _ = self.evaluate(point.x, point.V, point.active, point.lam)
-            _, G1, _, _, _ = self.evaluate(new.x, new.V, new.active, new.lam)
-            g0, g1 = float(G0.ravel()[which]), float(G1.ravel()[which])
+            g0, g1 = float(point.G[which]), float(new.G[which])
             b = self.upper[which] if g1 > self.upper[which] else self.lower[which]
             share = (b - g0) / (g1 - g0) if g1 != g0 else 1.0
             active = np.append(point.active, which)
@@ -384,7 +382,7 @@ def _scaled_solve(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 
 def _tangent(J: np.ndarray, previous: np.ndarray, metric: np.ndarray) -> np.ndarray | None:
     """The null vector of ``J`` oriented along ``previous``, unit in the metric."""
-    M = np.vstack([J, previous * metric if np.any(previous * metric) else previous])
+    M = np.vstack([J, previous * metric])
     rhs = np.zeros(M.shape[0])
     rhs[-1] = 1.0
     try:
