@@ -77,6 +77,21 @@ def test_active_set_events_enter_and_leave_with_the_right_multiplier():
     assert down.last.x[0] == pytest.approx(down.last.V)
 
 
+def test_an_equality_rows_multiplier_changes_sign_and_the_row_stays():
+    """min (x1 - V)² + (x2 + 1)² with x1 = x2: its multiplier, V + 1, crosses
+    zero at V = -1, where an inequality would leave; the equality row stays."""
+    x = ca.SX.sym("x", 2)
+    nlp = _nlp((x[0] - P[0]) ** 2 + (x[1] + 1) ** 2, x, P, x[0] - x[1], [0.0])
+    nlp.lbg = np.array([0.0])
+    system = KKTSystem(nlp)
+    start = system.start(np.array([-1.5, -1.5]), -2.0, 1.0)  # x1 = x2 = (V - 1) / 2
+    assert list(start.active) == [0]
+    out = system.follow(start, 2.0, (-5.0, 5.0))
+    assert out.kind == "through" and out.events == 0 and list(out.last.active) == [0]
+    assert out.last.x[0] == pytest.approx((out.last.V - 1) / 2)
+    assert np.sign(start.lam[0]) != np.sign(out.last.lam[0])
+
+
 @pytest.fixture(scope="module")
 def gait():
     problem = GaitProblem(load_config(SHIPPED / "swing_0.8.yaml", {"solver.build": "sx"}))

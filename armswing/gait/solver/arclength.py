@@ -287,7 +287,7 @@ class KKTSystem:
         row = int(np.argmax(outside))
         if outside[row] > ACTIVE_TOL * (1.0 + abs(G[row])):
             return ("enters", row)
-        sign = _sign(point, self.lower)
+        sign = _sign(point, self.lower, self.upper)
         wrong = -sign * point.lam
         floor = MULTIPLIER_TOL * (1.0 + np.max(np.abs(point.lam), initial=0.0))
         if wrong.size and np.max(wrong) > floor:
@@ -366,9 +366,12 @@ def _metric(n: int, size: int) -> np.ndarray:
     return w
 
 
-def _sign(point: KKTPoint, lower: np.ndarray) -> np.ndarray:
-    """The sign a multiplier must have: CasADi's, negative at a lower bound."""
-    return np.where(point.bound == lower[point.active], -1.0, 1.0)
+def _sign(point: KKTPoint, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """The sign a multiplier must have: CasADi's, negative at a lower bound, positive
+    at an upper one, either for an equality row (0: it never leaves)."""
+    rows = point.active
+    sign = np.where(point.bound == lower[rows], -1.0, 1.0)
+    return np.where(lower[rows] == upper[rows], 0.0, sign)
 
 
 def _scaled_solve(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
